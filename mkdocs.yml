@@ -1,4 +1,4 @@
-# The documentation site: `mkdocs build --strict` (tests/test_docs.py runs it).
+# The documentation site: `mkdocs build --strict` (tests/project/test_docs.py runs it).
 # Install with `pip install -e '.[docs]'`; the built-in theme needs no network fonts.
 site_name: eantlang
 site_description: Neuroevolution by EANT - a linear-genome language, its interpreter, operators and evolution engine

@@ -19,7 +19,7 @@ from eantlang.cli import main
 from eantlang.interpreter import evaluate_reference
 from eantlang.strategies import genomes, input_sequences
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 FIG5 = str(ROOT / "examples" / "fig5.eant")
 XOR = str(ROOT / "examples" / "xor.eant")
 

@@ -14,7 +14,7 @@ import pytest
 
 from eantlang.cli import main
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _summary(d: Path) -> dict:

@@ -30,7 +30,7 @@ from eantlang.cli import main
 from eantlang.interpreter import Network, evaluate_reference
 from eantlang.tasks.crawler import CrawlerParams, optimal_velocity, run_trial
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 EANT = str(Path(sys.executable).with_name("eant"))
 HANDMADE = str(ROOT / "examples" / "crawler_handmade.eant")
 

@@ -20,11 +20,6 @@ from eantlang.strategies import genomes
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.fixture(scope="module")
-def fig5() -> Genome:
-    return eantlang.load("examples/fig5.eant")[0]
-
-
 def _edges(source: str) -> list[str]:
     return [line.strip() for line in source.splitlines() if " -> " in line]
 
@@ -309,7 +304,7 @@ def test_drawings_are_graphviz_digraphs(fig5: Genome) -> None:
 )
 def test_committed_figures(name: str, texts: list[str]) -> None:
     # docs/figures/make.py writes these; they must show what docs/drawing.md says.
-    svg = (Path(__file__).parent.parent / "docs" / "figures" / f"{name}.svg").read_text()
+    svg = (Path(__file__).resolve().parents[2] / "docs" / "figures" / f"{name}.svg").read_text()
     assert "<svg" in svg
     for text in texts:
         assert text in svg, text

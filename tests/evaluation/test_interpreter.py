@@ -13,7 +13,7 @@ from eantlang import EantError, GenomeValidationError, InputError, load, parse
 from eantlang.interpreter import Network, WeightsError, activation_function, evaluate_reference
 from eantlang.model import Genome, Neuron
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 def fig5() -> Genome:

@@ -20,20 +20,12 @@ from eantlang import (
 from eantlang.printer import WIDTH, gene_text
 from eantlang.strategies import genomes, names
 
-FIG5 = """\
-genome fig5 {
-  inputs x y
-  outputs 1
-  N0/2=0.6 N1/2=0.8 N3/2=0.9 Ix=0.1 Iy=0.4 Iy=0.5 N2/4=0.2 JF3=0.3 Ix=0.7 Iy=0.8 JR0=0.2
-}
-"""
 
-
-def test_figure_5_prints_canonically():
-    (g,) = eantlang.loads(FIG5)
-    assert eantlang.dumps(g) == FIG5
-    assert eantlang.dumps([g]) == FIG5
-    assert str(g) == FIG5
+def test_figure_5_prints_canonically(fig5_text, fig5_canonical):
+    (g,) = eantlang.loads(fig5_text)  # comments, optional headers and line breaks drop out
+    assert eantlang.dumps(g) == fig5_canonical
+    assert eantlang.dumps([g]) == fig5_canonical
+    assert str(g) == fig5_canonical
 
 
 def test_anonymous_genome_prints_bare_when_its_headers_say_nothing_new():

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-BENCH = Path(__file__).resolve().parent.parent / "bench" / "interpret.py"
+BENCH = Path(__file__).resolve().parents[2] / "bench" / "interpret.py"
 
 
 @pytest.mark.slow

@@ -35,18 +35,6 @@ from eantlang import (
 )
 from eantlang.strategies import genomes, input_sequences
 
-FIG5 = """\
-# The network of figures 2 and 5 of the paper.
-genome fig5 {
-  inputs x y          # optional: the input names, in the order values are fed
-  outputs 1           # optional: checked against the genome
-  activation linear   # optional: default activation of its neurons (default: linear)
-  N0/2=0.6 N1/2=0.8 N3/2=0.9 Ix=0.1 Iy=0.4 Iy=0.5
-  N2/4=0.2 JF3=0.3 Ix=0.7 Iy=0.8 JR0=0.2
-}
-"""
-
-
 # -- an independent evaluator, from the contract's words only ------------------------------
 
 
@@ -283,8 +271,8 @@ def test_comments_run_to_the_end_of_the_line():
 # -- files ---------------------------------------------------------------------------------
 
 
-def test_the_contract_example_parses_as_stated():
-    (genome,) = loads(FIG5)
+def test_the_contract_example_parses_as_stated(fig5_text):
+    (genome,) = loads(fig5_text)
     assert genome.name == "fig5"
     assert genome.inputs == ("x", "y")
     assert genome.outputs == 1
@@ -386,12 +374,12 @@ def test_an_empty_file_is_one_empty_genome():
         assert (found[0].file, found[0].line, found[0].column) == ("e.eant", 1, 1)
 
 
-def test_load_and_parse(tmp_path):
+def test_load_and_parse(fig5_text, tmp_path):
     path = tmp_path / "f.eant"
-    path.write_text(FIG5, encoding="utf-8")
-    assert eantlang.load(path) == loads(FIG5)
-    assert eantlang.load(str(path)) == loads(FIG5)
-    assert eantlang.parse(FIG5) == loads(FIG5)[0]
+    path.write_text(fig5_text, encoding="utf-8")
+    assert eantlang.load(path) == loads(fig5_text)
+    assert eantlang.load(str(path)) == loads(fig5_text)
+    assert eantlang.parse(fig5_text) == loads(fig5_text)[0]
     with pytest.raises(eantlang.EantError):
         eantlang.parse("genome a {\n N0/1 Ix\n}\ngenome b {\n N0/1 Ix\n}\n")
 
@@ -399,8 +387,8 @@ def test_load_and_parse(tmp_path):
 # -- structure: the integer-sum rule -------------------------------------------------------
 
 
-def test_values_and_sums_of_figure_5():
-    genome = loads(FIG5)[0]
+def test_values_and_sums_of_figure_5(fig5_text):
+    genome = loads(fig5_text)[0]
     values = [1 - g.arity if isinstance(g, Neuron) else 1 for g in genome.genes]
     assert values == [-1, -1, -1, 1, 1, 1, -3, 1, 1, 1, 1]
     assert sum(values) == 1
@@ -538,10 +526,10 @@ def test_weights_print_exactly_as_their_shortest_repr(w):
         assert len(shown) <= len(repr(w))
 
 
-def test_formatting_is_idempotent_on_the_contract_example():
-    once = dumps(loads(FIG5))
+def test_formatting_is_idempotent_on_the_contract_example(fig5_text):
+    once = dumps(loads(fig5_text))
     assert dumps(loads(once)) == once
-    assert loads(once) == loads(FIG5)
+    assert loads(once) == loads(fig5_text)
 
 
 def test_headers_survive_printing():
@@ -557,8 +545,8 @@ def test_headers_survive_printing():
 # -- evaluation ----------------------------------------------------------------------------
 
 
-def test_figure_5_worked_example():
-    genome = loads(FIG5)[0]
+def test_figure_5_worked_example(fig5_text):
+    genome = loads(fig5_text)[0]
     expected = [[0.654], [0.68016]]
     assert_same(ContractNet(genome).run([[1, 1], [1, 1]]), expected)
     net = Network(genome)
@@ -567,8 +555,8 @@ def test_figure_5_worked_example():
     assert_same(evaluate_reference(genome, [[1, 1], [1, 1]]), expected)
 
 
-def test_figure_5_after_a_reset_starts_again():
-    net = Network(loads(FIG5)[0])
+def test_figure_5_after_a_reset_starts_again(fig5_text):
+    net = Network(loads(fig5_text)[0])
     net.step([1, 1])
     net.step([1, 1])
     net.reset()

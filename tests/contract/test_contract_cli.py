@@ -27,22 +27,12 @@ from eantlang import Network, loads, problems
 from eantlang.cli import main
 from eantlang.strategies import genomes, input_sequences
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 EANT = str(Path(sys.executable).with_name("eant"))
 ERROR = re.compile(r"^(?P<file>.+):(?P<line>\d+):(?P<col>\d+): error\[(?P<code>[a-z-]+)\]: \S.*$")
 OPS = ("add-subnetwork", "add-forward", "add-recurrent", "add-bias", "remove-connection")
 
-FIG5 = """\
-# The network of figures 2 and 5 of the paper.
-genome fig5 {
-  inputs x y          # optional: the input names, in the order values are fed
-  outputs 1           # optional: checked against the genome
-  activation linear   # optional: default activation of its neurons (default: linear)
-  N0/2=0.6 N1/2=0.8 N3/2=0.9 Ix=0.1 Iy=0.4 Iy=0.5
-  N2/4=0.2 JF3=0.3 Ix=0.7 Iy=0.8 JR0=0.2
-}
-"""
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -237,8 +227,8 @@ def test_check_valid_files_exit_0_silently(capsys):
     assert status == 0 and err == "" and out == ""
 
 
-def test_check_the_contract_example(capsys, put):
-    assert run(capsys, "check", put("fig5.eant", FIG5))[0] == 0
+def test_check_the_contract_example(fig5_text, capsys, put):
+    assert run(capsys, "check", put("fig5.eant", fig5_text))[0] == 0
 
 
 def test_check_prints_every_problem_of_every_file(capsys, put):
@@ -283,21 +273,21 @@ def test_check_several_blocks_and_genome_name(capsys, put):
 # -- eant fmt ------------------------------------------------------------------------------
 
 
-def test_fmt_prints_the_canonical_text(capsys, put):
-    path = put("fig5.eant", FIG5)
+def test_fmt_prints_the_canonical_text(fig5_text, capsys, put):
+    path = put("fig5.eant", fig5_text)
     status, out, err = run(capsys, "fmt", path)
     assert status == 0 and err == ""
-    assert loads(out) == loads(FIG5)
-    assert out == eantlang.dumps(loads(FIG5)) or "#" in out
+    assert loads(out) == loads(fig5_text)
+    assert out == eantlang.dumps(loads(fig5_text)) or "#" in out
     # Formatting is idempotent.
     again = put("again.eant", out)
     assert run(capsys, "fmt", again)[1] == out
     assert run(capsys, "fmt", "--check", again)[0] == 0
 
 
-def test_fmt_keeps_the_comments(capsys, put):
-    _, out, _ = run(capsys, "fmt", put("fig5.eant", FIG5))
-    for comment in re.findall(r"#.*", FIG5):
+def test_fmt_keeps_the_comments(fig5_text, capsys, put):
+    _, out, _ = run(capsys, "fmt", put("fig5.eant", fig5_text))
+    for comment in re.findall(r"#.*", fig5_text):
         assert comment.rstrip() in out
     # Also the comments of headers that the canonical form leaves out.
     text = (
@@ -367,8 +357,8 @@ def test_eval_figure_5_as_a_user_sees_it():
     assert result == [[0.654], [0.68016]]
 
 
-def test_eval_the_contract_example_and_genome_name(capsys, put):
-    two = FIG5 + "\ngenome other {\n  N0/1 Ix=2\n}\n"
+def test_eval_the_contract_example_and_genome_name(fig5_text, capsys, put):
+    two = fig5_text + "\ngenome other {\n  N0/1 Ix=2\n}\n"
     path = put("two.eant", two)
     status, out, _ = run(capsys, "eval", path, "--inputs", "[[1, 1], [1, 1]]", "--genome", "fig5")
     assert status == 0 and json.loads(out) == [[0.654], [0.68016]]
@@ -469,8 +459,8 @@ def test_draw_writes_the_format_of_the_extension(capsys, tmp_path, fmt):
 
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="needs the graphviz binary")
-def test_draw_views_to_svg_and_genome_name(capsys, tmp_path, put):
-    two = put("two.eant", FIG5 + "\ngenome other {\n  N0/1 Ix=2\n}\n")
+def test_draw_views_to_svg_and_genome_name(fig5_text, capsys, tmp_path, put):
+    two = put("two.eant", fig5_text + "\ngenome other {\n  N0/1 Ix=2\n}\n")
     for view in ("topology", "tree", "genome"):
         out = tmp_path / f"{view}.svg"
         status, _, err = run(capsys, "draw", two, "--genome", "fig5", "--view", view, "-o", out)
@@ -570,10 +560,10 @@ def test_mutate_a_bare_list_prints_a_block_with_its_inputs(capsys, put):
     assert _block(out).inputs == ("x", "y")
 
 
-def test_mutate_invalid_genome_and_genome_name(capsys, put):
+def test_mutate_invalid_genome_and_genome_name(fig5_text, capsys, put):
     status, out, err = run(capsys, "mutate", put("bad.eant", "N0/2 Ix\n"), "--seed", "1")
     assert status == 1 and out == "" and ERROR.match(one_line(err))
-    two = put("two.eant", FIG5 + "\ngenome other {\n  N0/1 Ix=2\n}\n")
+    two = put("two.eant", fig5_text + "\ngenome other {\n  N0/1 Ix=2\n}\n")
     status, out, _ = run(capsys, "mutate", two, "--seed", "1", "--genome", "other")
     assert status == 0 and _block(out).inputs == ("x",)
 

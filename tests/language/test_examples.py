@@ -10,11 +10,11 @@ import eantlang
 from eantlang import Input, Neuron, RecurrentJumper
 from eantlang.fmt import format_text
 
-EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("*.eant"))
+EXAMPLES = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.eant"))
 
 
 def one(name):
-    (genome,) = eantlang.load(Path(__file__).resolve().parent.parent / "examples" / name)
+    (genome,) = eantlang.load(Path(__file__).resolve().parents[2] / "examples" / name)
     return genome
 
 
