@@ -30,6 +30,7 @@ nav:
   - Crawling robot: crawler.md
   - Evolution: evolution.md
   - Testing: testing.md
+  - Architecture: architecture.md
   - Performance: performance.md
   - Results: results.md
   - API reference: api.md

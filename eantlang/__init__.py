@@ -2,9 +2,11 @@
 
 A small facade over single-purpose modules: the genome language (:mod:`eantlang.model`,
 :mod:`eantlang.parser`, :mod:`eantlang.printer`, :mod:`eantlang.validate`), and, built on
-it, the interpreter, the drawings, the genetic operators, the tasks and the evolution
-engine.  See the seed paper: Y. Kassahun and G. Sommer, "Evolutionary Reinforcement
-Learning for Simulated Locomotion of a Robot with a Two-link Arm".
+it, the evaluation (:mod:`eantlang.evaluation`), the drawings, the genetic operators, the
+tasks and the evolution engine (the layers: ``docs/architecture.md``).  Nothing inside the
+package imports this facade but the command line.  See the seed paper: Y. Kassahun and
+G. Sommer, "Evolutionary Reinforcement Learning for Simulated Locomotion of a Robot with a
+Two-link Arm".
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from .errors import (
     PrintError,
     Problem,
     SelectionError,
+    WeightsError,
 )
 from .model import (
     ACTIVATIONS,
@@ -38,9 +41,9 @@ from .printer import dumps
 from .validate import problems, validate
 
 if TYPE_CHECKING:  # the lazy names, for type checkers and editors
+    from .evaluation import Network, evaluate_reference
     from .evolution import CheckpointError, EvolutionConfig, Result, evolve, resume
     from .graph import GraphError, from_networkx, to_networkx, to_tree
-    from .interpreter import Network, WeightsError, evaluate_reference
     from .operators import (
         IdSource,
         LineageError,
@@ -60,13 +63,12 @@ _LAZY = {
     "Result": "evolution",
     "evolve": "evolution",
     "resume": "evolution",
+    "Network": "evaluation",
+    "evaluate_reference": "evaluation",
     "GraphError": "graph",
     "from_networkx": "graph",
     "to_networkx": "graph",
     "to_tree": "graph",
-    "Network": "interpreter",
-    "WeightsError": "interpreter",
-    "evaluate_reference": "interpreter",
     "IdSource": "operators",
     "LineageError": "operators",
     "OperatorError": "operators",

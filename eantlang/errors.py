@@ -21,6 +21,7 @@ __all__ = [
     "PrintError",
     "Problem",
     "SelectionError",
+    "WeightsError",
 ]
 
 
@@ -127,6 +128,10 @@ class PrintError(EantError, ValueError):
 
 class InputError(EantError, ValueError):
     """Values fed to a network do not fit its inputs (count, names, shape)."""
+
+
+class WeightsError(EantError, ValueError):
+    """Weights given to a :class:`~eantlang.Network` do not fit its genome (shape, finiteness)."""
 
 
 class SelectionError(EantError, LookupError, ValueError):

@@ -135,14 +135,14 @@ def check_preserves_outputs(
 ) -> Genome:
     """``operator(genome, rng)`` computes what ``genome`` computes; return the result.
 
-    Both networks are run by :func:`eantlang.interpreter.evaluate_reference` on ``xs``
+    Both networks are run by :func:`eantlang.evaluation.evaluate_reference` on ``xs``
     (default: ``steps`` random time steps in [-1, 1], drawn from ``rng`` after the
     operator ran), recurrent state carried across steps; outputs must agree within
     ``atol + rtol * |output|`` (summing an extra 0 is exact; the tolerance allows for an
     interpreter that sums in another order).  The result must keep the inputs and the
     number of outputs.
     """
-    from .interpreter import evaluate_reference
+    from .evaluation import evaluate_reference
 
     child = check_valid(operator(genome, rng), what="the operator's result")
     if child.inputs != genome.inputs:

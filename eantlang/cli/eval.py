@@ -15,8 +15,8 @@ import json
 import math
 from typing import Any
 
-from ..errors import EantError
-from ..interpreter import Network
+from ..errors import EantError, InputError
+from ..evaluation import Network, json_steps
 from ._common import OK, USAGE, CliError, read_file, read_genome
 
 
@@ -80,62 +80,11 @@ def _read_inputs(value: str) -> Any:
 
 def _check_steps(steps: Any, names: tuple[str, ...]) -> list[list[float]]:
     """The time steps as rows of floats in input order, or a one-line error (status 2)."""
-    n = len(names)
-    expected = f"{n} input value{'s' * (n != 1)} ({' '.join(names) or 'no inputs'})"
-    if not isinstance(steps, list):
-        raise CliError(
-            f"eant eval: --inputs: expected a JSON list of time steps but got {_kind(steps)}",
-            USAGE,
-        )
-    rows: list[list[float]] = []
-    for t, step in enumerate(steps):
-        where = f"eant eval: --inputs: step {t}"
-        if isinstance(step, dict):
-            unknown = [k for k in step if k not in names]
-            if unknown:
-                raise CliError(
-                    f"{where}: unknown input {', '.join(map(repr, unknown))}; "
-                    f"the inputs are: {' '.join(names) or 'none'}",
-                    USAGE,
-                )
-            missing = [k for k in names if k not in step]
-            if missing:
-                raise CliError(
-                    f"{where}: missing value for input {', '.join(map(repr, missing))}", USAGE
-                )
-            values = [step[k] for k in names]
-        elif isinstance(step, list):
-            if len(step) != n:
-                raise CliError(f"{where}: expected {expected} but got {len(step)}", USAGE)
-            values = step
-        else:
-            raise CliError(
-                f"{where}: expected a list of {expected} or an object {{name: value}} "
-                f"but got {_kind(step)}",
-                USAGE,
-            )
-        for k, v in enumerate(values):
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise CliError(
-                    f"{where}: the value of input {names[k]!r} must be a number but got {_kind(v)}",
-                    USAGE,
-                )
-        # An integer beyond float64 becomes ±inf, as a float literal such as 1e999 does.
-        rows.append([_to_float(v) for v in values])
-    return rows
-
-
-def _to_float(v: int | float) -> float:
     try:
-        return float(v)
-    except OverflowError:
-        return math.inf if v > 0 else -math.inf
+        return json_steps(steps, names)
+    except InputError as exc:
+        raise CliError(f"eant eval: --inputs: {exc}", USAGE) from None
 
 
 def _json_number(v: float) -> float | None:
     return v if math.isfinite(v) else None
-
-
-def _kind(value: Any) -> str:
-    text = json.dumps(value)
-    return text if len(text) <= 40 else text[:37] + "..."

@@ -381,7 +381,7 @@ def run_population(
     :class:`Trial`.  Each row gives exactly what :func:`run_trial` gives for
     ``genome.with_weights(row)``.
     """
-    from ..interpreter import Network
+    from ..evaluation import Network
 
     columns = _input_columns(genome)
     w = np.asarray(weights, dtype=np.float64)
@@ -400,7 +400,7 @@ def run_trial(genome: Genome, params: CrawlerParams = CrawlerParams()) -> Trial:
     """One trial of the controller ``genome`` (validated by the interpreter): the inputs
     named ``theta1``, ``theta2``, ``touch`` are fed by name (any subset, any order); the
     genome must have exactly 2 outputs.  Returns the :class:`Trial` record."""
-    from ..interpreter import Network
+    from ..evaluation import Network
 
     columns = _input_columns(genome)
     # A population of one: the same evaluation path as run_population, so that a trial

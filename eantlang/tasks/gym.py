@@ -137,7 +137,7 @@ class GymTask:
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
         """One episode per row of ``weights`` (P, len(genome)), the P environments stepped
         in lockstep; fitness is the return, solved where it reaches :attr:`target`."""
-        from ..interpreter import Network
+        from ..evaluation import Network
 
         w = np.asarray(weights, dtype=np.float64)
         if w.ndim != 2 or w.shape[1] != len(genome):

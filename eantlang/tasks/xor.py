@@ -65,7 +65,7 @@ class XorTask:
     def outputs_of(self, genome: Genome, weights: np.ndarray) -> np.ndarray:
         """The network outputs, shape (P, 4): row p holds the outputs of weight vector p on
         the four patterns, each evaluated from a reset state."""
-        from ..interpreter import Network
+        from ..evaluation import Network
 
         w = _weights(genome, weights)
         columns = _columns(genome)

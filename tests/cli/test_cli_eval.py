@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from eantlang import dumps
 from eantlang.cli import main
-from eantlang.interpreter import evaluate_reference
+from eantlang.evaluation import evaluate_reference
 from eantlang.strategies import genomes, input_sequences
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -2,7 +2,7 @@
 ``shared/spec/cli.md``, checked against an independent reference written from the contract.
 
 The reference below (``ref_*``) uses plain Python and the ``math`` module only, nothing of
-:mod:`eantlang.tasks.crawler`; its network is :func:`eantlang.interpreter.evaluate_reference`,
+:mod:`eantlang.tasks.crawler`; its network is :func:`eantlang.evaluation.evaluate_reference`,
 fed the observation by input name.  The optimum v* has its own dynamic programme over every
 pair of joint changes (no decomposition by joint) and a brute-force enumeration for tiny
 configurations.  The command line is run as a subprocess, as a tester of the contracts would.
@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 import eantlang
 from eantlang import strategies as es
 from eantlang.cli import main
-from eantlang.interpreter import Network, evaluate_reference
+from eantlang.evaluation import Network, evaluate_reference
 from eantlang.tasks.crawler import CrawlerParams, optimal_velocity, run_trial
 
 ROOT = Path(__file__).resolve().parents[2]

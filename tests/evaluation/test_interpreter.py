@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from eantlang import EantError, GenomeValidationError, InputError, load, parse
-from eantlang.interpreter import Network, WeightsError, activation_function, evaluate_reference
+from eantlang.evaluation import Network, WeightsError, activation_function, evaluate_reference
 from eantlang.model import Genome, Neuron
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -238,7 +238,7 @@ def test_invalid_genome_is_refused():
         (np.zeros((1, 1, 2)), "shape"),
         (["a", "b"], "numbers"),
         ({"x": 1.0}, "missing value.*'y'"),
-        ({"x": 1.0, "y": 2.0, "z": 3.0}, "unknown input name 'z'"),
+        ({"x": 1.0, "y": 2.0, "z": 3.0}, "unknown input 'z'"),
         ({"x": [1.0, 2.0], "y": [1.0, 2.0, 3.0]}, "differ in length"),
         ({"x": "a", "y": 1.0}, "'x' must be a number"),
     ],
@@ -371,9 +371,10 @@ def test_generated_code_contains_no_text_from_the_file():
     assert isinstance(g.genes[0], Neuron)
     net = Network(g)
     assert net.step([1.0, 2.0])[0] == pytest.approx(5.0)
-    from eantlang.interpreter import _Plan, _scalar_source
+    from eantlang.evaluation.codegen import step_source
+    from eantlang.evaluation.plan import Plan
 
-    src = _scalar_source(_Plan(g), [x.weight for x in g.genes], 2)
+    src = step_source(Plan(g), [x.weight for x in g.genes], 2)
     assert "import" not in src and "os" not in src.replace("pos", "")
 
 
@@ -389,7 +390,7 @@ def test_batched_infinite_input_does_not_leak_into_other_neurons():
 
 
 def test_layer_of_a_batch_matches_one_by_one():
-    # A level reading every input (computed by a matrix product for a batch of rows).
+    # A level reading every input: each row of the batch as the reference computes it.
     g = parse(
         "N0/4:sigmoid N1/4:tanh=0.5 Ia=0.3 Ib=-0.2 Ic=0.9 B=0.1 "
         "N2/4:relu=-1.5 Ia=1.1 Ib=0.4 Ic=-0.7 B=-0.3 JF1=2 B=0.05"
@@ -399,3 +400,26 @@ def test_layer_of_a_batch_matches_one_by_one():
     batched = Network(g).run(xs)
     for b in range(5):
         np.testing.assert_allclose(batched[:, b], evaluate_reference(g, xs[:, b]), rtol=1e-12)
+
+
+def test_a_batch_sums_left_to_right_as_one_row_does():
+    # Issue 17.6: merging the two reads of x into one weight (a matrix product) gives 1;
+    # the contract's left-to-right sum gives (-1e300 + 1) + 1e300 = 0, in a batch as alone.
+    g = parse("genome {\n  inputs x y\n  N0/3 Ix=-1 Iy Ix\n}")
+    one = Network(g).step([1e300, 1.0])
+    two = Network(g).step(np.array([[1e300, 1.0], [1e300, 1.0]]))
+    assert one.tolist() == [0.0]
+    assert two.tolist() == [[0.0], [0.0]]
+    assert evaluate_reference(g, [[1e300, 1.0]]).tolist() == [[0.0]]
+
+
+def test_every_row_of_a_batch_has_the_bits_of_one_row():
+    # Linear and relu neurons use no vectorised libm function: the batch is bit-exact.
+    g = parse(
+        "genome {\n  inputs a b c\n  N0/4:relu N1/5 Ia=0.3 Ib=-0.2 Ia=1e-17 Ic=0.9 B=0.1 "
+        "N2/4:relu=-1.5 Ia=1.1 Ib=0.4 Ic=-0.7 B=-0.3 JF1=2 JR0=0.5\n}"
+    )
+    xs = np.random.default_rng(5).normal(size=(4, 7, 3)) * 1e8
+    batched = Network(g).run(xs)
+    for b in range(7):
+        assert batched[:, b].tolist() == Network(g).run(xs[:, b]).tolist()

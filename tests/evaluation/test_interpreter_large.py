@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from eantlang.interpreter import Network, evaluate_reference
+from eantlang.evaluation import Network, evaluate_reference
 from eantlang.model import Bias, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
 
 TOL = {"rtol": 1e-12, "atol": 1e-12}

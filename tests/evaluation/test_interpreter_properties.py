@@ -7,7 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from eantlang import dumps, loads
-from eantlang.interpreter import Network, evaluate_reference
+from eantlang.evaluation import Network, evaluate_reference
 from eantlang.strategies import genomes, input_sequences, weights
 
 TOL = {"rtol": 1e-12, "atol": 1e-12}

@@ -235,7 +235,7 @@ class _Parity:
     activation = "sigmoid"
 
     def evaluate(self, genome, weights, seed):
-        from eantlang.interpreter import Network
+        from eantlang.evaluation import Network
 
         bits = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)], dtype=float)
         net = Network(genome, weights=weights)

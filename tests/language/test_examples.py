@@ -44,7 +44,7 @@ def test_figure_5():
 
 
 def test_figure_5_evaluates_as_the_contract_says():
-    from eantlang.interpreter import evaluate_reference
+    from eantlang.evaluation import evaluate_reference
 
     out = evaluate_reference(one("fig5.eant"), [[1.0, 1.0], [1.0, 1.0]])
     assert out[:, 0] == pytest.approx([0.654, 0.68016], abs=1e-12)
@@ -76,7 +76,7 @@ def test_xor_network():
     g = one("xor.eant")
     assert g.activation == "sigmoid" and g.inputs == ("a", "b")
     assert sum(type(x) is Neuron for x in g.genes) == 3
-    from eantlang.interpreter import evaluate_reference
+    from eantlang.evaluation import evaluate_reference
 
     rows = [[0, 0], [0, 1], [1, 0], [1, 1]]
     out = np.array([evaluate_reference(g, [r])[0, 0] for r in rows])

@@ -7,7 +7,7 @@ import pytest
 
 import eantlang
 from eantlang import Bias, ForwardJumper, Genome, Input, Neuron, RecurrentJumper, parse
-from eantlang.interpreter import evaluate_reference
+from eantlang.evaluation import evaluate_reference
 from eantlang.operators import (
     OPERATIONS,
     IdSource,

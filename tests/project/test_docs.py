@@ -30,7 +30,7 @@ def test_mkdocs_build_strict(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     api = (site / "api.html").read_text(encoding="utf-8")
-    for module in ("eantlang.model", "eantlang.interpreter", "eantlang.tasks.crawler",
+    for module in ("eantlang.model", "eantlang.evaluation", "eantlang.tasks.crawler",
                    "eantlang.evolution.engine", "eantlang.operators.structural"):  # fmt: skip
         assert f'id="{module}"' in api, module
     assert "evolve" in api and "CrawlerParams" in api

@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env
 
 import eantlang
 from eantlang.envs import ENV_ID, CrawlerEnv, render_frame
-from eantlang.interpreter import Network
+from eantlang.evaluation import Network
 from eantlang.tasks.crawler import CrawlerError, CrawlerParams, run_trial
 
 HANDMADE = eantlang.load("examples/crawler_handmade.eant")[0]
