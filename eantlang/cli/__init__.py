@@ -62,13 +62,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         # One line, as every error: the usage, not the whole help.
         usage = " ".join(parser.format_usage().split())
         return fail(CliError(f"eant: error: a command is required; {usage} (see 'eant --help')"))
+    from ._report import ProblemsShown, print_error
+
     try:
         return int(args.func(args))
+    except ProblemsShown:
+        return PROBLEMS
     except CliError as exc:
         return fail(exc)
     except (GenomeSyntaxError, GenomeValidationError) as exc:
-        for problem in exc.problems:
-            print(str(problem), file=sys.stderr)
+        print_error(exc)
         return PROBLEMS
     except EantError as exc:
         # Unreadable files, genomes not found, values that do not fit: the user's arguments.

@@ -98,7 +98,10 @@ def read_genomes(path: str) -> tuple[str, list[Genome]]:
     try:
         return text, loads(text, file=path)
     except GenomeSyntaxError as exc:
-        raise CliError(str(exc.problem), PROBLEMS) from None
+        from ..diagnostics import from_syntax_error
+        from ._report import report
+
+        report([from_syntax_error(exc, text)], text)
 
 
 def read_file(path: str) -> str:
@@ -119,16 +122,15 @@ def read_genome(path: str, name: str | None = None, *, valid: bool = True) -> Ge
 
     Problems of the genome are printed one per line and raise status 1.
     """
-    from ..validate import problems
+    from ..diagnostics import diagnose
+    from ._report import report
 
-    _, genomes = read_genomes(path)
+    text, genomes = read_genomes(path)
     genome = select_genome(genomes, name, path)
     if valid:
-        found = problems(genome)
+        found = diagnose(genome, text)
         if found:
-            for p in found[:-1]:
-                print(str(p), file=sys.stderr)
-            raise CliError(str(found[-1]), PROBLEMS)
+            report(found, text)
     return genome
 
 

@@ -1,16 +1,18 @@
 """``eant check FILE...``: parse and validate; every problem on stderr; exit 1 if any.
 
 The rules checked are those of the linear genome (seed paper, section 2, figure 5), as the
-contract ``shared/spec/genome-language.md`` states them.
+contract ``shared/spec/genome-language.md`` states them.  Problems are shown as
+:mod:`eantlang.diagnostics` builds them, in the format of ``--format`` (see ``_report``).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 
-from ..validate import problems
-from ._common import OK, PROBLEMS, CliError, eant_files, fail, read_genomes, select_genome
+from ..diagnostics import Diagnostic, check_text, diagnose
+from ..parser import select
+from ._common import OK, PROBLEMS, USAGE, CliError, eant_files, fail, read_file
+from ._report import add_format_option, dump_json, print_diagnostics, resolve
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,8 +21,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         "check",
         help="parse and validate genome files",
         description="Parse and validate genome files. Every problem is printed on stderr as "
-        "FILE:LINE:COL: error[CODE]: message. A directory stands for every .eant file in it. "
-        "Exit 0 when all is valid, 1 when any genome has problems, 2 for unreadable files.",
+        "FILE:LINE:COL: error[CODE]: message (on a terminal, or with --format full, followed "
+        "by the source line with a caret under the problem and a help line). A directory "
+        "stands for every .eant file in it. Exit 0 when all is valid, 1 when any genome has "
+        "problems, 2 for unreadable files.",
     )
     p.add_argument("files", nargs="+", metavar="FILE", help="genome files or directories")
     p.add_argument(
@@ -29,12 +33,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="check only the genome block called NAME (default: every genome of each file)",
     )
     p.add_argument("-v", "--verbose", action="store_true", help="also say which files are valid")
+    add_format_option(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Check every file named (directories: their ``.eant`` files); the exit status."""
     status = OK
+    how = resolve(getattr(args, "format", None))
+    collected: list[Diagnostic] = []
     for arg in args.files:
         try:
             paths = eant_files([arg])
@@ -42,26 +49,33 @@ def run(args: argparse.Namespace) -> int:
             status = max(status, fail(exc))
             continue
         for path in paths:
-            status = max(status, _check(path, args.genome, args.verbose))
+            st, found = _check(path, args.genome, args.verbose and how != "json", how)
+            collected.extend(found)
+            status = max(status, st)
+    if how == "json":
+        dump_json(collected)
     return status
 
 
-def _check(path: str, name: str | None, verbose: bool) -> int:
-    """Check one file; print its problems; return its exit status."""
+def _check(path: str, name: str | None, verbose: bool, how: str) -> tuple[int, list[Diagnostic]]:
+    """Check one file; print its problems (unless JSON); its exit status and diagnostics."""
     try:
-        _, genomes = read_genomes(path)
-        if name is not None:
-            genomes = [select_genome(genomes, name, path)]
+        text = read_file(path)
     except CliError as exc:
-        return fail(exc)
-    bad = False
-    for genome in genomes:
-        for problem in problems(genome):
-            print(str(problem), file=sys.stderr)
-            bad = True
-    if bad:
-        return PROBLEMS
+        return fail(exc), []
+    genomes, found = check_text(text, path)
+    if name is not None and genomes:
+        try:
+            chosen = select(genomes, name, file=path)
+        except LookupError as exc:
+            return fail(CliError(str(exc), USAGE)), []
+        found = diagnose(chosen, text)
+        genomes = [chosen]
+    if how != "json":
+        print_diagnostics(found, text, how)
+    if found:
+        return PROBLEMS, found
     if verbose:
         n = len(genomes)
         print(f"{path}: ok ({n} genome{'s' * (n != 1)})")
-    return OK
+    return OK, found

@@ -9,9 +9,11 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..diagnostics import Diagnostic, from_problem, from_syntax_error, word_end
 from ..errors import EantError, GenomeSyntaxError, GenomeValidationError
 from ..fmt import format_text
 from ._common import OK, PROBLEMS, USAGE, CliError, atomic_write, eant_files, fail, read_file
+from ._report import add_format_option, dump_json, print_diagnostics, resolve
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,12 +28,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("files", nargs="+", metavar="FILE", help="genome files or directories")
     p.add_argument("--check", action="store_true", help="exit 1 when a file is not canonical")
     p.add_argument("--write", action="store_true", help="rewrite files in place")
+    add_format_option(
+        p,
+        json_where="stderr, stdout being the text; a file not canonical is a "
+        "diagnostic of code 'format' there",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Format every file named (directories: their ``.eant`` files); the exit status."""
     status = OK
+    how = resolve(getattr(args, "format", None))
+    collected: list[Diagnostic] = []
     for arg in args.files:
         try:
             paths = eant_files([arg])
@@ -39,20 +48,28 @@ def run(args: argparse.Namespace) -> int:
             status = max(status, fail(exc))
             continue
         for path in paths:
-            status = max(status, _format(path, args.check, args.write))
+            status = max(status, _format(path, args.check, args.write, how, collected))
+    if how == "json":
+        dump_json(collected, sys.stderr)
     return status
 
 
-def _format(path: str, check: bool, write: bool) -> int:
-    """Format one file as asked; print errors; return its exit status."""
+def _format(path: str, check: bool, write: bool, how: str, collected: list[Diagnostic]) -> int:
+    """Format one file as asked; print errors (or collect them, for JSON); its exit status."""
     try:
         text = read_file(path)
         canonical = format_text(text, file=path)
     except CliError as exc:
         return fail(exc)
     except (GenomeSyntaxError, GenomeValidationError) as exc:
-        for problem in exc.problems:
-            print(str(problem), file=sys.stderr)
+        if isinstance(exc, GenomeSyntaxError):
+            found = [from_syntax_error(exc, text)]
+        else:
+            found = [from_problem(p, None, text) for p in exc.problems]
+        if how == "json":
+            collected.extend(found)
+        else:
+            print_diagnostics(found, text, how)
         return PROBLEMS
     except EantError as exc:  # pragma: no cover - parsed genomes always print
         print(f"{path}: {exc}".replace("\n", " "), file=sys.stderr)
@@ -61,7 +78,10 @@ def _format(path: str, check: bool, write: bool) -> int:
     changed = canonical != text
     if check and changed:
         hint = f" (run 'eant fmt --write {path}')" if path != "-" else ""
-        print(f"{path}: not in canonical form{hint}", file=sys.stderr)
+        if how == "json":
+            collected.append(_not_canonical(path, text, canonical, hint))
+        else:
+            print(f"{path}: not in canonical form{hint}", file=sys.stderr)
         status = PROBLEMS
     if write:
         if path == "-":
@@ -74,3 +94,25 @@ def _format(path: str, check: bool, write: bool) -> int:
     elif not check:
         sys.stdout.write(canonical)
     return status
+
+
+def _not_canonical(path: str, text: str, canonical: str, hint: str) -> Diagnostic:
+    """A diagnostic of code ``format`` at the first line that differs from the canonical text."""
+    have, want = text.split("\n"), canonical.split("\n")
+    line = next(
+        (k for k, (a, b) in enumerate(zip(have, want, strict=False), 1) if a != b),
+        min(len(have), len(want)),
+    )
+    src = have[line - 1] if line <= len(have) else ""
+    col = len(src) - len(src.lstrip()) + 1
+    end = word_end(have, line, col)
+    return Diagnostic(
+        "format",
+        f"not in canonical form{hint}",
+        path,
+        line,
+        col,
+        line,
+        end,
+        f"the canonical line is: {want[line - 1].strip()}" if line <= len(want) else None,
+    )

@@ -14,13 +14,14 @@ import sys
 
 import numpy as np
 
+from ..diagnostics import diagnose
 from ..errors import EantError
 from ..model import Genome
 from ..operators import OPERATIONS, IdSource, OperatorError, mutate_structure
 from ..parser import select
 from ..printer import dumps
-from ..validate import problems
 from ._common import OK, PROBLEMS, USAGE, CliError, nonnegative_int, read_genomes
+from ._report import report
 
 __all__ = ["read_selected", "register", "run", "seed_type"]
 
@@ -75,16 +76,14 @@ def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
 
     Problems of the genome are printed one per line and raise status 1.
     """
-    _, genomes = read_genomes(path)
+    text, genomes = read_genomes(path)
     try:
         genome = select(genomes, name, file=path)
     except EantError as exc:
         raise CliError(str(exc), USAGE) from None
-    found = problems(genome)
+    found = diagnose(genome, text)
     if found:
-        for problem in found[:-1]:
-            print(str(problem), file=sys.stderr)
-        raise CliError(str(found[-1]), PROBLEMS)
+        report(found, text)
     return genome, genomes
 
 

@@ -1,0 +1,111 @@
+"""How the command line shows diagnostics (:mod:`eantlang.diagnostics`): ``--format``.
+
+- ``short``: the contract's one line per problem, ``FILE:LINE:COL: error[CODE]: message``
+  (``shared/spec/cli.md``); the default when stderr is not a terminal (logs, pipes, tests).
+- ``full``: that line, then the source line with a caret under the span and a ``help:``
+  line where one helps; the default on a terminal.
+- ``json``: one JSON array of diagnostic objects (``file``, ``line``, ``col``, ``end``,
+  ``code``, ``severity``, ``message``, ``help``), for editors and CI.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from collections.abc import Iterable, Sequence
+from typing import NoReturn, TextIO
+
+from ..diagnostics import Diagnostic, from_problem, from_syntax_error
+from ..errors import GenomeSyntaxError, GenomeValidationError
+
+FORMATS = ("short", "full", "json")
+
+__all__ = [
+    "FORMATS",
+    "ProblemsShown",
+    "add_format_option",
+    "print_diagnostics",
+    "print_error",
+    "report",
+    "resolve",
+]
+
+
+class ProblemsShown(Exception):
+    """The problems of the user's file have been printed: ``eant`` exits with status 1."""
+
+
+def report(diagnostics: Sequence[Diagnostic], text: str | None) -> NoReturn:
+    """Print the diagnostics on stderr in the default format, then raise
+    :class:`ProblemsShown` (the command stops with status 1)."""
+    print_diagnostics(diagnostics, text, resolve(None))
+    raise ProblemsShown
+
+
+def add_format_option(parser: argparse.ArgumentParser, *, json_where: str = "stdout") -> None:
+    """Add ``--format short|full|json`` to a subcommand's parser."""
+    parser.add_argument(
+        "--format",
+        choices=FORMATS,
+        default=None,
+        help="how problems are shown: 'short' (one line each, the default when stderr is not "
+        "a terminal), 'full' (with the source line, a caret and help; the default on a "
+        f"terminal) or 'json' (one JSON array of diagnostics on {json_where})",
+    )
+
+
+def resolve(fmt: str | None, stream: TextIO | None = None) -> str:
+    """The format asked for, or the default for ``stream`` (stderr)."""
+    if fmt is not None:
+        return fmt
+    stream = stream if stream is not None else sys.stderr
+    try:
+        tty = stream.isatty()
+    except (AttributeError, ValueError):
+        tty = False
+    return "full" if tty and not os.environ.get("EANT_SHORT_DIAGNOSTICS") else "short"
+
+
+def print_diagnostics(
+    diagnostics: Sequence[Diagnostic], text: str | None, fmt: str, stream: TextIO | None = None
+) -> None:
+    """Print diagnostics in the text formats (``short`` or ``full``) on ``stream`` (stderr)."""
+    out = stream if stream is not None else sys.stderr
+    for d in diagnostics:
+        print(d.render(text) if fmt == "full" else str(d), file=out)
+
+
+def dump_json(diagnostics: Iterable[Diagnostic], stream: TextIO | None = None) -> None:
+    """Print the diagnostics as one JSON array (and a newline)."""
+    out = stream if stream is not None else sys.stdout
+    print(json.dumps([d.as_json() for d in diagnostics]), file=out)
+
+
+def from_error(exc: GenomeSyntaxError | GenomeValidationError) -> list[Diagnostic]:
+    """The diagnostics of an error raised by the library (no genome at hand: the text is
+    read back from the problem's file, when there is one, for the span and the excerpt)."""
+    if isinstance(exc, GenomeSyntaxError):
+        return [from_syntax_error(exc, _text_of(exc.file))]
+    return [from_problem(p, None, _text_of(p.file)) for p in exc.problems]
+
+
+def print_error(exc: GenomeSyntaxError | GenomeValidationError, fmt: str | None = None) -> None:
+    """Print a library error's problems on stderr in the default (or given) text format."""
+    how = resolve(fmt)
+    texts: dict[str | None, str | None] = {}
+    for d in from_error(exc):
+        if how == "full" and d.file not in texts:
+            texts[d.file] = _text_of(d.file)
+        print(d.render(texts[d.file]) if how == "full" else str(d), file=sys.stderr)
+
+
+def _text_of(path: str | None) -> str | None:
+    if not path or path == "-":
+        return None
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return fh.read()
+    except (OSError, UnicodeDecodeError):
+        return None
