@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 __all__ = [
+    "ConfigurationError",
     "EantError",
     "FileError",
     "GenomeSyntaxError",
@@ -145,6 +146,11 @@ def _caret(text: str, line: int, column: int) -> str:
     # one space, so the caret stays under the column reported.
     src = "".join(" " if ch.isspace() or not ch.isprintable() else ch for ch in src)
     return f"    {src}\n    {' ' * max(column - 1, 0)}^"
+
+
+class ConfigurationError(EantError, RuntimeError):
+    """eantlang itself cannot work here: a missing or broken dependency, a grammar the parser
+    generator rejects.  Never a problem of the user's file (the CLI reports it with exit 2)."""
 
 
 class FileError(EantError, OSError):

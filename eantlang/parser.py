@@ -23,7 +23,7 @@ from importlib import resources
 from lark import Lark, Token, Tree
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
-from .errors import FileError, GenomeSyntaxError, SelectionError
+from .errors import ConfigurationError, FileError, GenomeSyntaxError, SelectionError
 from .model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper, SourceMap
 
 __all__ = ["grammar_text", "lark_parser", "load", "loads", "parse", "read_text", "select"]
@@ -36,7 +36,21 @@ def grammar_text() -> str:
 
 @functools.cache
 def lark_parser() -> Lark:
-    """The Lark parser (built once, on first use)."""
+    """The Lark parser (built once, on first use).
+
+    A failure to build it (lark without interegular, which ``strict=True`` needs) is a
+    :class:`~eantlang.errors.ConfigurationError` of the installation, not of any text.
+    """
+    try:
+        return _build_lark()
+    except LarkError as exc:
+        raise ConfigurationError(
+            f"cannot build the genome parser: {str(exc).splitlines()[0]} "
+            "(reinstall eantlang with its dependencies)"
+        ) from None
+
+
+def _build_lark() -> Lark:
     return Lark(
         grammar_text(),
         parser="lalr",
@@ -61,8 +75,9 @@ def loads(text: str, *, file: str | None = None) -> list[Genome]:
         raise TypeError(f"loads: expected str but got text={text!r:.60}")
     if text.startswith("\ufeff"):
         text = text[1:]
+    parser = lark_parser()  # outside the try: a broken installation is not a syntax error
     try:
-        tree = lark_parser().parse(text)
+        tree = parser.parse(text)
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text, file) from None
     except LarkError as exc:  # pragma: no cover - any other Lark failure is still a syntax error

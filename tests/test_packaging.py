@@ -2,11 +2,12 @@
 installs into a fresh virtual environment outside the checkout, and ``eant check`` runs
 there without the source tree (issue 2, "Packaging").
 
-The fresh environment gets the wheel with ``--no-deps --no-index`` (offline, seconds); its
-dependencies (lark, numpy, ...) come from this interpreter's site-packages through a
-``.pth`` line.  Such a line only extends ``sys.path``: the ``.pth`` files in that directory,
-among them the editable install of the checkout, are not run, so ``eantlang`` can only be
-imported from the wheel.
+The fresh environment gets the wheel *with its dependencies*, resolved by pip from the
+declared requirements (its cache and the package index), exactly as a user's ``pip install``
+would: nothing is borrowed from the test environment, so a dependency missing from
+pyproject.toml fails here (issue 12: lark's strict mode needs interegular).  It takes about
+20 s; ``.ci/run`` also runs the README's plain install (no extras) with the everyday
+commands in it.
 """
 
 import importlib.util
@@ -14,7 +15,6 @@ import os
 import shutil
 import subprocess
 import sys
-import sysconfig
 import venv
 import zipfile
 from importlib.metadata import PackageNotFoundError, version
@@ -91,11 +91,7 @@ def test_installed_wheel_runs_eant_check_outside_the_checkout(wheel, tmp_path):
     venv.create(env_dir, with_pip=False, clear=True)
     bindir = env_dir / ("Scripts" if os.name == "nt" else "bin")
     python = bindir / ("python.exe" if os.name == "nt" else "python")
-    inner_site = Path(
-        sh(
-            python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])", cwd=tmp_path
-        ).stdout.strip()
-    )
+    # The wheel and its declared dependencies, nothing else (no extras).
     result = sh(
         sys.executable,
         "-m",
@@ -103,15 +99,12 @@ def test_installed_wheel_runs_eant_check_outside_the_checkout(wheel, tmp_path):
         "--python",
         python,
         "install",
-        "--no-deps",
-        "--no-index",
         "-q",
         wheel,
         cwd=tmp_path,
+        timeout=900,
     )
     assert result.returncode == 0, result.stderr[-2000:]
-    outer_site = sysconfig.get_paths()["purelib"]
-    (inner_site / "outer-dependencies.pth").write_text(outer_site + "\n")
 
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
     work = tmp_path / "elsewhere"
@@ -134,3 +127,14 @@ def test_installed_wheel_runs_eant_check_outside_the_checkout(wheel, tmp_path):
     )
     version = sh(eant, "--version", cwd=work, env=env)
     assert version.returncode == 0 and version.stdout.startswith("eant ")
+    for argv in (
+        ("fmt", "--check", "fig5.eant"),
+        ("eval", "fig5.eant", "--inputs", "[[1, 2]]"),
+        ("draw", "fig5.eant", "--dot"),
+        ("mutate", "fig5.eant", "--seed", "1"),
+    ):
+        r = sh(eant, *argv, cwd=work, env=env)
+        assert r.returncode == 0, (argv, r.stderr)
+    # Nothing but the wheel's own requirements is installed: no test tools.
+    missing = sh(python, "-c", "import pytest", cwd=work, env=env)
+    assert missing.returncode != 0

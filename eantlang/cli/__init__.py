@@ -18,7 +18,7 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from ..errors import EantError, GenomeSyntaxError, GenomeValidationError
+from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
 from ._common import OK, PROBLEMS, USAGE, CliError, OneLineParser, fail
 
 __all__ = ["main"]
@@ -66,6 +66,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args))
     except CliError as exc:
         return fail(exc)
+    except ConfigurationError as exc:
+        # eantlang's installation, not the user's input: never reported at a file's 1:1.
+        return fail(CliError(f"eant {args.command}: configuration error: {exc}", USAGE))
     except (GenomeSyntaxError, GenomeValidationError) as exc:
         for problem in exc.problems:
             print(str(problem), file=sys.stderr)
@@ -91,7 +94,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             "(set EANT_DEBUG=1 for the traceback)".replace("\n", " "),
             file=sys.stderr,
         )
-        return PROBLEMS
+        # eantlang's own failure, never a problem of the user's input (exit 1).
+        return USAGE
 
 
 def run() -> None:  # pragma: no cover - the console script

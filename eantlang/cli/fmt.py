@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..errors import EantError, GenomeSyntaxError, GenomeValidationError
+from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
 from ..fmt import format_text
 from ._common import OK, PROBLEMS, USAGE, CliError, atomic_write, eant_files, fail, read_file
 
@@ -54,6 +54,8 @@ def _format(path: str, check: bool, write: bool) -> int:
         for problem in exc.problems:
             print(str(problem), file=sys.stderr)
         return PROBLEMS
+    except ConfigurationError:
+        raise  # eantlang's installation, reported by main() with exit 2
     except EantError as exc:  # pragma: no cover - parsed genomes always print
         print(f"{path}: {exc}".replace("\n", " "), file=sys.stderr)
         return PROBLEMS

@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import EantError
+from ..errors import ConfigurationError, EantError
 from ..model import Bias, Genome, Neuron
 from ..tasks.base import Task
 from .checkpoint import (
@@ -253,6 +253,8 @@ class _State:
                         int(row[5]),
                     )
                 )
+        except ConfigurationError:
+            raise  # a broken installation, not a corrupt checkpoint
         except (KeyError, TypeError, ValueError, EantError) as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise CheckpointError(f"{where}: corrupt checkpoint ({first})") from None
@@ -351,6 +353,8 @@ def resume(
 
         try:
             task = make_task(settings["task"], **settings["task_options"])
+        except ConfigurationError:
+            raise
         except EantError as exc:
             raise CheckpointError(f"{where}: cannot rebuild the task: {exc}") from None
     elif task.name != settings["task"]:
