@@ -13,7 +13,7 @@ import pytest
 from eantlang.cli import main
 from eantlang.parser import lark_parser
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 FIG5 = str(ROOT / "examples" / "fig5.eant")
 
 # interegular made unimportable, as on an installation without it.
