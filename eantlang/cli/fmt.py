@@ -10,7 +10,7 @@ import argparse
 import sys
 
 from ..diagnostics import Diagnostic, from_problem, from_syntax_error, word_end
-from ..errors import EantError, GenomeSyntaxError, GenomeValidationError
+from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
 from ..fmt import format_text
 from ._common import OK, PROBLEMS, USAGE, CliError, atomic_write, eant_files, fail, read_file
 from ._report import add_format_option, dump_json, print_diagnostics, resolve
@@ -71,6 +71,8 @@ def _format(path: str, check: bool, write: bool, how: str, collected: list[Diagn
         else:
             print_diagnostics(found, text, how)
         return PROBLEMS
+    except ConfigurationError:
+        raise  # eantlang's installation, reported by main() with exit 2
     except EantError as exc:  # pragma: no cover - parsed genomes always print
         print(f"{path}: {exc}".replace("\n", " "), file=sys.stderr)
         return PROBLEMS
