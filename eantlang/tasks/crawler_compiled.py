@@ -1,0 +1,181 @@
+"""The crawler's physics compiled: whole trials of many controllers in one call.
+
+The same contract as the numpy step of :mod:`eantlang.tasks.crawler` (``shared/spec/
+crawler.md``), written as one loop compiled by numba: every (genome, weight vector) pair of
+a batch — all the structures and weight vectors of an ES generation — runs its full trial
+of N steps inside one call, the networks evaluated by :func:`eantlang.evaluation.kernel.
+forward`.  No Python runs per step; trajectories are recorded only on request.
+
+Agreement with :func:`~eantlang.tasks.crawler.run_population` (the numpy backend): the same
+operations in the same order — ``radians`` as ``θ · (π/180)``, ``sin``/``cos`` of the C
+library (which numpy also calls here: measured identical on this machine), the arm vector
+of the pose a move starts from and ends in, ``clip`` as numpy's ``min(max(x, lo), hi)``,
+the fitness as numpy's mean of the rewards — so a trial gives the same bits as on the
+numpy backend wherever the network does (see :mod:`eantlang.evaluation.kernel`: ``linear``
+and ``relu`` networks exactly, ``sigmoid``/``tanh``/``gauss`` to the last bit of
+``exp``/``tanh``, which can then grow as any rounding difference does through 50 steps
+of a chaotic-free but discontinuous physics: the touch sensor switches at a threshold).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numba import njit
+
+from ..evaluation.kernel import KernelError, Packed, flat_weights, forward, pack
+from ..model import Genome
+from .crawler import INPUTS, TOUCH_TOLERANCE, CrawlerError, CrawlerParams, Trial
+
+__all__ = ["run_batch"]
+
+
+def _physics(params: CrawlerParams) -> np.ndarray:
+    (lo1, hi1), (lo2, hi2) = params.theta1_range, params.theta2_range
+    return np.array(
+        [
+            params.l1,
+            params.l2,
+            params.H,
+            lo1,
+            hi1,
+            lo2,
+            hi2,
+            params.theta0[0],
+            params.theta0[1],
+            params.delta_max,
+            params.H - TOUCH_TOLERANCE,
+        ]
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def _trials(k, pair_genome, pair_offset, weights, p, steps, rewards, record, rec):
+    """Each pair's trial: rewards (pairs, steps); with ``record``, ``rec`` (5, pairs,
+    steps + 1) receives θ1, θ2, x0, y0 and touch at t = 0..N."""
+    l1, l2, h, lo1, hi1, lo2, hi2, th1, th2, dmax, ground = (
+        p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10],
+    )  # fmt: skip
+    rad = math.pi / 180.0
+    span1 = hi1 - lo1
+    span2 = hi2 - lo2
+    values = np.empty(k.max_neurons)
+    state = np.empty(k.max_recurrent)
+    x = np.empty(3)
+    out = np.empty(max(k.max_outputs, 2))
+    for b in range(len(pair_genome)):
+        g = pair_genome[b]
+        w = weights[pair_offset[b] : pair_offset[b] + k.genes[g]]
+        state[:] = 0.0
+        t1 = th1
+        t2 = th2
+        x0 = 0.0
+        y0 = h
+        a1 = t1 * rad
+        a2 = t2 * rad
+        dx = l1 * math.sin(a1) + l2 * math.sin(a2)
+        dy = l1 * math.cos(a1) - l2 * math.cos(a2)
+        for t in range(steps + 1):
+            touch = -dy >= ground
+            if record:
+                rec[0, b, t] = t1
+                rec[1, b, t] = t2
+                rec[2, b, t] = x0
+                rec[3, b, t] = y0
+                rec[4, b, t] = 1.0 if touch else 0.0
+            if t == steps:
+                break
+            x[0] = (t1 - lo1) / span1
+            x[1] = (t2 - lo2) / span2
+            x[2] = 1.0 if touch else 0.0
+            forward(k, g, w, x, state, values, out)
+            # δ = δmax · clip(o, −1, 1), NaN as 0 (numpy's nan_to_num, then clip).
+            o = out[0]
+            c1 = 0.0 if o != o else (1.0 if o > 1.0 else (-1.0 if o < -1.0 else o))
+            o = out[1]
+            c2 = 0.0 if o != o else (1.0 if o > 1.0 else (-1.0 if o < -1.0 else o))
+            n1 = t1 + dmax * c1
+            n2 = t2 + dmax * c2
+            # numpy's clip: max (a > b ? a : b), then min (a < b ? a : b).
+            n1 = n1 if n1 > lo1 else lo1
+            n1 = n1 if n1 < hi1 else hi1
+            n2 = n2 if n2 > lo2 else lo2
+            n2 = n2 if n2 < hi2 else hi2
+            a1 = n1 * rad
+            a2 = n2 * rad
+            ndx = l1 * math.sin(a1) + l2 * math.sin(a2)
+            ndy = l1 * math.cos(a1) - l2 * math.cos(a2)
+            if touch:
+                nx0 = x0 + dx - ndx
+                rewards[b, t] = nx0 - x0
+                x0 = nx0
+                y0 = -ndy if -ndy > h else h
+            else:
+                rewards[b, t] = x0 - x0
+            t1 = n1
+            t2 = n2
+            dx = ndx
+            dy = ndy
+
+
+def _check(genomes: Sequence[Genome]) -> None:
+    for genome in genomes:
+        if genome.n_outputs != 2:
+            what = f"genome {genome.name!r}" if genome.name else "the genome"
+            raise CrawlerError(
+                f"crawler: {what} has {genome.n_outputs} output neurons; the crawler needs "
+                "exactly 2 (one joint change per joint)"
+            )
+
+
+def run_batch(
+    genomes: Sequence[Genome],
+    weights_list: Sequence[np.ndarray],
+    params: CrawlerParams | None = None,
+    *,
+    trajectories: bool = False,
+) -> np.ndarray | tuple[np.ndarray, Trial]:
+    """The fitness of every (genome, weight row) pair: ``weights_list[i]`` holds the rows
+    (P_i, len(genomes[i])) to try with genome i; the result has one fitness per pair,
+    genome 0's rows first.  One compiled call runs all the trials.
+
+    With ``trajectories=True``, returns ``(fitness, trials)``, the batched :class:`Trial`
+    of all pairs.  Each pair gives what :func:`~eantlang.tasks.crawler.run_population` of
+    its genome gives for its row (see the module documentation for the last bits).
+    """
+    packed = _pack(genomes)
+    if params is None:
+        params = CrawlerParams()
+    pair_genome, pair_offset, flat = flat_weights(packed, weights_list)
+    return _run(packed, pair_genome, pair_offset, flat, params, trajectories)
+
+
+def _pack(genomes: Sequence[Genome]) -> Packed:
+    try:
+        packed = pack(genomes, INPUTS)
+    except KernelError as exc:  # an input name the crawler does not have
+        raise CrawlerError(str(exc).replace("kernel:", "crawler:", 1)) from None
+    _check(genomes)
+    return packed
+
+
+def _run(
+    packed: Packed,
+    pair_genome: np.ndarray,
+    pair_offset: np.ndarray,
+    flat: np.ndarray,
+    params: CrawlerParams,
+    trajectories: bool,
+) -> np.ndarray | tuple[np.ndarray, Trial]:
+    n = params.steps
+    b = len(pair_genome)
+    rewards = np.empty((b, n))
+    rec = np.empty((5, b, n + 1) if trajectories else (5, 0, 0))
+    _trials(packed, pair_genome, pair_offset, flat, _physics(params), n, rewards, trajectories, rec)
+    fitness = rewards.mean(axis=1)  # numpy's pairwise sum, as run_policy
+    if not trajectories:
+        return fitness
+    trial = Trial(fitness, rec[0], rec[1], rec[4].astype(np.int8), rec[2], rec[3])
+    return fitness, trial
