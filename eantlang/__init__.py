@@ -92,7 +92,17 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
 
-__version__ = "0.1.0"
+def _version() -> str:
+    # One source of truth: pyproject.toml's version, as installed.
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("eantlang")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "0+unknown"
+
+
+__version__ = _version()
 
 __all__ = [
     "ACTIVATIONS",

@@ -1,21 +1,25 @@
-"""A live progress bar for a run (rich): interactions, best fitness, structures, time.
+"""Progress of a run: interactions, best fitness, structures, time.
 
-The bar advances by interactions (trials) towards the budget, as the paper counts progress
-(seed paper section 3).  It shows only on a terminal: :func:`progress_bar` gives a silent
-callback when asked to be quiet or when stderr is not a terminal.
+Progress is counted in interactions (trials) towards the budget, as the paper counts it
+(seed paper section 3).  On a terminal it is a live rich bar; elsewhere (CI logs, ``nohup``,
+a pipe) one plain log line every few seconds; nothing when asked to be quiet.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TextIO
 
 from .engine import GenerationRecord
 
-__all__ = ["progress_bar"]
+__all__ = ["progress_bar", "progress_lines"]
+
+#: Seconds between two plain log lines when stderr is not a terminal.
+LOG_INTERVAL = 5.0
 
 
 @contextmanager
@@ -27,14 +31,18 @@ def progress_bar(
     start: int = 0,
     stream: TextIO | None = None,
 ) -> Iterator[Callable[[GenerationRecord], Any]]:
-    """A context giving a callback for :func:`eantlang.evolve` that updates a rich bar.
+    """A context giving a callback for :func:`eantlang.evolve` that shows progress.
 
-    Quiet (the callback does nothing) when ``quiet`` or when ``stream`` (default stderr)
-    is not a terminal.  ``start`` is the interactions already spent (a resumed run).
+    A rich bar when ``stream`` (default stderr) is a terminal, plain log lines
+    (:func:`progress_lines`) when it is not, nothing when ``quiet``.  ``start`` is the
+    interactions already spent (a resumed run).
     """
     stream = sys.stderr if stream is None else stream
-    if quiet or not stream.isatty():
+    if quiet:
         yield lambda record: None
+        return
+    if not stream.isatty():
+        yield progress_lines(budget, label=label, stream=stream)
         return
     from rich.console import Console
     from rich.progress import (
@@ -67,3 +75,39 @@ def progress_bar(
             )
 
         yield update
+
+
+def progress_lines(
+    budget: int,
+    *,
+    label: str = "evolving",
+    stream: TextIO | None = None,
+    interval: float = LOG_INTERVAL,
+    clock: Callable[[], float] = time.monotonic,
+) -> Callable[[GenerationRecord], None]:
+    """A callback writing one plain line to ``stream`` at most every ``interval`` seconds::
+
+        crawler: 1,200/5,000 interactions (24%), best 1.234, 5 structures, 10 s
+
+    For logs that are not a terminal: no control characters, one line per report, flushed.
+    """
+    stream = sys.stderr if stream is None else stream
+    began = clock()
+    last = began
+
+    def report(record: GenerationRecord) -> None:
+        nonlocal last
+        now = clock()
+        if now - last < interval:
+            return
+        last = now
+        done = min(record.interactions, budget)
+        best = "-" if math.isnan(record.best_fitness) else f"{record.best_fitness:.4g}"
+        print(
+            f"{label}: {done:,}/{budget:,} interactions ({100 * done // max(budget, 1)}%), "
+            f"best {best}, {record.structures} structures, {now - began:.0f} s",
+            file=stream,
+            flush=True,
+        )
+
+    return report

@@ -5,7 +5,8 @@
   (``shared/spec/cli.md``), written last: its presence marks a complete set of results;
 - ``history.csv``: one row per exploration generation — interactions so far, best fitness,
   number of structures, their mean size (genes), the size of the best;
-- ``fitness.png``: the best fitness against interactions (matplotlib, Agg);
+- ``fitness.png``: the best fitness (in the task's unit) against interactions, with the
+  task's target as a dashed line (matplotlib, Agg);
 - ``best.svg``: the drawing of the best network (:func:`eantlang.draw.topology`); skipped
   with a warning when graphviz's ``dot`` is missing;
 - ``waveforms.png`` for the crawler: figure 9(c), the joint angles and touch sensor of the
@@ -21,6 +22,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 import warnings
 from collections.abc import Sequence
@@ -33,7 +35,7 @@ if TYPE_CHECKING:
     from ..tasks.base import Task
     from .engine import GenerationRecord, Result
 
-__all__ = ["plot_fitness", "write_history", "write_results"]
+__all__ = ["FITNESS_UNITS", "fitness_unit", "plot_fitness", "write_history", "write_results"]
 
 
 def write_history(path: str | os.PathLike[str], history: Sequence[GenerationRecord]) -> None:
@@ -48,10 +50,37 @@ def write_history(path: str | os.PathLike[str], history: Sequence[GenerationReco
     atomic_write(path, buf.getvalue())
 
 
+#: What the fitness measures, per task name (prefix ``gym:`` for every Gymnasium task).
+FITNESS_UNITS = {
+    "crawler": "average velocity, cm per step",
+    "xor": "4 − sum of squared errors",
+    "gym:": "return per episode",
+}
+
+
+def fitness_unit(task: Task) -> str | None:
+    """The unit of ``task``'s fitness: its ``fitness_unit`` attribute, else by its name."""
+    unit = getattr(task, "fitness_unit", None)
+    if unit is None:
+        name = task.name
+        unit = FITNESS_UNITS.get("gym:" if name.startswith("gym:") else name)
+    return unit
+
+
 def plot_fitness(
-    history: Sequence[GenerationRecord], path: str | os.PathLike[str], *, title: str = ""
+    history: Sequence[GenerationRecord],
+    path: str | os.PathLike[str],
+    *,
+    title: str = "",
+    target: float | None = None,
+    unit: str | None = None,
 ) -> None:
-    """Plot the best fitness against interactions into ``path`` (format from extension)."""
+    """Plot the best fitness against interactions into ``path`` (format from extension).
+
+    ``target``: the fitness that solves the task, drawn as a dashed line (a task's
+    ``fitness_target``, else its ``target``); ``unit``: what the fitness measures, in the y
+    label (:func:`fitness_unit`).
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -61,9 +90,12 @@ def plot_fitness(
     y = [r.best_fitness for r in history]
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     try:
-        ax.step(x, y, where="post", marker="o", ms=3)
+        ax.step(x, y, where="post", marker="o", ms=3, label="best fitness")
+        if target is not None and math.isfinite(target):
+            ax.axhline(target, color="tab:red", ls="--", lw=1, label=f"target {target:.4g}")
+            ax.legend(loc="best")
         ax.set_xlabel("interactions (trials)")
-        ax.set_ylabel("best fitness")
+        ax.set_ylabel(f"best fitness ({unit})" if unit else "best fitness")
         ax.set_title(title or "EANT: best fitness")
         ax.grid(True, alpha=0.3)
         tmp = Path(path).with_name(f".{Path(path).name}.tmp{Path(path).suffix}")
@@ -82,7 +114,13 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
     skipped: list[str] = []
     atomic_write(out / "best.eant", dumps([result.best]))
     write_history(out / "history.csv", result.history)
-    plot_fitness(result.history, out / "fitness.png", title=f"EANT on {result.task}")
+    plot_fitness(
+        result.history,
+        out / "fitness.png",
+        title=f"EANT on {result.task}",
+        target=getattr(task, "fitness_target", getattr(task, "target", None)),
+        unit=fitness_unit(task),
+    )
     try:
         from ..draw import topology
 

@@ -48,6 +48,8 @@ class XorTask:
     initial_bias = True
     #: The fitness of a perfect network (solving needs only the right side of 0.5).
     target = 4.0
+    #: No fitness solves XOR (the four answers' sides of 0.5 do): no target line in plots.
+    fitness_target = None
 
     @property
     def options(self) -> dict[str, object]:

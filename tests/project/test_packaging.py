@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-SOURCES = ("pyproject.toml", "README.md", "eantlang", "grammar")
+SOURCES = ("pyproject.toml", "README.md", "LICENSE", "eantlang", "grammar")
 
 
 def _can_build_offline() -> bool:
@@ -74,6 +74,8 @@ def test_wheel_ships_the_grammar_and_every_subpackage(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     assert "eantlang/grammar/eant.lark" in names
     assert "eantlang/cli/check.py" in names
+    assert {"eantlang/py.typed", "eantlang/__main__.py"} <= names
+    assert any(n.endswith(".dist-info/licenses/LICENSE") or n.endswith("/LICENSE") for n in names)
     source_packages = {
         p.parent.relative_to(ROOT).as_posix()
         for p in (ROOT / "eantlang").rglob("__init__.py")

@@ -1,0 +1,5 @@
+"""``python -m eantlang``: the same as the ``eant`` command (:mod:`eantlang.cli`)."""
+
+from .cli import run
+
+run()
