@@ -50,7 +50,7 @@ def test_a_missing_dependency_is_a_configuration_error_exit_2(argv):
 def test_an_internal_error_is_exit_2_and_one_line(capsys, monkeypatch):
     import eantlang.cli.check as check
 
-    def boom(_path, _name, _verbose):
+    def boom(*_args):
         raise RuntimeError("unexpected")
 
     monkeypatch.delenv("EANT_DEBUG", raising=False)
