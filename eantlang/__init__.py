@@ -36,9 +36,23 @@ from .model import (
     SourceMap,
     Structure,
 )
+from .model import install_hook as _install_hook
 from .parser import load, loads, parse, select
 from .printer import dumps
 from .validate import problems, validate
+
+
+def _repr_svg(genome: Genome) -> str | None:
+    try:
+        from .draw import repr_svg
+    except ImportError:  # pragma: no cover - graphviz (the Python package) missing
+        return None
+    return repr_svg(genome)
+
+
+# The model imports nothing above it; the notebook drawing of a genome is installed here
+# (the printer and the validator install str(genome) and Genome.is_valid themselves).
+_install_hook("svg", _repr_svg)
 
 if TYPE_CHECKING:  # the lazy names, for type checkers and editors
     from .evaluation import Network, evaluate_reference

@@ -227,18 +227,6 @@ def _did_you_mean(
     return f"did you mean {spell(close[0])}?" if close else None
 
 
-def _label(gene: object) -> str:
-    if type(gene) is Neuron:
-        return f"N{gene.id}/{gene.arity}"
-    if type(gene) is Input:
-        return f"I{gene.name}"
-    if type(gene) is ForwardJumper:
-        return f"JF{gene.source}"
-    if type(gene) is RecurrentJumper:
-        return f"JR{gene.source}"
-    return "B"
-
-
 def _respell(gene: Neuron, arity: int) -> str:
     text = f"N{gene.id}/{arity}"
     if gene.activation is not None:
@@ -277,7 +265,7 @@ def _help(problem: Problem, genome: Genome) -> str | None:
         have = len(s.children[i])
         if have and i == max(s.incomplete):
             return (
-                f"{_label(gene)} gets {have} input{'s' * (have != 1)} before the genome ends: "
+                f"{gene.signature} gets {have} input{'s' * (have != 1)} before the genome ends: "
                 f"write `{_respell(gene, have)}`, or add the missing "
                 f"input{'s' * (gene.arity - have > 1)}"
             )
@@ -326,7 +314,7 @@ def _orphan_help(genome: Genome, i: int) -> str:
         k += 1
     neuron = genes[culprit]
     return (
-        f"{_label(neuron)} is complete before this gene; if it should read "
+        f"{neuron.signature} is complete before this gene; if it should read "
         f"{'it' if k == 1 else f'these {k} genes'}, write `{_respell(neuron, neuron.arity + k)}`"
     )
 
@@ -367,13 +355,13 @@ def _outputs_culprit(genome: Genome) -> tuple[int | None, str | None]:
                 parent = genes[p]
                 k = s.children[p].index(c) + 1
                 fix = (
-                    f"; if {_label(gene)} starts an output of its own, write "
+                    f"; if {gene.signature} starts an output of its own, write "
                     f"`{_respell(parent, k - 1)}`"
                     if k == len(s.children[p]) and k > 1
                     else ""
                 )
                 return p, (
-                    f"{_label(parent)} takes {_label(gene)} (line {src.lines[c]}) as its "
+                    f"{parent.signature} takes {gene.signature} (line {src.lines[c]}) as its "
                     f"input {k} of {parent.arity}{fix}"
                 )
         return None, _outputs_listing(genome)
@@ -385,7 +373,7 @@ def _outputs_culprit(genome: Genome) -> tuple[int | None, str | None]:
             if not first_on_line(o):
                 neuron = genes[before]
                 return before, (
-                    f"{_label(neuron)} is complete before {_label(genes[o])} on the same line, "
+                    f"{neuron.signature} is complete before {genes[o].signature} on the same line, "
                     f"which so starts output {k + 1}; if it is an input of "
                     f"N{neuron.id}, write `{_respell(neuron, neuron.arity + 1)}`"
                 )

@@ -31,7 +31,7 @@ from collections.abc import Callable
 import graphviz
 
 from .errors import EantError
-from .graph import gene_label, to_networkx, to_tree
+from .graph import to_networkx, to_tree
 from .model import Genome, Neuron
 from .validate import problems
 
@@ -304,7 +304,7 @@ def linear(genome: Genome) -> graphviz.Digraph:
     rows: list[str] = []
     cells: list[str] = []
     for i, gene in enumerate(genes):
-        label = f"<B>{_esc(gene_label(gene))}</B>"
+        label = f"<B>{_esc(gene.label)}</B>"
         if type(gene) is Neuron and gene.activation is not None:
             label += f'<FONT POINT-SIZE="8">:{_esc(gene.activation)}</FONT>'
         cells.append(

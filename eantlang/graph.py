@@ -48,6 +48,7 @@ depth of the genome, so a chain of 100,000 neurons converts like any other genom
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from itertools import pairwise
 from numbers import Integral, Real
 from typing import Any
@@ -62,22 +63,11 @@ __all__ = [
     "GraphError",
     "bias_key",
     "from_networkx",
-    "gene_label",
     "input_key",
     "neuron_key",
     "to_networkx",
     "to_tree",
 ]
-
-#: The ``kind`` of an edge for each kind of gene that reads something.
-_EDGE_KIND: dict[type, str] = {
-    Neuron: "link",
-    Input: "link",
-    Bias: "link",
-    ForwardJumper: "forward",
-    RecurrentJumper: "recurrent",
-}
-
 
 class GraphError(EantError, ValueError):
     """A networkx graph encodes no genome: a missing or wrong attribute, an edge that cannot
@@ -99,18 +89,15 @@ def bias_key(position: int) -> str:
     return f"B@{position}"
 
 
-def gene_label(gene: Gene) -> str:
-    """A short label of a gene without its weight: ``N2``, ``Ix``, ``B``, ``JF3``, ``JR0``."""
-    kind = type(gene)
-    if kind is Neuron:
-        return f"N{gene.id}"
-    if kind is Input:
-        return f"I{gene.name}"
-    if kind is Bias:
-        return "B"
-    if kind is ForwardJumper:
-        return f"JF{gene.source}"
-    return f"JR{gene.source}"
+#: For each kind of gene: the ``kind`` of its edge, and the key of the node that the edge
+#: comes from, as a function of the gene and its index.
+_EDGE: dict[type, tuple[str, Callable[[Any, int], str]]] = {
+    Neuron: ("link", lambda g, i: neuron_key(g.id)),
+    Input: ("link", lambda g, i: input_key(g.name)),
+    Bias: ("link", lambda g, i: bias_key(i)),
+    ForwardJumper: ("forward", lambda g, i: neuron_key(g.source)),
+    RecurrentJumper: ("recurrent", lambda g, i: neuron_key(g.source)),
+}
 
 
 def _check_genome(genome: Genome, where: str) -> Genome:
@@ -157,22 +144,14 @@ def to_networkx(genome: Genome) -> nx.MultiDiGraph:
         p = s.parent[i]
         if p is None:
             continue  # an output neuron: its weight lives on its node
-        kind = type(gene)
-        if kind is Neuron:
-            source = neuron_key(gene.id)
-        elif kind is Input:
-            source = input_key(gene.name)
-        elif kind is Bias:
-            source = bias_key(i)
-        else:
-            source = neuron_key(gene.source)
+        kind, source = _EDGE[type(gene)]
         graph.add_edge(
-            source,
+            source(gene, i),
             neuron_key(genes[p].id),  # type: ignore[union-attr]
             key=i,
             weight=gene.weight,
             position=i,
-            kind=_EDGE_KIND[kind],
+            kind=kind,
         )
     return graph
 
@@ -193,7 +172,7 @@ def to_tree(genome: Genome) -> nx.DiGraph:
     for i, gene in enumerate(genome.genes):
         tree.add_node(
             i,
-            label=gene_label(gene),
+            label=gene.label,
             kind=gene.kind,
             weight=gene.weight,
             value=gene.value,

@@ -8,16 +8,25 @@ derives that structure once, with an explicit stack (no recursion, so a chain of
 neurons is fine), and the genome caches it.
 
 Genes and genomes are frozen, slotted dataclasses.  Source positions (for error messages)
-ride along in :class:`SourceMap`, which takes no part in equality.
+ride along in :class:`SourceMap`, which takes no part in equality.  Each gene class spells
+itself: :meth:`Neuron.text` is its canonical text (``N2/4=0.2``), :attr:`Neuron.label` its
+short name (``N2``), :attr:`Neuron.signature` the name with its arity (``N2/4``): the
+printer, the graphs and drawings, the validator's and the diagnostics' messages use them.
+
+The model imports nothing above :mod:`eantlang.errors`: ``str(genome)``,
+:attr:`Genome.is_valid` and the notebook drawing call hooks that the printer, the
+validator and the facade install (:func:`install_hook`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+import math
+import re
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, Self
 
-from .errors import EantError
+from .errors import EantError, PrintError
 
 
 class ModelError(EantError, ValueError):
@@ -39,6 +48,8 @@ __all__ = [
     "RecurrentJumper",
     "SourceMap",
     "Structure",
+    "install_hook",
+    "name_text",
 ]
 
 #: The activation functions of the language, by name (the contract's list, in its order).
@@ -60,6 +71,43 @@ def _check_weight(owner: str, gene: object, value: object) -> None:
 def _check_name(owner: str, name: str, value: object) -> None:
     if not isinstance(value, str):
         raise TypeError(f"{owner}: expected str but got {name}={value!r}")
+
+
+# -- the genes' text -------------------------------------------------------------------------
+
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def _bad(gene: object, why: str) -> PrintError:
+    return PrintError(f"cannot print {gene!r}: {why}")
+
+
+def _weight_text(gene: Gene) -> str:
+    """``=w`` (the shortest repr that reads back to the same float), or "" for 1.0."""
+    w = gene.weight
+    if w == 1.0:
+        return ""
+    if not math.isfinite(w):
+        raise _bad(gene, f"its weight {w!r} is not finite (problem non-finite)")
+    text = repr(w)
+    # repr is the shortest text that reads back to the same float; "20.0" shortens further.
+    return "=" + (text[:-2] if text.endswith(".0") else text)
+
+
+def _number(gene: Gene, what: str, value: int) -> int:
+    if value < 0:
+        raise _bad(gene, f"its {what} {value} is negative")
+    return value
+
+
+def name_text(what: str, value: str, owner: object) -> str:
+    """``value`` when it is a name of the language; else a :class:`PrintError` naming it."""
+    if not _NAME.fullmatch(value):
+        raise PrintError(
+            f"cannot print {owner!r}: {what} {value!r} is not a name of the language "
+            "([A-Za-z_][A-Za-z0-9_]*)"
+        )
+    return value
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,6 +136,26 @@ class Neuron:
         """The gene's integer value, ``1 - arity``."""
         return 1 - self.arity
 
+    @property
+    def label(self) -> str:
+        """The gene's short name, without arity and weight: ``N2``."""
+        return f"N{self.id}"
+
+    @property
+    def signature(self) -> str:
+        """The gene with its arity, without activation and weight: ``N2/4``."""
+        return f"N{self.id}/{self.arity}"
+
+    def text(self) -> str:
+        """The canonical text, e.g. ``N2/4:tanh=0.2`` (:class:`PrintError` if none spells it)."""
+        act = self.activation
+        if act == "":
+            raise _bad(self, "its activation is the empty string (None means the default)")
+        act = f":{name_text('activation', act, self)}" if act else ""
+        ident = _number(self, "id", self.id)
+        arity = _number(self, "arity", self.arity)
+        return f"N{ident}/{arity}{act}{_weight_text(self)}"
+
     def with_weight(self, weight: float) -> Neuron:
         """The same neuron with another weight."""
         return Neuron(self.id, self.arity, weight, self.activation)
@@ -106,6 +174,17 @@ class Input:
         _check_name("Input", "name", self.name)
         _check_weight("Input", self, self.weight)
 
+    @property
+    def label(self) -> str:
+        """The gene's short name, without its weight: ``Ix``."""
+        return f"I{self.name}"
+
+    signature = label  # no arity: the same as the label
+
+    def text(self) -> str:
+        """The canonical text, e.g. ``Ix=0.5`` (:class:`PrintError` if none spells it)."""
+        return f"I{name_text('input name', self.name, self)}{_weight_text(self)}"
+
     def with_weight(self, weight: float) -> Input:
         """The same input gene with another weight."""
         return Input(self.name, weight)
@@ -118,9 +197,15 @@ class Bias:
     weight: float = 1.0
     kind: ClassVar[str] = "bias"
     value: ClassVar[int] = 1
+    label: ClassVar[str] = "B"  # the gene's short name
+    signature: ClassVar[str] = "B"  # the same: a bias gene has no arity
 
     def __post_init__(self) -> None:
         _check_weight("Bias", self, self.weight)
+
+    def text(self) -> str:
+        """The canonical text, e.g. ``B=-0.3`` (:class:`PrintError` if none spells it)."""
+        return f"B{_weight_text(self)}"
 
     def with_weight(self, weight: float) -> Bias:
         """The same bias gene with another weight."""
@@ -128,39 +213,49 @@ class Bias:
 
 
 @dataclass(frozen=True, slots=True)
-class ForwardJumper:
-    """A forward jumper ``JF<id>[=<weight>]``: this step's output of neuron ``source``."""
+class _Jumper:
+    """What the two jumpers share: a source neuron id and a weight (seed paper, section 2)."""
 
     source: int
     weight: float = 1.0
-    kind: ClassVar[str] = "forward"
     value: ClassVar[int] = 1
+    prefix: ClassVar[str]
 
     def __post_init__(self) -> None:
-        _check_int("ForwardJumper", "source", self.source)
-        _check_weight("ForwardJumper", self, self.weight)
+        owner = type(self).__name__
+        _check_int(owner, "source", self.source)
+        _check_weight(owner, self, self.weight)
 
-    def with_weight(self, weight: float) -> ForwardJumper:
+    @property
+    def label(self) -> str:
+        """The gene's short name, without its weight: ``JF3``, ``JR0``."""
+        return f"{self.prefix}{self.source}"
+
+    signature = label  # no arity: the same as the label
+
+    def text(self) -> str:
+        """The canonical text, e.g. ``JF3=0.5`` (:class:`PrintError` if none spells it)."""
+        return f"{self.prefix}{_number(self, 'source id', self.source)}{_weight_text(self)}"
+
+    def with_weight(self, weight: float) -> Self:
         """The same jumper with another weight."""
-        return ForwardJumper(self.source, weight)
+        return type(self)(self.source, weight)
 
 
 @dataclass(frozen=True, slots=True)
-class RecurrentJumper:
+class ForwardJumper(_Jumper):
+    """A forward jumper ``JF<id>[=<weight>]``: this step's output of neuron ``source``."""
+
+    kind: ClassVar[str] = "forward"
+    prefix: ClassVar[str] = "JF"
+
+
+@dataclass(frozen=True, slots=True)
+class RecurrentJumper(_Jumper):
     """A recurrent jumper ``JR<id>[=<weight>]``: the previous step's output of ``source``."""
 
-    source: int
-    weight: float = 1.0
     kind: ClassVar[str] = "recurrent"
-    value: ClassVar[int] = 1
-
-    def __post_init__(self) -> None:
-        _check_int("RecurrentJumper", "source", self.source)
-        _check_weight("RecurrentJumper", self, self.weight)
-
-    def with_weight(self, weight: float) -> RecurrentJumper:
-        """The same jumper with another weight."""
-        return RecurrentJumper(self.source, weight)
+    prefix: ClassVar[str] = "JR"
 
 
 Gene = Neuron | Input | Bias | ForwardJumper | RecurrentJumper
@@ -346,17 +441,12 @@ class Genome:
         return self.genes[index]
 
     def __str__(self) -> str:
-        from .printer import dumps
-
-        return dumps([self])
+        """The canonical text of the genome (the printer's ``dumps``)."""
+        return _HOOKS["text"](self)
 
     def _repr_svg_(self) -> str | None:
         """A drawing of the network for Jupyter (None when graphviz cannot render)."""
-        try:
-            from .draw import repr_svg
-        except ImportError:  # pragma: no cover - drawing module not installed
-            return None
-        return repr_svg(self)
+        return _HOOKS["svg"](self)
 
     # -- derived structure -----------------------------------------------------------------
 
@@ -443,6 +533,28 @@ class Genome:
     @property
     def is_valid(self) -> bool:
         """True when :func:`eantlang.problems` finds nothing."""
-        from .validate import problems
+        return not _HOOKS["problems"](self)
 
-        return not problems(self)
+
+# -- hooks of the upper layers -----------------------------------------------------------------
+
+
+def _not_installed(name: str) -> Callable[[Genome], Any]:
+    def missing(genome: Genome) -> Any:  # pragma: no cover - importing eantlang installs all
+        raise RuntimeError(f"eantlang.model: no {name!r} hook installed (import eantlang)")
+
+    return missing
+
+
+_HOOKS: dict[str, Callable[[Genome], Any]] = {
+    name: _not_installed(name) for name in ("text", "problems", "svg")
+}
+
+
+def install_hook(name: str, function: Callable[[Genome], Any]) -> None:
+    """Install what a genome calls for ``name``: ``"text"`` (``str(genome)``: the printer),
+    ``"problems"`` (:attr:`Genome.is_valid`: the validator) or ``"svg"`` (``_repr_svg_``:
+    the drawings, installed by the facade).  Importing ``eantlang`` installs all three."""
+    if name not in _HOOKS:
+        raise ValueError(f"install_hook: unknown hook {name!r}; expected one of {sorted(_HOOKS)}")
+    _HOOKS[name] = function

@@ -11,12 +11,9 @@ the linear genome of the seed paper (section 2, figure 5), one token per gene.
 
 from __future__ import annotations
 
-import math
-import re
 from collections.abc import Iterable
 
-from .errors import PrintError
-from .model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
+from .model import GENE_TYPES, Gene, Genome, Input, install_hook, name_text
 
 __all__ = ["WIDTH", "Comments", "dumps", "gene_text"]
 
@@ -24,62 +21,15 @@ __all__ = ["WIDTH", "Comments", "dumps", "gene_text"]
 WIDTH = 88
 
 
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-
-
-def _bad(gene: Gene, why: str) -> PrintError:
-    return PrintError(f"cannot print {gene!r}: {why}")
-
-
-def _weight(gene: Gene) -> str:
-    w = gene.weight
-    if w == 1.0:
-        return ""
-    if not math.isfinite(w):
-        raise _bad(gene, f"its weight {w!r} is not finite (problem non-finite)")
-    text = repr(w)
-    # repr is the shortest text that reads back to the same float; "20.0" shortens further.
-    return "=" + (text[:-2] if text.endswith(".0") else text)
-
-
-def _number(gene: Gene, what: str, value: int) -> int:
-    if value < 0:
-        raise _bad(gene, f"its {what} {value} is negative")
-    return value
-
-
-def _name(what: str, value: str, owner: object) -> str:
-    if not _NAME.fullmatch(value):
-        raise PrintError(
-            f"cannot print {owner!r}: {what} {value!r} is not a name of the language "
-            "([A-Za-z_][A-Za-z0-9_]*)"
-        )
-    return value
-
-
 def gene_text(gene: Gene) -> str:
-    """The canonical text of one gene, e.g. ``N2/4=0.2`` or ``JR0=0.2``.
+    """The canonical text of one gene, e.g. ``N2/4=0.2`` or ``JR0=0.2`` (:meth:`Gene.text`).
 
     Raises :class:`~eantlang.errors.PrintError` for a gene that no text spells (possible
     only for genes built in code: a weight that is not finite, a negative id, a bad name).
     """
-    kind = type(gene)
-    if kind is Neuron:
-        act = f":{_name('activation', gene.activation, gene)}" if gene.activation else ""
-        if gene.activation == "":
-            raise _bad(gene, "its activation is the empty string (None means the default)")
-        ident = _number(gene, "id", gene.id)
-        arity = _number(gene, "arity", gene.arity)
-        return f"N{ident}/{arity}{act}{_weight(gene)}"
-    if kind is Input:
-        return f"I{_name('input name', gene.name, gene)}{_weight(gene)}"
-    if kind is Bias:
-        return f"B{_weight(gene)}"
-    if kind is ForwardJumper:
-        return f"JF{_number(gene, 'source id', gene.source)}{_weight(gene)}"
-    if kind is RecurrentJumper:
-        return f"JR{_number(gene, 'source id', gene.source)}{_weight(gene)}"
-    raise TypeError(f"gene_text: expected a gene but got gene={gene!r:.60}")
+    if type(gene) not in GENE_TYPES:
+        raise TypeError(f"gene_text: expected a gene but got gene={gene!r:.60}")
+    return gene.text()
 
 
 class Comments:
@@ -116,7 +66,7 @@ def _gene_lines(
     width = len(indent)
     last = None
     for i, gene in enumerate(genome.genes):
-        text = gene_text(gene)
+        text = gene.text()
         key = ("gene", g, i)
         ahead = comments.before.get(key)
         if current and (i in starts or ahead or width + 1 + len(text) > WIDTH):
@@ -148,7 +98,7 @@ def _is_bare(genome: Genome) -> bool:
 
 def _block(genome: Genome, g: int = 0, comments: Comments = _NO_COMMENTS) -> list[str]:
     if genome.name is not None:
-        head = f"genome {_name('genome name', genome.name, genome.name)} {{"
+        head = f"genome {name_text('genome name', genome.name, genome.name)} {{"
     else:
         head = "genome {"
     lines = list(comments.before.get(("open", g), ()))
@@ -156,12 +106,13 @@ def _block(genome: Genome, g: int = 0, comments: Comments = _NO_COMMENTS) -> lis
     headers: list[tuple[str, str]] = []
     derived = tuple(dict.fromkeys(x.name for x in genome.genes if type(x) is Input))
     if genome.inputs or genome.inputs != derived:
-        names = [_name("input name", x, f"inputs {' '.join(genome.inputs)}") for x in genome.inputs]
+        owner = f"inputs {' '.join(genome.inputs)}"
+        names = [name_text("input name", x, owner) for x in genome.inputs]
         headers.append(("inputs", " ".join(("inputs", *names))))
     if genome.outputs is not None:
         headers.append(("outputs", f"outputs {genome.outputs}"))
     if genome.activation != "linear":
-        act = _name("activation", genome.activation, f"activation {genome.activation}")
+        act = name_text("activation", genome.activation, f"activation {genome.activation}")
         headers.append(("activation", f"activation {act}"))
     # A header of the text that the canonical form leaves out (`activation linear`, an empty
     # `inputs`) keeps its comments, on lines of their own where the header would stand.
@@ -211,3 +162,6 @@ def dumps(genomes: Genome | Iterable[Genome], *, comments: Comments | None = Non
     if tail:
         chunks.append("\n".join(tail) + "\n")
     return "\n".join(chunks)
+
+
+install_hook("text", lambda genome: dumps([genome]))  # str(genome)

@@ -13,7 +13,15 @@ from __future__ import annotations
 import math
 
 from .errors import GenomeValidationError, Problem
-from .model import ACTIVATIONS, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
+from .model import (
+    ACTIVATIONS,
+    ForwardJumper,
+    Genome,
+    Input,
+    Neuron,
+    RecurrentJumper,
+    install_hook,
+)
 
 __all__ = ["CODES", "problems", "validate"]
 
@@ -34,18 +42,6 @@ CODES: tuple[str, ...] = (
 )
 
 _KNOWN = frozenset(ACTIVATIONS)
-
-
-def _label(gene: object) -> str:
-    if type(gene) is Neuron:
-        return f"N{gene.id}/{gene.arity}"
-    if type(gene) is Input:
-        return f"I{gene.name}"
-    if type(gene) is ForwardJumper:
-        return f"JF{gene.source}"
-    if type(gene) is RecurrentJumper:
-        return f"JR{gene.source}"
-    return "B"
 
 
 def problems(genome: Genome) -> list[Problem]:
@@ -91,7 +87,9 @@ def problems(genome: Genome) -> list[Problem]:
         kind = type(gene)
         if not math.isfinite(gene.weight):
             at_gene(
-                "non-finite", i, f"{_label(gene)} has a weight that is not finite: {gene.weight!r}"
+                "non-finite",
+                i,
+                f"{gene.signature} has a weight that is not finite: {gene.weight!r}",
             )
         if kind is Neuron:
             if gene.arity < 1:
@@ -131,7 +129,7 @@ def problems(genome: Genome) -> list[Problem]:
                 at_gene(
                     "unknown-source",
                     i,
-                    f"{_label(gene)} reads neuron {gene.source}, which the genome does not have",
+                    f"{gene.signature} reads neuron {gene.source}, which the genome does not have",
                 )
             elif kind is ForwardJumper:
                 p = s.parent[i]
@@ -147,7 +145,7 @@ def problems(genome: Genome) -> list[Problem]:
         at_gene(
             "orphan",
             i,
-            f"{_label(genes[i])} stands outside every sub-network; the genome must be a sequence "
+            f"{genes[i].signature} stands outside every sub-network; the genome must be a sequence "
             "of sub-networks, each starting with a neuron",
         )
     for i in s.incomplete:
@@ -177,3 +175,6 @@ def validate(genome: Genome) -> Genome:
     if found:
         raise GenomeValidationError(found, genome.name)
     return genome
+
+
+install_hook("problems", problems)  # Genome.is_valid

@@ -4,7 +4,8 @@
 - :mod:`~eantlang.operators.initial` — initial structures: :func:`minimal` (figure 9a),
   :func:`grow` and :func:`full` (§5.3.3);
 - :mod:`~eantlang.operators.structural` — structural mutation (§5.3.4):
-  :func:`mutate_structure`, :func:`apply_operation`, :data:`OPERATIONS`;
+  :func:`mutate_structure`, :func:`apply_operation`, :data:`OPERATIONS` (the registry
+  :data:`OPERATION_TABLE` of :class:`Operation` records);
 - :mod:`~eantlang.operators.crossover` — :func:`crossover` of genomes of one lineage (p. 88);
 - :mod:`~eantlang.operators.parametric` — self-adaptive mutation and recombination of
   weight vectors (§5.3.5).
@@ -27,7 +28,9 @@ from .parametric import (
 )
 from .structural import (
     INIT_SCALE,
+    OPERATION_TABLE,
     OPERATIONS,
+    Operation,
     applicable_operations,
     apply_operation,
     mutate_structure,
@@ -36,8 +39,10 @@ from .structural import (
 __all__ = [
     "INIT_SCALE",
     "OPERATIONS",
+    "OPERATION_TABLE",
     "IdSource",
     "LineageError",
+    "Operation",
     "OperatorError",
     "StructureError",
     "applicable_operations",

@@ -34,7 +34,7 @@ its own neuron), so a call costs time linear in the genome's length.
 from __future__ import annotations
 
 from bisect import bisect_right
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,19 +46,12 @@ from .ids import IdSource
 
 __all__ = [
     "OPERATIONS",
+    "OPERATION_TABLE",
+    "Operation",
     "applicable_operations",
     "apply_operation",
     "mutate_structure",
 ]
-
-#: The structural mutations, by the names the CLI's ``--op`` takes.
-OPERATIONS: tuple[str, ...] = (
-    "add-subnetwork",
-    "add-forward",
-    "add-recurrent",
-    "add-bias",
-    "remove-connection",
-)
 
 #: Default standard deviation of the input weights of a new sub-network (small; the engine
 #: passes its own, :attr:`eantlang.evolution.EvolutionConfig.subnetwork_weight_scale`).
@@ -122,20 +115,6 @@ class _View:
         return [c for c in self.s.children[i] if type(genes[c]) is not Neuron]
 
 
-def _applicable(view: _View, i: int, op: str) -> bool:
-    genes = view.genome.genes
-    if op == "add-subnetwork":
-        return bool(view.genome.inputs)
-    if op == "add-forward":
-        free = len(view.by_depth) - view.deeper_start(i)
-        return free > len(view.forward_taken(i))
-    if op == "add-recurrent":
-        return len(view.neurons) > len(view.recurrent_taken(i))
-    if op == "add-bias":
-        return not any(type(genes[c]) is Bias for c in view.children(i))
-    return bool(view.removable(i))
-
-
 def _kth_free(order: list[int], start: int, taken_ranks: list[int], k: int) -> int:
     """The ``k``-th element of ``order[start:]`` skipping the (sorted) ranks taken."""
     pos = start + k
@@ -157,38 +136,131 @@ def _subnetwork_inputs(n: int, rng: np.random.Generator) -> np.ndarray:
     return np.sort(rng.choice(n, size=k, replace=False))
 
 
-def _plan(
-    view: _View, i: int, op: str, rng: np.random.Generator, ids: IdSource, init_scale: float
+# -- the operations: when each applies to neuron i, and the edit it plans there ---------------
+
+
+def _subnetwork_applies(view: _View, i: int) -> bool:
+    return bool(view.genome.inputs)
+
+
+def _subnetwork_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
 ) -> _Edit:
-    genome = view.genome
-    if op == "add-subnetwork":
-        # A source behind the genome's ids would hand out an id that is already taken.
-        if ids.next_id <= view.top:
-            raise OperatorError(
-                f"the id source would hand out {ids.next_id}, but the genome already has "
-                f"neurons up to N{view.top}; use IdSource.above(genome) or the run's shared source"
-            )
-        names = genome.inputs
-        chosen = _subnetwork_inputs(len(names), rng)
-        w = rng.normal(0.0, init_scale, size=len(chosen))
-        sub = [Neuron(ids.fresh(), len(chosen), 0.0)]
-        sub.extend(Input(names[j], float(x)) for j, x in zip(chosen, w, strict=True))
-        return _Edit(insert=tuple(sub))
-    if op == "add-forward":
-        start = view.deeper_start(i)
-        taken = sorted(view.depth_rank[t] for t in view.forward_taken(i))
-        free = len(view.by_depth) - start - len(taken)
-        src = _kth_free(view.by_depth, start, taken, int(rng.integers(free)))
-        return _Edit(insert=(ForwardJumper(genome.genes[src].id, 0.0),))  # type: ignore[union-attr]
-    if op == "add-recurrent":
-        taken = sorted(view.gene_rank[t] for t in view.recurrent_taken(i))
-        free = len(view.neurons) - len(taken)
-        src = _kth_free(view.neurons, 0, taken, int(rng.integers(free)))
-        return _Edit(insert=(RecurrentJumper(genome.genes[src].id, 0.0),))  # type: ignore[union-attr]
-    if op == "add-bias":
-        return _Edit(insert=(Bias(0.0),))
+    # A source behind the genome's ids would hand out an id that is already taken.
+    if ids.next_id <= view.top:
+        raise OperatorError(
+            f"the id source would hand out {ids.next_id}, but the genome already has "
+            f"neurons up to N{view.top}; use IdSource.above(genome) or the run's shared source"
+        )
+    names = view.genome.inputs
+    chosen = _subnetwork_inputs(len(names), rng)
+    w = rng.normal(0.0, init_scale, size=len(chosen))
+    sub = [Neuron(ids.fresh(), len(chosen), 0.0)]
+    sub.extend(Input(names[j], float(x)) for j, x in zip(chosen, w, strict=True))
+    return _Edit(insert=tuple(sub))
+
+
+def _forward_applies(view: _View, i: int) -> bool:
+    free = len(view.by_depth) - view.deeper_start(i)
+    return free > len(view.forward_taken(i))
+
+
+def _forward_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
+) -> _Edit:
+    start = view.deeper_start(i)
+    taken = sorted(view.depth_rank[t] for t in view.forward_taken(i))
+    free = len(view.by_depth) - start - len(taken)
+    src = _kth_free(view.by_depth, start, taken, int(rng.integers(free)))
+    return _Edit(insert=(ForwardJumper(view.genome.genes[src].id, 0.0),))  # type: ignore[union-attr]
+
+
+def _recurrent_applies(view: _View, i: int) -> bool:
+    return len(view.neurons) > len(view.recurrent_taken(i))
+
+
+def _recurrent_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
+) -> _Edit:
+    taken = sorted(view.gene_rank[t] for t in view.recurrent_taken(i))
+    free = len(view.neurons) - len(taken)
+    src = _kth_free(view.neurons, 0, taken, int(rng.integers(free)))
+    return _Edit(insert=(RecurrentJumper(view.genome.genes[src].id, 0.0),))  # type: ignore[union-attr]
+
+
+def _bias_applies(view: _View, i: int) -> bool:
+    genes = view.genome.genes
+    return not any(type(genes[c]) is Bias for c in view.children(i))
+
+
+def _bias_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
+) -> _Edit:
+    return _Edit(insert=(Bias(0.0),))
+
+
+def _removal_applies(view: _View, i: int) -> bool:
+    return bool(view.removable(i))
+
+
+def _removal_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
+) -> _Edit:
     options = view.removable(i)
     return _Edit(remove=options[int(rng.integers(len(options)))])
+
+
+@dataclass(frozen=True, slots=True)
+class Operation:
+    """One structural mutation.
+
+    ``name`` is what the CLI's ``--op`` takes; ``applicable(view, i)`` tells whether it can
+    apply to the neuron of gene index ``i``; ``plan(view, i, rng, ids, init_scale)`` draws
+    the edit it makes there (on the genome as it was); ``why`` says, for an error message,
+    why it applies nowhere.
+    """
+
+    name: str
+    applicable: Callable[[_View, int], bool]
+    plan: Callable[[_View, int, np.random.Generator, IdSource, float], _Edit]
+    why: str
+
+
+#: The structural mutations by name, in the order of :data:`OPERATIONS`.
+OPERATION_TABLE: dict[str, Operation] = {
+    op.name: op
+    for op in (
+        Operation(
+            "add-subnetwork",
+            _subnetwork_applies,
+            _subnetwork_plan,
+            "it declares no inputs to read",
+        ),
+        Operation(
+            "add-forward",
+            _forward_applies,
+            _forward_plan,
+            "no neuron has a deeper neuron that it does not read yet",
+        ),
+        Operation(
+            "add-recurrent",
+            _recurrent_applies,
+            _recurrent_plan,
+            "every neuron already reads every neuron by a recurrent jumper",
+        ),
+        Operation("add-bias", _bias_applies, _bias_plan, "every neuron already has a bias"),
+        Operation(
+            "remove-connection",
+            _removal_applies,
+            _removal_plan,
+            "no neuron with more than one input has an input, bias or jumper to remove; "
+            "sub-networks are never removed",
+        ),
+    )
+}
+
+#: The structural mutations, by the names the CLI's ``--op`` takes.
+OPERATIONS: tuple[str, ...] = tuple(OPERATION_TABLE)
 
 
 def _apply(genome: Genome, edits: dict[int, _Edit]) -> Genome:
@@ -268,7 +340,7 @@ def applicable_operations(genome: Genome, neuron_index: int) -> tuple[str, ...]:
     validate(genome)
     i = _check_neuron("applicable_operations", genome, neuron_index)
     view = _View(genome)
-    return tuple(op for op in OPERATIONS if _applicable(view, i, op))
+    return tuple(op.name for op in OPERATION_TABLE.values() if op.applicable(view, i))
 
 
 def apply_operation(
@@ -288,12 +360,12 @@ def apply_operation(
     neuron; ``init_scale`` is the standard deviation of its input weights.
     """
     _check_args("apply_operation", genome, rng, ids, init_scale)
-    op = _check_op("apply_operation", op)
+    operation = OPERATION_TABLE[_check_op("apply_operation", op)]
     i = _check_neuron("apply_operation", genome, neuron_index)
     view = _View(genome)
-    if not _applicable(view, i, op):
+    if not operation.applicable(view, i):
         return None
-    return _apply(genome, {i: _plan(view, i, op, rng, ids, init_scale)})
+    return _apply(genome, {i: operation.plan(view, i, rng, ids, init_scale)})
 
 
 def mutate_structure(
@@ -326,36 +398,26 @@ def mutate_structure(
         names = tuple(dict.fromkeys(_check_op(where, o) for o in ops))
         if not names:
             raise OperatorError(f"{where}: ops is empty; expected some of " + ", ".join(OPERATIONS))
+    operations = [OPERATION_TABLE[name] for name in names]
     view = _View(genome)
     chosen = np.flatnonzero(rng.random(len(view.neurons)) < p_m)
     edits: dict[int, _Edit] = {}
     for r in chosen:
         i = view.neurons[r]
-        avail = [o for o in names if _applicable(view, i, o)]
+        avail = [o for o in operations if o.applicable(view, i)]
         if avail:
             o = avail[int(rng.integers(len(avail)))]
-            edits[i] = _plan(view, i, o, rng, ids, init_scale)
+            edits[i] = o.plan(view, i, rng, ids, init_scale)
     if not edits and at_least_one:
-        pairs = [(i, o) for i in view.neurons for o in names if _applicable(view, i, o)]
+        pairs = [(i, o) for i in view.neurons for o in operations if o.applicable(view, i)]
         if not pairs:
             what = f"genome {genome.name!r}" if genome.name else "the genome"
+            why = f" ({operations[0].why})" if len(operations) == 1 else ""
             raise StructureError(
                 f"no structural mutation of ({', '.join(names)}) applies anywhere in {what}"
-                + _why(names)
+                + why
             )
         i, o = pairs[int(rng.integers(len(pairs)))]
-        edits[i] = _plan(view, i, o, rng, ids, init_scale)
+        edits[i] = o.plan(view, i, rng, ids, init_scale)
     return _apply(genome, edits)
 
-
-def _why(names: tuple[str, ...]) -> str:
-    if len(names) != 1:
-        return ""
-    return {
-        "add-subnetwork": " (it declares no inputs to read)",
-        "add-forward": " (no neuron has a deeper neuron that it does not read yet)",
-        "add-recurrent": " (every neuron already reads every neuron by a recurrent jumper)",
-        "add-bias": " (every neuron already has a bias)",
-        "remove-connection": " (no neuron with more than one input has an input, bias or "
-        "jumper to remove; sub-networks are never removed)",
-    }[names[0]]

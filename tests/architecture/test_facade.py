@@ -20,7 +20,9 @@ def _imports(body: list[ast.stmt]) -> dict[str, str]:
     for node in body:
         if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module:
             for alias in node.names:
-                names[alias.asname or alias.name] = node.module
+                name = alias.asname or alias.name
+                if not name.startswith("_"):
+                    names[name] = node.module
     return names
 
 

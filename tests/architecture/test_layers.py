@@ -23,10 +23,6 @@ PAGE = ROOT / "docs" / "architecture.md"
 KNOWN: list[tuple[str, str]] = [
     ("eantlang.evolution.engine", "eantlang"),  # __version__ from the facade
     ("eantlang.evolution.results", "eantlang.evolution.engine"),  # engine <-> results
-    # the model's str() and SVG: removed by the rendering hook (next commit)
-    ("eantlang.model", "eantlang.printer"),
-    ("eantlang.model", "eantlang.validate"),
-    ("eantlang.model", "eantlang.draw"),
 ]
 
 
