@@ -7,13 +7,19 @@ site_dir: site
 theme:
   name: readthedocs
   navigation_depth: 3
+  # Code is coloured by Pygments at build time (codehilite; genome blocks by eantlang's lexer).
+  highlightjs: false
 strict: true
 use_directory_urls: false
 exclude_docs: |
   figures/make.py
   mkdocs_hooks.py
+  mkdocs_highlight.py
 hooks:
   - docs/mkdocs_hooks.py
+  - docs/mkdocs_highlight.py
+extra_css:
+  - css/pygments.css
 validation:
   links:
     absolute_links: warn
@@ -24,6 +30,7 @@ nav:
   - Tutorial: tutorial.md
   - Genome language: language.md
   - Command line: cli.md
+  - Editors and notebooks: editors.md
   - Evaluation: evaluation.md
   - Drawing: drawing.md
   - Operators: operators.md
@@ -38,6 +45,9 @@ markdown_extensions:
       permalink: true
   - tables
   - fenced_code
+  - codehilite:
+      guess_lang: false
+      css_class: highlight
   - admonition
 plugins:
   - search

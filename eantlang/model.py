@@ -168,6 +168,24 @@ GENE_TYPES: tuple[type, ...] = (Neuron, Input, Bias, ForwardJumper, RecurrentJum
 Jumper = ForwardJumper | RecurrentJumper
 
 
+#: Rows of the notebook table of genes before it is cut short.
+_HTML_ROWS = 500
+
+
+def _label(gene: Gene) -> str:
+    """The gene's kind and connection, without its weight: ``N2/4:tanh``, ``Ix``, ``JF3``."""
+    kind = type(gene)
+    if kind is Neuron:
+        return f"N{gene.id}/{gene.arity}" + (f":{gene.activation}" if gene.activation else "")
+    if kind is Input:
+        return f"I{gene.name}"
+    if kind is ForwardJumper:
+        return f"JF{gene.source}"
+    if kind is RecurrentJumper:
+        return f"JR{gene.source}"
+    return "B"
+
+
 @dataclass(frozen=True, slots=True)
 class SourceMap:
     """Where a genome and its genes stand in a text: for error messages only.
@@ -357,6 +375,53 @@ class Genome:
         except ImportError:  # pragma: no cover - drawing module not installed
             return None
         return repr_svg(self)
+
+    def _repr_pretty_(self, printer: object, cycle: bool) -> None:
+        """IPython's text view (also the fallback without graphviz): the canonical text."""
+        printer.text(str(self) if not cycle else "Genome(...)")  # type: ignore[attr-defined]
+
+    def _repr_html_(self) -> str:
+        """Jupyter's view: the drawing (when graphviz can render it) above a table of the
+        genes with their integer value, running sum and depth (seed paper, figure 5)."""
+        import html
+
+        svg = self._repr_svg_()
+        s = self.structure
+        what = f"genome {html.escape(self.name)}" if self.name else "genome"
+        n_in = ", ".join(html.escape(x) for x in self.inputs) or "none"
+        head = (
+            f"<p><b>{what}</b>: {len(self.genes)} genes, {len(s.outputs)} "
+            f"output{'s' * (len(s.outputs) != 1)}, inputs {n_in}, default activation "
+            f"{html.escape(self.activation)}</p>"
+        )
+        cells = "".join(
+            f"<th>{c}</th>" for c in ("#", "gene", "weight", "value", "sum", "depth", "feeds")
+        )
+        rows = []
+        running = 0
+        for i, gene in enumerate(self.genes):
+            running += gene.value
+            if i >= _HTML_ROWS:
+                continue
+            p = s.parent[i]
+            feeds = (
+                f"N{self.genes[p].id}" if p is not None else ("output" if i in s.outputs else "")
+            )
+            depth = s.depth[i]
+            cols = (
+                str(i),
+                f"<code>{html.escape(_label(gene))}</code>",
+                repr(gene.weight),
+                str(gene.value),
+                str(running),
+                "" if depth is None else str(depth),
+                feeds,
+            )
+            rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in cols) + "</tr>")
+        if len(self.genes) > _HTML_ROWS:
+            rows.append(f"<tr><td colspan=7>… {len(self.genes) - _HTML_ROWS} more genes</td></tr>")
+        table = f"<table><thead><tr>{cells}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+        return f"<div>{head}{svg or ''}{table}</div>"
 
     # -- derived structure -----------------------------------------------------------------
 

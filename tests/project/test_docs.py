@@ -39,6 +39,9 @@ def test_mkdocs_build_strict(tmp_path):
     assert '<a href="#eantlang.model"><code>eantlang.model</code></a>' in api
     for page in ("index", "tutorial", "results", "language", "cli", "evolution"):
         assert (site / f"{page}.html").is_file(), page
+    # Genome blocks are coloured by eantlang's Pygments lexer (docs/mkdocs_highlight.py).
+    language = (site / "language.html").read_text(encoding="utf-8")
+    assert '<span class="nf">N0</span>' in language and (site / "css" / "pygments.css").is_file()
 
 
 def test_every_nav_page_exists():
