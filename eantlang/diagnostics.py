@@ -21,12 +21,21 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from .errors import GenomeSyntaxError, Problem
-from .model import ACTIVATIONS, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
+from .model import (
+    ACTIVATIONS,
+    ForwardJumper,
+    Genome,
+    Input,
+    Neuron,
+    RecurrentJumper,
+    _label,  # a gene without its weight: N2/4, Ix, JF3
+)
 from .parser import loads
 from .validate import problems
 
 __all__ = [
     "Diagnostic",
+    "Fix",
     "check_text",
     "diagnose",
     "excerpt",
@@ -37,6 +46,25 @@ __all__ = [
 
 #: What ends a word of the language (the grammar's white space, comments and braces).
 _SEPARATORS = frozenset(" \t\f\r\n#{}")
+
+
+@dataclass(frozen=True, slots=True)
+class Fix:
+    """A suggested edit: replace ``line:col`` .. ``line:end_col`` (exclusive) by ``text``."""
+
+    line: int
+    col: int
+    end_col: int
+    text: str
+
+    def as_json(self) -> dict:
+        """The edit as a JSON object."""
+        return {
+            "line": self.line,
+            "col": self.col,
+            "end": {"line": self.line, "col": self.end_col},
+            "text": self.text,
+        }
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,6 +82,8 @@ class Diagnostic:
     end_col: int = 1
     help: str | None = None
     severity: str = "error"
+    #: The edit that the help suggests, when it suggests one (an editor's quick fix).
+    fix: Fix | None = None
 
     def location(self) -> str:
         """``FILE:LINE:COL`` (``<genome>`` for no file)."""
@@ -86,6 +116,7 @@ class Diagnostic:
             "severity": self.severity,
             "message": self.message,
             "help": self.help,
+            "fix": self.fix.as_json() if self.fix is not None else None,
         }
 
 
@@ -150,15 +181,13 @@ def from_syntax_error(exc: GenomeSyntaxError, text: str | None = None) -> Diagno
     word = ""
     if text is not None and 1 <= exc.line <= len(lines):
         word = lines[exc.line - 1][exc.column - 1 : end - 1]
+    help_ = _syntax_help(word, exc.message)
+    fix = None
+    suggested = _suggested(help_)
+    if suggested is not None and word and word[0].isupper():
+        fix = Fix(exc.line, exc.column, end, suggested)
     return Diagnostic(
-        "syntax",
-        exc.message,
-        exc.file,
-        exc.line,
-        exc.column,
-        exc.line,
-        end,
-        _syntax_help(word, exc.message),
+        "syntax", exc.message, exc.file, exc.line, exc.column, exc.line, end, help_, fix=fix
     )
 
 
@@ -190,7 +219,53 @@ def from_problem(
         end = _line_end(lines, line, col)  # the header and its value
     else:
         end = word_end(lines, line, col)
-    return Diagnostic(problem.code, problem.message, problem.file, line, col, line, end, help_)
+    fix = None
+    if text is not None and genome is not None:
+        fix = _fix(problem.code, genome, index, lines, line, col, end, help_)
+    return Diagnostic(
+        problem.code, problem.message, problem.file, line, col, line, end, help_, fix=fix
+    )
+
+
+def _suggested(help_: str | None) -> str | None:
+    """The code that a help suggests: ``did you mean `X`?`` or ``write `X```."""
+    if not help_:
+        return None
+    m = re.search(r"(?:did you mean|write) `([^`]+)`", help_)
+    return m.group(1) if m else None
+
+
+def _fix(
+    code: str,
+    genome: Genome,
+    index: int | None,
+    lines: Sequence[str],
+    line: int,
+    col: int,
+    end: int,
+    help_: str | None,
+) -> Fix | None:
+    """The edit that ``help_`` suggests for a problem at ``line:col`` .. ``end``."""
+    new = _suggested(help_)
+    if new is None:
+        return None
+    word = lines[line - 1][col - 1 : end - 1] if 1 <= line <= len(lines) else ""
+    head = word.partition("=")[0]  # the gene without its weight, which a fix keeps
+    if code == "unknown-activation":
+        if index is None:  # the header's value: the last word before the comment
+            src = lines[line - 1]
+            body = src.split("#", 1)[0].rstrip()
+            start = len(body) - len(body.split()[-1]) + 1
+            return Fix(line, start, len(body) + 1, new)
+        cut = head.find(":")
+        return Fix(line, col + cut + 1, col + len(head), new) if cut >= 0 else None
+    if code in ("unknown-input", "unknown-source", "outputs", "incomplete"):
+        if code in ("outputs", "incomplete") and not head.startswith("N"):
+            return None
+        if code == "unknown-source":
+            new = new.split(" ", 1)[0]
+        return Fix(line, col, col + len(head), new)
+    return None
 
 
 def check_text(text: str, file: str | None = None) -> tuple[list[Genome], list[Diagnostic]]:
@@ -225,18 +300,6 @@ def _did_you_mean(
         if word.lower() in lowered:
             close = [lowered[word.lower()]]
     return f"did you mean {spell(close[0])}?" if close else None
-
-
-def _label(gene: object) -> str:
-    if type(gene) is Neuron:
-        return f"N{gene.id}/{gene.arity}"
-    if type(gene) is Input:
-        return f"I{gene.name}"
-    if type(gene) is ForwardJumper:
-        return f"JF{gene.source}"
-    if type(gene) is RecurrentJumper:
-        return f"JR{gene.source}"
-    return "B"
 
 
 def _respell(gene: Neuron, arity: int) -> str:

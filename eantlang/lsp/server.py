@@ -3,7 +3,8 @@
 Diagnostics (the problems of ``shared/spec/genome-language.md`` with the messages and help
 of ``eant check``, see :mod:`eantlang.diagnostics`) are published on open and save at once
 and, while typing, once the text has been still for :data:`DEBOUNCE` seconds.  Hover,
-definition, references, rename, completion, formatting (:func:`eantlang.fmt.format_text`,
+definition, references, rename, completion, quick fixes (the edit a diagnostic's help
+suggests), formatting (:func:`eantlang.fmt.format_text`,
 comments kept), document symbols and semantic tokens answer from the analysis of the
 current text, made once per version.
 
@@ -248,6 +249,30 @@ def build_server() -> EantLanguageServer:
             for c in found
         ]
         return T.CompletionList(is_incomplete=False, items=items)
+
+    @ls.feature(
+        T.TEXT_DOCUMENT_CODE_ACTION,
+        T.CodeActionOptions(code_action_kinds=[T.CodeActionKind.QuickFix]),
+    )
+    def code_action(ls: EantLanguageServer, params: T.CodeActionParams) -> list[T.CodeAction]:
+        uri, r = params.text_document.uri, params.range
+        want = ((r.start.line + 1, r.start.character + 1), (r.end.line + 1, r.end.character + 1))
+        actions = []
+        for d in ls.analysis(uri).diagnostics:
+            fix = d.fix
+            if fix is None or (d.end_line, d.end_col) < want[0] or (d.line, d.col) > want[1]:
+                continue
+            edit = T.TextEdit(range=_range(Span(fix.line, fix.col, fix.end_col)), new_text=fix.text)
+            actions.append(
+                T.CodeAction(
+                    title=f"Write `{fix.text}`",
+                    kind=T.CodeActionKind.QuickFix,
+                    diagnostics=[_lsp_diagnostic(d)],
+                    edit=T.WorkspaceEdit(changes={uri: [edit]}),
+                    is_preferred=True,
+                )
+            )
+        return actions
 
     @ls.feature(T.TEXT_DOCUMENT_FORMATTING)
     def formatting(

@@ -10,7 +10,7 @@ import pytest
 from eantlang import loads, problems
 from eantlang.cli import main
 from eantlang.cli._report import resolve
-from eantlang.diagnostics import Diagnostic, check_text, excerpt
+from eantlang.diagnostics import Diagnostic, Fix, check_text, excerpt
 
 
 def run(capsys, *argv):
@@ -154,6 +154,7 @@ def test_check_json(capsys, write_file, examples_dir):
         "severity": "error",
         "message": "input 'y' is not among the declared inputs (x)",
         "help": "add `y` to the block's `inputs` header",
+        "fix": None,
     }
     assert run(capsys, "check", "--format", "json", examples_dir) == (0, "[]\n", "")
 
@@ -191,3 +192,18 @@ def test_other_commands_render_problems_too(capsys, write_file):
     status, _, err = run(capsys, "draw", bad, "--dot")
     assert status == 1 and err.startswith(f"{bad}:1:6: error[syntax]: ")
     assert err.count("\n") == 1
+
+
+def test_fixes_are_the_edits_the_help_suggests():
+    text = "genome g {\n  inputs theta touch\n  activation sigmod\n  N10/2:tnah Itouhc=2 JR1=3\n}\n"
+    fixes = [d.fix for d in check_text(text)[1]]
+    assert None not in fixes and Fix(3, 14, 20, "sigmoid") in fixes  # the header's value
+    edits = {(f.line, f.col, f.end_col, f.text) for f in fixes}
+    assert (4, 9, 13, "tanh") in edits  # the activation only
+    assert (4, 14, 20, "Itouch") in edits  # the gene, its weight kept
+    assert (4, 23, 26, "JR10") in edits
+    fixed = text.split("\n")
+    for f in sorted(fixes, key=lambda f: -f.col):
+        row = fixed[f.line - 1]
+        fixed[f.line - 1] = row[: f.col - 1] + f.text + row[f.end_col - 1 :]
+    assert check_text("\n".join(fixed))[1] == []

@@ -104,6 +104,13 @@ async def session(tmp_path: Path) -> dict:
         got["completion"] = await client.text_document_completion_async(
             T.CompletionParams(text_document=doc(bad_uri), position=pos(4, 26))
         )
+        got["actions"] = await client.text_document_code_action_async(
+            T.CodeActionParams(
+                text_document=doc(bad_uri),
+                range=T.Range(start=pos(4, 25), end=pos(4, 25)),
+                context=T.CodeActionContext(diagnostics=[]),
+            )
+        )
         got["symbols"] = await client.text_document_document_symbol_async(
             T.DocumentSymbolParams(text_document=doc(uri))
         )
@@ -175,6 +182,17 @@ def test_definition_references_and_rename(served):
 def test_completion_offers_declared_inputs(served):
     labels = [i.label for i in served["completion"].items]
     assert labels == ["Itheta", "Itouch"]
+
+
+def test_quick_fix_applies_the_did_you_mean(served):
+    (action,) = served["actions"]
+    assert action.title == "Write `Itouch`" and action.kind == T.CodeActionKind.QuickFix
+    ((edit,),) = action.edit.changes.values()
+    assert (edit.range.start.character, edit.range.end.character, edit.new_text) == (
+        24,
+        30,
+        "Itouch",
+    )
 
 
 def test_symbols_and_semantic_tokens(served):
