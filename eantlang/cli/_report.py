@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from collections.abc import Iterable, Sequence
 from typing import NoReturn, TextIO
@@ -65,7 +64,7 @@ def resolve(fmt: str | None, stream: TextIO | None = None) -> str:
         tty = stream.isatty()
     except (AttributeError, ValueError):
         tty = False
-    return "full" if tty and not os.environ.get("EANT_SHORT_DIAGNOSTICS") else "short"
+    return "full" if tty else "short"
 
 
 def print_diagnostics(
