@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import io
 import json
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -207,3 +210,41 @@ def test_fixes_are_the_edits_the_help_suggests():
         row = fixed[f.line - 1]
         fixed[f.line - 1] = row[: f.col - 1] + f.text + row[f.end_col - 1 :]
     assert check_text("\n".join(fixed))[1] == []
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs a pseudo-terminal")
+def test_a_terminal_gets_the_full_form_by_default(tmp_path):
+    (tmp_path / "bad.eant").write_text("N0/2 Ix Iy Iz\n", encoding="utf-8")
+    parent, child = os.openpty()
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "eantlang.cli", "check", "bad.eant"],
+            cwd=tmp_path,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=child,
+            timeout=120,
+        )
+        os.close(child)
+        child = -1
+        seen = b""
+        while True:
+            try:
+                chunk = os.read(parent, 4096)
+            except OSError:  # the terminal's other end is closed: all is read
+                break
+            if not chunk:
+                break
+            seen += chunk
+    finally:
+        os.close(parent)
+        if child >= 0:
+            os.close(child)
+    assert done.returncode == 1
+    lines = seen.decode().replace("\r\n", "\n").splitlines()
+    assert lines[0].startswith("bad.eant:1:12: error[orphan]: ")
+    assert lines[1:] == [
+        " 1 | N0/2 Ix Iy Iz",
+        "   |            ^^",
+        "help: N0/2 is complete before this gene; if it should read it, write `N0/3`",
+    ]
