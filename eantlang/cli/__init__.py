@@ -53,7 +53,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
     except CliError as exc:
         return fail(exc)
     except SystemExit as exc:  # --help, --version
@@ -62,6 +62,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         # One line, as every error: the usage, not the whole help.
         usage = " ".join(parser.format_usage().split())
         return fail(CliError(f"eant: error: a command is required; {usage} (see 'eant --help')"))
+    prefix = f"eant {args.command}"
+    if extra:  # reported by the subcommand's parser, with its prefix and its --help
+        return fail(
+            CliError(
+                f"{prefix}: error: unrecognized arguments: {' '.join(extra)} "
+                f"(see '{prefix} --help')"
+            )
+        )
     from ._report import ProblemsShown, print_error
 
     try:
@@ -69,16 +77,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ProblemsShown:
         return PROBLEMS
     except CliError as exc:
-        return fail(exc)
+        return fail(_prefixed(exc, prefix))
     except ConfigurationError as exc:
         # eantlang's installation, not the user's input: never reported at a file's 1:1.
-        return fail(CliError(f"eant {args.command}: configuration error: {exc}", USAGE))
+        return fail(CliError(f"{prefix}: configuration error: {exc}", USAGE))
     except (GenomeSyntaxError, GenomeValidationError) as exc:
         print_error(exc)
         return PROBLEMS
     except EantError as exc:
         # Unreadable files, genomes not found, values that do not fit: the user's arguments.
-        return fail(CliError(str(exc).splitlines()[0], USAGE))
+        return fail(_prefixed(CliError(str(exc).splitlines()[0], USAGE), prefix))
     except KeyboardInterrupt:
         print("eant: interrupted", file=sys.stderr)
         return 130
@@ -99,6 +107,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         # eantlang's own failure, never a problem of the user's input (exit 1).
         return USAGE
+
+
+def _prefixed(exc: CliError, prefix: str) -> CliError:
+    """``exc`` with the command's prefix (``eant evolve: error: ...``) if it has none.
+
+    Problems of the input (status 1: the lineage of two genomes, an operation that applies
+    nowhere) keep their file prefix, as diagnostics do."""
+    message = str(exc)
+    if exc.status == PROBLEMS or message.startswith("eant"):
+        return exc
+    return CliError(f"{prefix}: error: {message}", exc.status)
 
 
 def run() -> None:  # pragma: no cover - the console script

@@ -17,6 +17,7 @@ from typing import NoReturn
 from ..errors import EantError, GenomeSyntaxError
 from ..model import Genome
 from ..parser import loads, read_text, select
+from ._options import integer
 
 OK, PROBLEMS, USAGE = 0, 1, 2
 
@@ -34,26 +35,15 @@ __all__ = [
     "read_file",
     "read_genome",
     "read_genomes",
+    "read_selected",
     "select_genome",
 ]
 
 
-def _int_at_least(low: int, what: str):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = low - 1
-        if value < low:
-            raise argparse.ArgumentTypeError(f"expected {what} but got {text!r}")
-        return value
-
-    return parse
-
-
-#: argparse types: an integer >= 0 (seeds, counts) and an integer >= 1 (budgets, workers).
-nonnegative_int = _int_at_least(0, "an integer >= 0")
-positive_int = _int_at_least(1, "a positive integer")
+#: argparse types, strictly spelt (:func:`eantlang.cli._options.integer`): an integer >= 0
+#: (seeds, counts) and an integer >= 1 (budgets, workers).
+nonnegative_int = integer(0)
+positive_int = integer(1, bounds="a positive integer")
 
 
 class CliError(Exception):
@@ -132,6 +122,26 @@ def read_genome(path: str, name: str | None = None, *, valid: bool = True) -> Ge
         if found:
             report(found, text)
     return genome
+
+
+def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
+    """The valid genome ``name`` of ``path`` (or its only one) and all genomes of the file
+    (``eant mutate`` and ``eant cross`` number new neurons above every id of the file).
+
+    Problems of the genome are reported (:mod:`eantlang.cli._report`), status 1.
+    """
+    from ..diagnostics import diagnose
+    from ._report import report
+
+    text, genomes = read_genomes(path)
+    try:
+        genome = select(genomes, name, file=path)
+    except EantError as exc:
+        raise CliError(str(exc), USAGE) from None
+    found = diagnose(genome, text)
+    if found:
+        report(found, text)
+    return genome, genomes
 
 
 def select_genome(genomes: list[Genome], name: str | None, path: str) -> Genome:

@@ -3,104 +3,32 @@
 section 3; contracts ``shared/spec/crawler.md`` and the ``crawl`` rows of
 ``shared/spec/cli.md``).
 
-The crawler's TASK OPTIONS (``--delta-max``, ``--steps``, ``--theta0``) are defined here once:
-:func:`add_task_options` adds them to a parser and :func:`task_params` turns the parsed
-arguments into :class:`~eantlang.tasks.crawler.CrawlerParams`, so other subcommands
-(``eant evolve crawler``) can share them.
+The crawler's TASK OPTIONS (``--delta-max``, ``--steps``, ``--theta0``) are defined once, in
+:mod:`eantlang.cli._options`, and shared with ``eant evolve crawler``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 
 from ..errors import EantError
 from ..tasks.crawler import CrawlerError, CrawlerParams, optimal_velocity
 from ._common import OK, PROBLEMS, USAGE, CliError, read_genome
+from ._options import add_crawler_options, crawler_params
 
 __all__ = ["add_task_options", "register", "run", "task_params"]
 
-_DEFAULTS = CrawlerParams()
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of degrees, got {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number of degrees, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected a whole number of steps, got {text!r}"
-        ) from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected at least 1 step, got {text!r}")
-    return value
-
-
-def _pose(text: str) -> tuple[float, float]:
-    parts = text.split(",")
-    try:
-        if len(parts) != 2:
-            raise ValueError
-        t1, t2 = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected two angles in degrees as T1,T2 (e.g. 75,50), got {text!r}"
-        ) from None
-    if not (math.isfinite(t1) and math.isfinite(t2)):
-        raise argparse.ArgumentTypeError(f"expected finite angles, got {text!r}")
-    return (t1, t2)
-
-
 def add_task_options(parser: argparse.ArgumentParser) -> None:
     """Add the crawler's TASK OPTIONS (``--delta-max``, ``--steps``, ``--theta0``)."""
-    group = parser.add_argument_group("crawler task options")
-    group.add_argument(
-        "--delta-max",
-        type=_positive_float,
-        metavar="DEG",
-        help=f"largest joint change per time step, degrees (default {_DEFAULTS.delta_max:g})",
-    )
-    group.add_argument(
-        "--steps",
-        type=_positive_int,
-        metavar="N",
-        help=f"time steps per trial (default {_DEFAULTS.steps})",
-    )
-    group.add_argument(
-        "--theta0",
-        type=_pose,
-        metavar="T1,T2",
-        help="start pose, degrees (default {:g},{:g})".format(*_DEFAULTS.theta0),
-    )
+    add_crawler_options(parser.add_argument_group("crawler task options"))
 
 
-def task_params(args: argparse.Namespace) -> CrawlerParams:
+def task_params(args: argparse.Namespace, *, optimum: bool = False) -> CrawlerParams:
     """The :class:`CrawlerParams` of the parsed TASK OPTIONS (defaults for those not given);
-    values the task rejects (a start pose outside the joint ranges) raise a usage
-    :class:`CliError`."""
-    changes: dict[str, object] = {}
-    if getattr(args, "delta_max", None) is not None:
-        changes["delta_max"] = args.delta_max
-    if getattr(args, "steps", None) is not None:
-        changes["steps"] = args.steps
-    if getattr(args, "theta0", None) is not None:
-        changes["theta0"] = args.theta0
-    try:
-        return CrawlerParams(**changes)
-    except CrawlerError as exc:
-        # "CrawlerParams: theta0 must ..." reads better with the option's name.
-        message = str(exc).removeprefix("CrawlerParams: ")
-        raise CliError(f"eant crawl: error: {message}", USAGE) from None
+    values the task rejects (a start pose outside the joint ranges) and, with ``optimum``,
+    a v* table too large for memory raise a usage :class:`CliError`."""
+    return crawler_params(args, "crawl", optimum=optimum)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -144,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         ]
         if extra:
             raise CliError(f"eant crawl: error: --optimum takes no {extra[0]}", USAGE)
-        print(repr(optimal_velocity(task_params(args))))
+        print(repr(optimal_velocity(task_params(args, optimum=True))))
         return OK
     if args.file is None:
         raise CliError("eant crawl: error: give a genome FILE, or --optimum", USAGE)

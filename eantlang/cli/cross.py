@@ -18,8 +18,8 @@ import numpy as np
 
 from ..operators import IdSource, LineageError, crossover
 from ..printer import dumps
-from ._common import OK, PROBLEMS, CliError
-from .mutate import read_selected, seed_type
+from ._common import OK, PROBLEMS, CliError, read_selected
+from .mutate import seed_type
 
 __all__ = ["register", "run"]
 

@@ -17,32 +17,15 @@ shows it).  Exit 0 when the run completes
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import sys
 import warnings
 from pathlib import Path
 
 from ._common import OK, USAGE, CliError, nonnegative_int, positive_int
+from ._options import add_crawler_options, crawler_params, number
 
 _DEFAULT_BUDGET = 10_000
-
-
-def _number(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number but got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number but got {text!r}")
-    return value
-
-
-def _pair(text: str) -> list[float]:
-    parts = text.split(",")
-    if len(parts) != 2:
-        raise argparse.ArgumentTypeError(f"expected two angles T1,T2 but got {text!r}")
-    return [_number(p.strip()) for p in parts]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -90,15 +73,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="replace the run in DIR if it is finished (an unfinished run is never replaced)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    g = p.add_argument_group("task options (crawler; --target and --steps also for gym)")
-    g.add_argument("--delta-max", type=_number, metavar="DEG", help="largest joint change")
-    g.add_argument("--steps", type=positive_int, metavar="N", help="time steps per trial")
-    g.add_argument("--theta0", type=_pair, metavar="T1,T2", help="start pose (degrees)")
+    g = p.add_argument_group(
+        "task options (crawler; --steps, the most steps of an episode, and --target also for gym)"
+    )
+    add_crawler_options(g)
     g.add_argument(
         "--target",
-        type=_number,
+        type=number(),
         metavar="FRACTION",
-        help="crawler: fraction of v* that counts as learned (default 0.8); "
+        help="crawler: the fraction of v* that counts as learned, in (0, 1] (default 0.8); "
         "gym: the return that solves (default: the environment's reward threshold)",
     )
     p.set_defaults(func=run)
@@ -114,6 +97,14 @@ def _task_options(args: argparse.Namespace) -> dict[str, object]:
     }
     given = {k: v for k, v in given.items() if v is not None}
     if name == "crawler":
+        if "target" in given and not 0 < given["target"] <= 1:
+            # A fraction of v*: above 1 no trial can reach it.
+            raise CliError(
+                f"eant evolve: error: argument --target: expected a fraction in (0, 1] of v* "
+                f"for the crawler but got {given['target']:g} (see 'eant evolve --help')",
+                USAGE,
+            )
+        crawler_params(args, "evolve")  # the options' checks and v*'s memory, as eant crawl's
         return given
     if name.startswith("gym:"):
         if "steps" in given:

@@ -14,21 +14,17 @@ import sys
 
 import numpy as np
 
-from ..diagnostics import diagnose
-from ..errors import EantError
-from ..model import Genome
 from ..operators import OPERATIONS, IdSource, OperatorError, mutate_structure
-from ..parser import select
 from ..printer import dumps
-from ._common import OK, PROBLEMS, USAGE, CliError, nonnegative_int, read_genomes
-from ._report import report
+from ._common import OK, PROBLEMS, USAGE, CliError, nonnegative_int, read_selected
+from ._options import MAX_COUNT, MAX_GENES, integer
 
-__all__ = ["read_selected", "register", "run", "seed_type"]
+__all__ = ["register", "run", "seed_type"]
 
 
 #: Seeds and counts are integers >= 0 (kept under this name for ``eant cross``).
 seed_type = nonnegative_int
-_count = nonnegative_int
+_count = integer(0, MAX_COUNT, what="a number of mutations")
 
 
 def _probability(text: str) -> float:
@@ -58,7 +54,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--op", choices=OPERATIONS, metavar="OP", help="the operation: " + ", ".join(OPERATIONS)
     )
     p.add_argument(
-        "--count", type=_count, default=1, metavar="K", help="number of mutations (default 1)"
+        "--count",
+        type=_count,
+        default=1,
+        metavar="K",
+        help=f"number of mutations, 0..{MAX_COUNT:,} (default 1)",
     )
     p.add_argument(
         "--p-m",
@@ -71,30 +71,21 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
-    """The valid genome ``name`` of ``path`` (or its only one) and all genomes of the file.
-
-    Problems of the genome are printed one per line and raise status 1.
-    """
-    text, genomes = read_genomes(path)
-    try:
-        genome = select(genomes, name, file=path)
-    except EantError as exc:
-        raise CliError(str(exc), USAGE) from None
-    found = diagnose(genome, text)
-    if found:
-        report(found, text)
-    return genome, genomes
-
-
 def run(args: argparse.Namespace) -> int:
     """Mutate, print the block; the exit status."""
     genome, everything = read_selected(args.file, args.genome)
     ids = IdSource.above(*everything)
     rng = np.random.default_rng(args.seed)
     try:
-        for _ in range(args.count):
+        for k in range(args.count):
             genome = mutate_structure(genome, rng, ids, p_m=args.p_m, op=args.op)
+            if len(genome) > MAX_GENES:
+                raise CliError(
+                    f"eant mutate: error: the genome outgrew {MAX_GENES:,} genes after {k + 1} "
+                    "of the mutations asked for (each chooses every neuron with probability "
+                    "P, so growth compounds); use a smaller --count or --p-m",
+                    USAGE,
+                )
     except OperatorError as exc:
         raise CliError(f"{args.file}: {exc}", PROBLEMS) from None
     if genome.name is None:

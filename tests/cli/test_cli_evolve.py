@@ -43,14 +43,14 @@ def test_evolve_crawler_writes_results_and_prints_one_line(tmp_path, capsys):
 def test_task_options_reach_the_task(tmp_path):
     out = tmp_path / "run"
     args = ["evolve", "crawler", "--seed", "1", "--budget", "200", "--out", str(out)]
-    args += ["--delta-max", "8", "--steps", "30", "--theta0", "70,40", "--target", "1.5"]
+    args += ["--delta-max", "8", "--steps", "30", "--theta0", "70,40", "--target", "1"]
     assert main([*args, "--quiet"]) == 0
     settings = json.loads((out / "settings.json").read_text())
     assert settings["task_options"] == {
         "delta_max": 8.0,
         "steps": 30,
         "theta0": [70.0, 40.0],
-        "target": 1.5,
+        "target": 1.0,
     }
     assert settings["config"]["budget"] == 200
     s = _summary(out)
@@ -148,7 +148,7 @@ def test_resume_of_a_finished_run_prints_its_result_and_recomputes_nothing(tmp_p
 def test_sigkilled_run_resumes_to_the_uninterrupted_result(tmp_path):
     """A run killed with SIGKILL after some checkpoints, then ``--resume``d, ends with the
     very files of a run that was never interrupted."""
-    args = ["evolve", "crawler", "--seed", "5", "--budget", "4000", "--target", "1.2"]
+    args = ["evolve", "crawler", "--seed", "5", "--budget", "4000", "--target", "1"]
     whole, cut = tmp_path / "whole", tmp_path / "cut"
     assert main([*args, "--out", str(whole), "--quiet"]) == 0
     env = dict(os.environ, PYTHONPATH=str(ROOT))
@@ -173,7 +173,7 @@ def test_sigkilled_run_resumes_to_the_uninterrupted_result(tmp_path):
 
 
 def test_two_workers_match_one(tmp_path):
-    base = ["evolve", "crawler", "--seed", "6", "--budget", "700", "--target", "1.2", "--quiet"]
+    base = ["evolve", "crawler", "--seed", "6", "--budget", "700", "--target", "1", "--quiet"]
     assert main([*base, "--out", str(tmp_path / "a")]) == 0
     assert main([*base, "--workers", "2", "--out", str(tmp_path / "b")]) == 0
     for path in (tmp_path / "a").iterdir():
