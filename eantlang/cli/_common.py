@@ -9,15 +9,16 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
 from ..errors import EantError, GenomeSyntaxError
 from ..model import Genome
 from ..parser import loads, read_text, select
-from ._options import integer
 
 OK, PROBLEMS, USAGE = 0, 1, 2
 
@@ -30,6 +31,7 @@ __all__ = [
     "atomic_write",
     "eant_files",
     "fail",
+    "integer",
     "nonnegative_int",
     "positive_int",
     "read_file",
@@ -40,7 +42,30 @@ __all__ = [
 ]
 
 
-#: argparse types, strictly spelt (:func:`eantlang.cli._options.integer`): an integer >= 0
+_INTEGER = re.compile(r"-?[0-9]{1,30}", re.ASCII)
+
+
+def integer(
+    low: int = 0, high: int | None = None, what: str = "an integer", *, bounds: str | None = None
+) -> Callable:
+    """An argparse type: a strictly spelt integer in ``[low, high]``; ``bounds`` words the
+    expectation in messages (default ``what >= low`` or ``what in low..high``)."""
+    if bounds is None:
+        bounds = f"{what} >= {low}" if high is None else f"{what} in {low}..{high:,}"
+
+    def parse(text: str) -> int:
+        if not _INTEGER.fullmatch(text):
+            raise argparse.ArgumentTypeError(f"expected {bounds} but got {text!r}")
+        value = int(text)
+        if value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"expected {bounds} but got {text!r}")
+        return value
+
+    parse.__name__ = "integer"  # argparse names the type in some messages
+    return parse
+
+
+#: argparse types, strictly spelt (:func:`integer`): an integer >= 0
 #: (seeds, counts) and an integer >= 1 (budgets, workers).
 nonnegative_int = integer(0)
 positive_int = integer(1, bounds="a positive integer")

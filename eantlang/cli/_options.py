@@ -22,6 +22,8 @@ import math
 import re
 from collections.abc import Callable
 
+from ._common import USAGE, CliError, integer
+
 __all__ = [
     "MAX_COUNT",
     "MAX_GENES",
@@ -48,28 +50,7 @@ MAX_SEED = 2**63 - 1
 #: Bytes the table of v*'s dynamic programme may take (N + 1 layers of the pose grid).
 OPTIMUM_MEMORY = 2 * 1024**3
 
-_INTEGER = re.compile(r"-?[0-9]{1,30}", re.ASCII)
 _DECIMAL = re.compile(r"[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][-+]?[0-9]{1,4})?", re.ASCII)
-
-
-def integer(
-    low: int = 0, high: int | None = None, what: str = "an integer", *, bounds: str | None = None
-) -> Callable:
-    """An argparse type: a strictly spelt integer in ``[low, high]``; ``bounds`` words the
-    expectation in messages (default ``what >= low`` or ``what in low..high``)."""
-    if bounds is None:
-        bounds = f"{what} >= {low}" if high is None else f"{what} in {low}..{high:,}"
-
-    def parse(text: str) -> int:
-        if not _INTEGER.fullmatch(text):
-            raise argparse.ArgumentTypeError(f"expected {bounds} but got {text!r}")
-        value = int(text)
-        if value < low or (high is not None and value > high):
-            raise argparse.ArgumentTypeError(f"expected {bounds} but got {text!r}")
-        return value
-
-    parse.__name__ = "integer"  # argparse names the type in some messages
-    return parse
 
 
 def _decimal(text: str) -> float | None:
@@ -159,7 +140,6 @@ def crawler_params(args: argparse.Namespace, command: str, *, optimum: bool = Tr
     those not given).  Values the task rejects, and a v* table (``optimum``) that would not
     fit in :data:`OPTIMUM_MEMORY`, are usage errors with the command's prefix."""
     from ..tasks.crawler import CrawlerError, CrawlerParams
-    from ._common import USAGE, CliError
 
     changes = {
         key: getattr(args, key)
