@@ -184,7 +184,7 @@ def from_syntax_error(exc: GenomeSyntaxError, text: str | None = None) -> Diagno
     help_ = _syntax_help(word, exc.message)
     fix = None
     suggested = _suggested(help_)
-    if suggested is not None and word and word[0].isupper():
+    if suggested is not None and word:
         fix = Fix(exc.line, exc.column, end, suggested)
     return Diagnostic(
         "syntax", exc.message, exc.file, exc.line, exc.column, exc.line, end, help_, fix=fix
