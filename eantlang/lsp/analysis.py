@@ -242,19 +242,39 @@ class Analysis:
         w = self.word_at(line, col)
         if w is None:
             tok = self.token_at(line, col)
-            if tok is not None and (
-                tok.kind == "activation-name"
-                or (tok.kind == "keyword" and tok.text == "activation")
-            ):
-                return "activations: " + ", ".join(f"`{a}`" for a in ACTIVATIONS), Span(
-                    tok.line, tok.col, tok.end_col
-                )
-            return None
+            text = None if tok is None else self._describe_header(tok)
+            return (text, Span(tok.line, tok.col, tok.end_col)) if text else None  # type: ignore[union-attr]
         at = self.gene_of(w)
         if at is None:
             return f"`{''.join(t.text for t in w.tokens)}` (the text does not parse)", w.span
         genome, i = at
         return self._describe(genome, i), w.span
+
+    def _describe_header(self, tok: Token) -> str | None:
+        """Markdown about a header keyword or value: what the genome has against it."""
+        genome = self._genome_at(tok.line, tok.col)
+        if tok.kind == "activation-name" or (tok.kind == "keyword" and tok.text == "activation"):
+            return "activations: " + ", ".join(f"`{a}`" for a in ACTIVATIONS)
+        if genome is None:
+            return None
+        if tok.kind == "count" or (tok.kind == "keyword" and tok.text == "outputs"):
+            s = genome.structure
+            names = ", ".join(
+                f"`N{genome.genes[o].id}` ({self._where(genome, o)})" for o in s.outputs[:8]
+            )
+            more = ", ..." if len(s.outputs) > 8 else ""
+            return f"the genome has {len(s.outputs)} output neuron{'s' * (len(s.outputs) != 1)}" + (
+                f": {names}{more}" if names else ""
+            )
+        if tok.kind == "declared" or (tok.kind == "keyword" and tok.text == "inputs"):
+            rows = [f"{k}: `{name}`" for k, name in enumerate(genome.inputs)]
+            return "network inputs, in the order values are fed: " + ", ".join(rows)
+        return None
+
+    def _genome_at(self, line: int, col: int) -> Genome | None:
+        """The parsed genome whose block holds the position."""
+        block = self._block_at(line, col)
+        return self.genomes[block] if block < len(self.genomes) else None
 
     def _describe(self, genome: Genome, i: int) -> str:
         genes, s = genome.genes, genome.structure

@@ -211,6 +211,16 @@ def build_server() -> EantLanguageServer:
         )
         return [T.Location(uri=uri, range=_range(s)) for s in spans]
 
+    @ls.feature(T.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT)
+    def document_highlight(
+        ls: EantLanguageServer, params: T.DocumentHighlightParams
+    ) -> list[T.DocumentHighlight]:
+        p = params.position
+        spans = ls.analysis(params.text_document.uri).references(p.line + 1, p.character + 1)
+        return [
+            T.DocumentHighlight(range=_range(s), kind=T.DocumentHighlightKind.Text) for s in spans
+        ]
+
     @ls.feature(T.TEXT_DOCUMENT_PREPARE_RENAME)
     def prepare_rename(ls: EantLanguageServer, params: T.PrepareRenameParams) -> T.Range | None:
         p = params.position

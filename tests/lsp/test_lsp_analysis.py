@@ -96,3 +96,11 @@ def test_eant_lsp_without_pygls_says_how_to_install(capsys, monkeypatch):
     assert main(["lsp"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "pip install 'eantlang[lsp]'" in err
+
+
+def test_hover_on_headers():
+    a = Analysis("genome g {\n  inputs x y\n  outputs 2\n  N0/1 Ix\n}\n")
+    assert a.hover(3, 11)[0] == "the genome has 1 output neuron: `N0` (line 4, column 3)"
+    assert a.hover(2, 12)[0].endswith("0: `x`, 1: `y`")
+    assert "`gauss`" in Analysis("genome g {\n  activation relu\n  N0/1 Ix\n}\n").hover(2, 15)[0]
+    assert a.hover(4, 12) is None  # past the last gene

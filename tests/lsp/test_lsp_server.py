@@ -98,6 +98,9 @@ async def session(tmp_path: Path) -> dict:
                 context=T.ReferenceContext(include_declaration=True),
             )
         )
+        got["highlight"] = await client.text_document_document_highlight_async(
+            T.DocumentHighlightParams(text_document=doc(uri), position=pos(genes, 82))
+        )
         got["rename"] = await client.text_document_rename_async(
             T.RenameParams(text_document=doc(uri), position=pos(genes, 61), new_name="N7")
         )
@@ -175,6 +178,7 @@ def test_definition_references_and_rename(served):
     assert (d.range.start.line, d.range.start.character, d.range.end.character) == (6, 20, 28)
     refs = sorted(r.range.start.character for r in served["references"])
     assert refs == [2, 81]  # N0 and JR0
+    assert sorted(h.range.start.character for h in served["highlight"]) == refs
     (edits,) = served["rename"].changes.values()
     assert sorted((e.range.start.character, e.new_text) for e in edits) == [(21, "7"), (61, "7")]
 
