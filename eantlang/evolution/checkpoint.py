@@ -6,7 +6,8 @@ A run directory holds, first of all, ``settings.json`` (written before any work 
      "task_options": {...}, "seed": 3, "config": {... EvolutionConfig ...}}
 
 and, after every exploration generation (thesis §5.3.6: the large time-scale),
-``checkpoint.json``, replaced atomically (temporary file, fsync, rename):
+``checkpoint.json``, replaced atomically (:mod:`eantlang.fileio`: temporary file, fsync,
+rename):
 
     {"format": "eantlang-checkpoint", "version": 1, "task": ..., "seed": ...,
      "generation": next generation to run, "interactions": trials spent,
@@ -29,18 +30,17 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from ..errors import EantError
+from ..fileio import atomic_write
 
 __all__ = [
     "CHECKPOINT",
     "FORMAT_VERSION",
     "SETTINGS",
     "CheckpointError",
-    "atomic_write",
     "read_checkpoint",
     "read_settings",
     "write_checkpoint",
@@ -56,24 +56,6 @@ _CHECKPOINT_FORMAT = "eantlang-checkpoint"
 
 class CheckpointError(EantError, ValueError):
     """A run directory's settings or checkpoint are missing, corrupt or foreign."""
-
-
-def atomic_write(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file, fsync and a rename, so that a
-    reader (or a resumed run after SIGKILL) never sees half a file."""
-    path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".eant-", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def nan_to_none(x: float) -> float | None:

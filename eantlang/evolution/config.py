@@ -17,17 +17,19 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import EantError
+from ..tasks.base import DEFAULT_WEIGHT_SCALE
 
 __all__ = ["DEFAULT_WEIGHT_SCALE", "STRATEGIES", "ConfigError", "EvolutionConfig", "weight_scale"]
+
+if TYPE_CHECKING:
+    from ..tasks.base import Task
 
 #: The exploitation strategies: the self-adaptive (µ,λ)-ES of EANT, CMA-ES of EANT2.
 STRATEGIES: tuple[str, ...] = ("es", "cmaes")
 _RECOMBINATIONS = ("intermediate", "discrete", "none")
-#: The weight scale of a task that does not give its own (``weight_scale`` attribute).
-DEFAULT_WEIGHT_SCALE = 2.0
 
 
 class ConfigError(EantError, ValueError):
@@ -51,7 +53,7 @@ class EvolutionConfig:
       ``"discrete"`` (each weight from a random parent) or ``"none"`` (one random parent);
       step sizes are always recombined intermediately.
     - ``optimise_outputs``: also optimise the output neurons' own weights (EANT2 leaves
-      them at 1: they only scale the outputs); None leaves it to the task (attribute
+      them at 1: they only scale the outputs); None leaves it to the task (its field
       ``optimise_outputs``, default True; XOR: False, so that its output stays in (0, 1)).
     - ``sigma0``: initial step size of every weight (None: half the task's weight scale);
       ``eps0``: the floor of step sizes.
@@ -67,7 +69,7 @@ class EvolutionConfig:
     - ``initial_structures``: copies of the initial structure (figure 9(a): one neuron per
       output reading every input) with independent random weights.
     - ``initial_bias``: give each output neuron of the initial structure a bias gene; None
-      leaves it to the task (its attribute ``initial_bias``, default False; XOR: True, the
+      leaves it to the task (its field ``initial_bias``, default False; XOR: True, the
       bias gene of EANT2).
     - ``initial_weight_scale``: initial input weights are ``N(0, scale²)`` (None: half the
       task's weight scale).
@@ -147,7 +149,7 @@ class EvolutionConfig:
         _int(self, "max_structures", 1)
         _int(self, "protection_age", 0)
 
-    def for_task(self, task: object) -> EvolutionConfig:
+    def for_task(self, task: Task) -> EvolutionConfig:
         """This configuration with the task's choices filled in for the fields left None
         that depend on the scale of the task's weights (:func:`weight_scale`): ``sigma0``
         and ``initial_weight_scale`` become half of it, ``cmaes_sigma0`` all of it."""
@@ -196,13 +198,14 @@ class EvolutionConfig:
         return self.lam if self.strategy == "es" else self.cmaes_lambda(n)
 
 
-def weight_scale(task: object) -> float:
-    """The scale of the weights a task needs: its attribute ``weight_scale``, else
-    :data:`DEFAULT_WEIGHT_SCALE`.  The crawler's linear, clipped outputs need weights of
-    several units (``examples/crawler_handmade.eant``: up to 30) and take 2; XOR's sigmoid
-    neurons saturate — its minimal network, with weights growing, locks into three right
-    answers of four — and take 1."""
-    value = getattr(task, "weight_scale", DEFAULT_WEIGHT_SCALE)
+def weight_scale(task: Task) -> float:
+    """The scale of the weights a task needs: its field ``weight_scale`` (default
+    :data:`DEFAULT_WEIGHT_SCALE`, :class:`eantlang.tasks.base.Task`), checked.  The
+    crawler's linear, clipped outputs need weights of several units
+    (``examples/crawler_handmade.eant``: up to 30) and take 2; XOR's sigmoid neurons
+    saturate — its minimal network, with weights growing, locks into three right answers of
+    four — and take 1."""
+    value = task.weight_scale
     ok = isinstance(value, (int, float)) and not isinstance(value, bool)
     if not ok or not math.isfinite(value) or value <= 0:
         raise ConfigError(

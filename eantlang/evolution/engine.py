@@ -42,8 +42,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import EantError
+from ..fileio import remove_stray_temporaries
 from ..model import Bias, Genome, Neuron
-from ..tasks.base import Task
+from ..tasks.base import Task, as_task
 from .checkpoint import (
     CHECKPOINT,
     SETTINGS,
@@ -292,7 +293,7 @@ def evolve(
     if not isinstance(config, EvolutionConfig):
         raise TypeError(f"evolve: expected an EvolutionConfig but got config={config!r:.60}")
     _check_seed(seed)
-    _check_task(task)
+    task = as_task(task)
     # The task's step sizes and initial weight scale, recorded in settings.json as used.
     config = config.for_task(task)
     if out is not None:
@@ -319,7 +320,7 @@ def evolve(
             out,
             {
                 "task": task.name,
-                "task_options": dict(getattr(task, "options", {}) or {}),
+                "task_options": task.options,
                 "seed": seed,
                 "config": config.to_dict(),
                 "eantlang": __version__,
@@ -346,6 +347,8 @@ def resume(
     out = Path(out)
     settings = read_settings(out)
     where = out / SETTINGS
+    # Left by a write that SIGKILL interrupted: never part of the run's files.
+    remove_stray_temporaries(out)
     if task is None:
         from ..tasks.registry import make_task
 
@@ -353,7 +356,9 @@ def resume(
             task = make_task(settings["task"], **settings["task_options"])
         except EantError as exc:
             raise CheckpointError(f"{where}: cannot rebuild the task: {exc}") from None
-    elif task.name != settings["task"]:
+    else:
+        task = as_task(task, where="resume")
+    if task.name != settings["task"]:
         raise CheckpointError(
             f"{where}: the run is of task {settings['task']!r}, not {task.name!r}"
         )
@@ -417,12 +422,6 @@ def _check_seed(seed: object) -> None:
         raise RunError(f"evolve: expected an int >= 0 but got seed={seed!r}")
 
 
-def _check_task(task: object) -> None:
-    for attr in ("name", "inputs", "outputs", "evaluate"):
-        if not hasattr(task, attr):
-            raise TypeError(f"evolve: the task {task!r:.60} has no {attr!r} (see Task)")
-
-
 # -- the loop ----------------------------------------------------------------------------------
 
 
@@ -434,18 +433,21 @@ def _initial(task: Task, config: EvolutionConfig, seed: int) -> _State:
     st.rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
     ids = IdSource()
     scale = config.initial_weight_scale
-    make = getattr(task, "initial", None)
-    if callable(make):
-        g0 = make(ids=ids, rng=st.rng)
+    g0 = task.initial(ids=ids, rng=st.rng)
+    if g0 is not None:
         ids.observe(g0)
     else:
-        act = getattr(task, "activation", "linear")
         g0 = minimal(
-            task.inputs, task.outputs, ids=ids, activation=act, rng=st.rng, weight_scale=scale
+            task.inputs,
+            task.outputs,
+            ids=ids,
+            activation=task.activation,
+            rng=st.rng,
+            weight_scale=scale,
         )
         bias = config.initial_bias
         if bias is None:
-            bias = bool(getattr(task, "initial_bias", False))
+            bias = bool(task.initial_bias)
         if bias:
             g0 = _with_bias(g0, st.rng, scale)
     outputs = set(g0.structure.outputs)

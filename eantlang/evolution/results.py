@@ -8,10 +8,11 @@
 - ``fitness.png``: the best fitness against interactions (matplotlib, Agg);
 - ``best.svg``: the drawing of the best network (:func:`eantlang.draw.topology`); skipped
   with a warning when graphviz's ``dot`` is missing;
-- ``waveforms.png`` for the crawler: figure 9(c), the joint angles and touch sensor of the
-  best controller's trial.
+- the task's own files (:meth:`eantlang.tasks.base.Task.artifacts`): for the crawler,
+  ``waveforms.png``, figure 9(c), the joint angles and touch sensor of the best
+  controller's trial.
 
-Every file is written atomically (temporary file, then rename), and every one is a function
+Every file is written atomically (:mod:`eantlang.fileio`), and every one is a function
 of the run's settings alone: the same seed gives the same bytes (the wall time goes into
 no file).
 """
@@ -27,7 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .checkpoint import atomic_write
+from ..fileio import atomic_path, atomic_write
 
 if TYPE_CHECKING:
     from ..tasks.base import Task
@@ -66,9 +67,8 @@ def plot_fitness(
         ax.set_ylabel("best fitness")
         ax.set_title(title or "EANT: best fitness")
         ax.grid(True, alpha=0.3)
-        tmp = Path(path).with_name(f".{Path(path).name}.tmp{Path(path).suffix}")
-        fig.savefig(tmp, dpi=100)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=100)
     finally:
         plt.close(fig)
 
@@ -92,18 +92,7 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
         msg = f"best.svg skipped: cannot draw with graphviz ({type(exc).__name__})"
         skipped.append(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=2)
-    if result.task == "crawler":
-        _waveforms(out / "waveforms.png", result, task)
+    task.artifacts(result.best, out)
     # Last: its presence says that every result file is written (resume relies on it).
     atomic_write(out / "summary.json", json.dumps(result.summary(), indent=2) + "\n")
     return skipped
-
-
-def _waveforms(path: Path, result: Result, task: Task) -> None:
-    from ..tasks import crawler
-
-    params = getattr(task, "params", crawler.CrawlerParams())
-    trial = crawler.run_trial(result.best, params)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    crawler.plot_waveforms(trial, tmp, title="Best controller")
-    os.replace(tmp, path)

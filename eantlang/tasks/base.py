@@ -1,21 +1,58 @@
-"""The task protocol: what the evolution engine needs of a task.
+"""The task protocol: everything the evolution engine reads of a task, declared once.
 
 A task names the network's inputs and its number of outputs, evaluates a batch of weight
 vectors of one topology (one species of EANT's exploitation step, seed paper section 2) and
 says when the task is solved.  One row of the batch costs one *interaction* (one trial or
 episode; crawler contract, "Interactions and learned").
+
+:class:`Task` is the base class of every task of eantlang.  Its class attributes are the
+protocol's fields with their defaults; a task overrides those it needs:
+
+============================  ============  ==========================================
+field                         default       meaning
+============================  ============  ==========================================
+``name``                      (required)    as on the command line: ``crawler``, ``xor``
+``inputs``                    (required)    input names, in the order values are fed
+``outputs``                   (required)    number of network outputs
+``activation``                ``"linear"``  activation of the initial structure's neurons
+``initial_bias``              ``False``     a bias gene on each initial output neuron
+``weight_scale``              ``2.0``       the scale of the weights the task needs
+``optimise_outputs``          ``True``      evolve the output neurons' own weights
+``target``                    ``None``      the fitness that solves the task (None: none)
+``params``                    ``None``      the task's parameters (the crawler's
+                                            :class:`~eantlang.tasks.crawler.CrawlerParams`)
+``options``                   ``{}``        ``make_task(name, **options)`` rebuilds it
+============================  ============  ==========================================
+
+and its methods: :meth:`Task.evaluate` (required), :meth:`Task.evaluate_many` (batched across
+structures; by default a loop over ``evaluate``), :meth:`Task.initial` (the initial
+structure; None for the engine's minimal network) and :meth:`Task.artifacts` (the task's
+own result files, e.g. the crawler's waveforms).
+
+A class of your own that does not derive from :class:`Task` still works: :func:`as_task`
+reads it through these defaults (the one place where a task's attributes are looked up by
+name).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..model import Genome
 
-__all__ = ["Evaluation", "Task"]
+if TYPE_CHECKING:
+    from ..operators import IdSource
+
+__all__ = ["DEFAULT_WEIGHT_SCALE", "Evaluation", "Task", "as_task"]
+
+#: The weight scale of a task that does not give its own: the crawler's linear, clipped
+#: outputs need weights of several units (``examples/crawler_handmade.eant``: up to 30).
+DEFAULT_WEIGHT_SCALE = 2.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -27,21 +64,123 @@ class Evaluation:
     solved: np.ndarray
 
 
-@runtime_checkable
-class Task(Protocol):
-    """What a task offers the evolution engine.
+class Task:
+    """The base class of tasks: the fields the engine reads, with their defaults (see the
+    module docstring's table), and the methods it calls.
 
-    ``inputs``: input names in the order values are fed; ``outputs``: number of network
-    outputs; ``name``: as on the command line (``crawler``, ``xor``, ``gym:CartPole-v1``).
+    A subclass sets ``name``, ``inputs``, ``outputs`` and implements :meth:`evaluate`; it
+    may set any other field (as a class attribute, an instance attribute or a property).
     """
 
     name: str
     inputs: tuple[str, ...]
     outputs: int
+    #: The activation of the neurons of the engine's minimal initial structure.
+    activation: str = "linear"
+    #: Give each output neuron of the initial structure a bias gene (EANT2's bias).
+    initial_bias: bool = False
+    #: The scale of the weights: the ES' σ0 and the initial weights are half of it, CMA-ES'
+    #: σ0 all of it (:meth:`eantlang.evolution.EvolutionConfig.for_task`).
+    weight_scale: float = DEFAULT_WEIGHT_SCALE
+    #: Evolve the output neurons' own weights too (EANT2 leaves them at 1).
+    optimise_outputs: bool = True
+    #: The fitness that solves the task, where it has one (informational for the engine,
+    #: which reads ``Evaluation.solved``).
+    target: float | None = None
+    #: The task's parameters, when it has a parameter record (the crawler's).
+    params: Any = None
+
+    @property
+    def options(self) -> dict[str, Any]:
+        """The options such that ``make_task(self.name, **self.options)`` makes this task
+        again (how a run directory records its task); none by default."""
+        return {}
 
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
         """Evaluate the topology of ``genome`` with each row of ``weights`` (shape
         ``(P, len(genome))``), one trial per row.  ``seed`` makes stochastic tasks
         reproducible; a deterministic task ignores it.  Must be a pure function of its
         arguments, so that any executor and worker count give the same result."""
-        ...
+        raise NotImplementedError(f"{type(self).__name__} does not implement evaluate()")
+
+    def evaluate_many(
+        self,
+        genomes: Sequence[Genome],
+        weights_list: Sequence[np.ndarray],
+        seeds: Sequence[int],
+    ) -> list[Evaluation]:
+        """Evaluate several structures at once: ``evaluate(genomes[k], weights_list[k],
+        seeds[k])`` for every k, in order.  A task with a compiled backend overrides it to
+        batch across structures; the result must be the same."""
+        if not len(genomes) == len(weights_list) == len(seeds):
+            raise ValueError(
+                "evaluate_many: expected as many weight batches and seeds as genomes but got "
+                f"{len(genomes)} genomes, {len(weights_list)} batches, {len(seeds)} seeds"
+            )
+        return [
+            self.evaluate(g, w, s) for g, w, s in zip(genomes, weights_list, seeds, strict=True)
+        ]
+
+    def initial(self, ids: IdSource, rng: np.random.Generator) -> Genome | None:
+        """The initial structure of a run, drawing new gene ids from ``ids`` and random
+        numbers from ``rng``; None (the default) for the engine's minimal network: one
+        neuron of :attr:`activation` per output reading every input."""
+        return None
+
+    def artifacts(self, best: Genome, out: str | Path) -> list[str]:
+        """Write the task's own result files for the best controller ``best`` into the
+        run directory ``out`` (atomically, a function of ``best`` alone); returns their
+        names.  None by default; the crawler writes ``waveforms.png``."""
+        return []
+
+
+class _Adapted(Task):
+    """A task object that does not derive from :class:`Task`, seen through its defaults."""
+
+    def __init__(self, inner: object) -> None:
+        self.inner = inner
+        self.name = inner.name  # type: ignore[attr-defined]
+        self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
+        self.outputs = inner.outputs  # type: ignore[attr-defined]
+        for field in ("activation", "initial_bias", "weight_scale", "optimise_outputs"):
+            if hasattr(inner, field):
+                setattr(self, field, getattr(inner, field))
+        self.target = getattr(inner, "target", None)
+        self.params = getattr(inner, "params", None)
+
+    def __repr__(self) -> str:
+        return repr(self.inner)
+
+    @property
+    def options(self) -> dict[str, Any]:
+        return dict(getattr(self.inner, "options", None) or {})
+
+    def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
+        return self.inner.evaluate(genome, weights, seed)  # type: ignore[attr-defined]
+
+    def evaluate_many(self, genomes, weights_list, seeds) -> list[Evaluation]:
+        many = getattr(self.inner, "evaluate_many", None)
+        if many is not None:
+            return list(many(genomes, weights_list, seeds))
+        return super().evaluate_many(genomes, weights_list, seeds)
+
+    def initial(self, ids: IdSource, rng: np.random.Generator) -> Genome | None:
+        make = getattr(self.inner, "initial", None)
+        return None if make is None else make(ids=ids, rng=rng)
+
+    def artifacts(self, best: Genome, out: str | Path) -> list[str]:
+        write = getattr(self.inner, "artifacts", None)
+        return [] if write is None else list(write(best, out))
+
+
+def as_task(task: object, *, where: str = "evolve") -> Task:
+    """``task`` as a :class:`Task`: itself when it derives from :class:`Task`, else an
+    adapter reading its attributes through the protocol's defaults.  Raises ``TypeError``
+    naming the first missing required attribute (``name``, ``inputs``, ``outputs``,
+    ``evaluate``)."""
+    if isinstance(task, Task):
+        return task
+    for attr in ("name", "inputs", "outputs", "evaluate"):
+        if not hasattr(task, attr):
+            raise TypeError(f"{where}: the task {task!r:.60} has no {attr!r} (see Task)")
+    return _Adapted(task)

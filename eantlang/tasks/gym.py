@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import EantError
 from ..model import Genome
-from .base import Evaluation
+from .base import Evaluation, Task
 
 __all__ = ["GymTask", "GymTaskError"]
 
@@ -35,7 +35,7 @@ class GymTaskError(EantError, ValueError):
     """The environment is unknown or its spaces do not fit the mapping."""
 
 
-class GymTask:
+class GymTask(Task):
     """A Gymnasium environment as a task of :mod:`eantlang.tasks.base`.
 
     ``target``: the return that solves the task (default: the environment's

@@ -1,8 +1,9 @@
 """Tasks by name: ``make_task("crawler" | "xor" | "gym:<id>", **options)``.
 
 The names are those of ``eant evolve TASK`` (``shared/spec/cli.md``).  Every task made here
-has an ``options`` dict such that ``make_task(task.name, **task.options)`` makes it again:
-that is how a run directory records its task for ``--resume``.
+has an ``options`` dict (a field of :class:`~eantlang.tasks.base.Task`, computed by the task
+itself) such that ``make_task(task.name, **task.options)`` makes it again: that is how a run
+directory records its task for ``--resume``.
 
 Options:
 
@@ -25,7 +26,6 @@ __all__ = ["TASKS", "TaskError", "make_task"]
 #: The task names (``gym:`` takes an environment id after the colon).
 TASKS: tuple[str, ...] = ("crawler", "xor", "gym:<id>")
 
-_CRAWLER_OPTIONS = ("delta_max", "steps", "theta0", "target")
 _GYM_OPTIONS = ("target", "max_steps")
 
 
@@ -39,7 +39,9 @@ def make_task(name: str, **options: Any) -> Task:
     if not isinstance(name, str):
         raise TaskError(f"make_task: expected a task name but got {name!r}")
     if name == "crawler":
-        _known(name, options, _CRAWLER_OPTIONS)
+        from .crawler.task import OPTIONS
+
+        _known(name, options, OPTIONS)
         return _crawler(**options)
     if name == "xor":
         _known(name, options, ())
@@ -67,12 +69,4 @@ def _crawler(**options: Any) -> Task:
     target = options.pop("target", 0.8)
     if "theta0" in options:
         options["theta0"] = tuple(options["theta0"])
-    task = CrawlerTask(CrawlerParams(**options), target_fraction=target)
-    recorded = dict(options)
-    if "theta0" in recorded:
-        recorded["theta0"] = list(recorded["theta0"])
-    recorded["target"] = float(target)
-    # The crawler module is another engineer's; the options are recorded on the instance so
-    # that a run directory can rebuild exactly this task.
-    task.options = recorded
-    return task
+    return CrawlerTask(CrawlerParams(**options), target_fraction=target)

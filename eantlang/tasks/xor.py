@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Genome
-from .base import Evaluation
+from .base import Evaluation, Task
 
 __all__ = ["PATTERNS", "TARGETS", "XorTask"]
 
@@ -27,8 +27,9 @@ PATTERNS: np.ndarray = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]]
 TARGETS: np.ndarray = np.array([0.0, 1.0, 1.0, 0.0])
 
 
-class XorTask:
-    """XOR as a task of :mod:`eantlang.tasks.base`: deterministic (``seed`` is ignored)."""
+class XorTask(Task):
+    """XOR as a task of :mod:`eantlang.tasks.base`: deterministic (``seed`` is ignored);
+    no options."""
 
     name = "xor"
     inputs: tuple[str, ...] = ("a", "b")
@@ -48,11 +49,6 @@ class XorTask:
     initial_bias = True
     #: The fitness of a perfect network (solving needs only the right side of 0.5).
     target = 4.0
-
-    @property
-    def options(self) -> dict[str, object]:
-        """The task's options as given to :func:`eantlang.tasks.registry.make_task` (none)."""
-        return {}
 
     def __repr__(self) -> str:
         return "XorTask()"

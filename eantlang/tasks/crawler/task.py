@@ -1,0 +1,96 @@
+"""The crawler as a task of the evolution engine (:class:`eantlang.tasks.base.Task`).
+
+Seed paper section 3 and ``shared/spec/crawler.md`` ("Interactions and learned"): one trial
+of N steps is one interaction; a trial solves the task when its fitness reaches
+``target_fraction · v*`` (:func:`~eantlang.tasks.crawler.optimum.optimal_velocity`).  The
+task's own result file is figure 9(c), the waveforms of the best controller's trial
+(:meth:`CrawlerTask.artifacts`).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...fileio import atomic_path
+from ...model import Genome
+from ..base import Evaluation, Task
+from .optimum import optimal_velocity
+from .physics import DEFAULT_PARAMS, INPUTS, CrawlerError, CrawlerParams
+from .trial import run_population, run_trial
+
+__all__ = ["OPTIONS", "CrawlerTask"]
+
+#: The options of ``make_task("crawler", ...)``: the :class:`CrawlerParams` fields a user
+#: may set, and ``target`` (the fraction of v* that counts as learned).
+OPTIONS: tuple[str, ...] = ("delta_max", "steps", "theta0", "target")
+
+
+class CrawlerTask(Task):
+    """The crawler as a task for the evolution engine (:class:`eantlang.tasks.base.Task`).
+
+    A trial solves the task when its fitness reaches ``target_fraction · v*``
+    (contract, "Interactions and learned"); ``v_star`` is :func:`optimal_velocity` and
+    ``target`` the fitness to reach.  Deterministic: ``seed`` is ignored.  Linear neurons,
+    the default weight scale (2) and every weight evolved: the protocol's defaults.
+    """
+
+    name = "crawler"
+    inputs: tuple[str, ...] = INPUTS
+    outputs = 2
+    params: CrawlerParams
+
+    def __init__(self, params: CrawlerParams = DEFAULT_PARAMS, target_fraction: float = 0.8):
+        if not isinstance(params, CrawlerParams):
+            raise TypeError(f"CrawlerTask: expected CrawlerParams but got params={params!r}")
+        if (
+            isinstance(target_fraction, bool)
+            or not isinstance(target_fraction, (int, float))
+            or not math.isfinite(target_fraction)
+            or target_fraction <= 0
+        ):
+            raise CrawlerError(
+                "CrawlerTask: expected a positive finite fraction of v* but got "
+                f"target_fraction={target_fraction!r}"
+            )
+        self.params = params
+        self.target_fraction = float(target_fraction)
+        self.v_star = optimal_velocity(params)
+        self.target = self.target_fraction * self.v_star
+
+    def __repr__(self) -> str:
+        return f"CrawlerTask({self.params!r}, target_fraction={self.target_fraction!r})"
+
+    @property
+    def options(self) -> dict[str, Any]:
+        """The options of ``make_task("crawler", ...)`` that make this task again: the
+        parameters among :data:`OPTIONS` that differ from the defaults, and ``target``.
+        (Other parameters, such as the link lengths, are not options: a task with those
+        changed is rebuilt by passing it to :func:`eantlang.evolution.resume`.)"""
+        default = CrawlerParams()
+        out: dict[str, Any] = {}
+        for name in OPTIONS[:-1]:
+            value = getattr(self.params, name)
+            if value != getattr(default, name):
+                out[name] = list(value) if isinstance(value, tuple) else value
+        out["target"] = self.target_fraction
+        return out
+
+    def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
+        """One trial per row of ``weights`` (P, len(genome)); solved where the fitness
+        reaches :attr:`target`."""
+        fitness = np.asarray(run_population(genome, weights, self.params))
+        return Evaluation(fitness, fitness >= self.target)
+
+    def artifacts(self, best: Genome, out: str | Path) -> list[str]:
+        """Figure 9(c) for the best controller: ``waveforms.png``, the joint angles and the
+        touch sensor of its trial."""
+        from .plots import plot_waveforms
+
+        name = "waveforms.png"
+        with atomic_path(Path(out) / name) as tmp:
+            plot_waveforms(run_trial(best, self.params), tmp, title="Best controller")
+        return [name]
