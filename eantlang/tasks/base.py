@@ -19,6 +19,8 @@ field                         default       meaning
 ``weight_scale``              ``2.0``       the scale of the weights the task needs
 ``optimise_outputs``          ``True``      evolve the output neurons' own weights
 ``target``                    ``None``      the fitness that solves the task (None: none)
+``fitness_target``            ``target``    the target line of ``fitness.png`` (None: none)
+``fitness_unit``              ``None``      what the fitness measures (``fitness.png``)
 ``params``                    ``None``      the task's parameters (the crawler's
                                             :class:`~eantlang.tasks.crawler.CrawlerParams`)
 ``options``                   ``{}``        ``make_task(name, **options)`` rebuilds it
@@ -87,8 +89,16 @@ class Task:
     #: The fitness that solves the task, where it has one (informational for the engine,
     #: which reads ``Evaluation.solved``).
     target: float | None = None
+    #: What the fitness measures, for the y label of ``fitness.png`` (None: unlabelled).
+    fitness_unit: str | None = None
     #: The task's parameters, when it has a parameter record (the crawler's).
     params: Any = None
+
+    @property
+    def fitness_target(self) -> float | None:
+        """The fitness drawn as the target line of ``fitness.png``: :attr:`target` unless
+        the task says otherwise (XOR: None, since its solved test is not a fitness)."""
+        return self.target
 
     @property
     def options(self) -> dict[str, Any]:
@@ -142,11 +152,16 @@ class _Adapted(Task):
         self.name = inner.name  # type: ignore[attr-defined]
         self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
         self.outputs = inner.outputs  # type: ignore[attr-defined]
-        for field in ("activation", "initial_bias", "weight_scale", "optimise_outputs"):
+        fields = ("activation", "initial_bias", "weight_scale", "optimise_outputs", "fitness_unit")
+        for field in fields:
             if hasattr(inner, field):
                 setattr(self, field, getattr(inner, field))
         self.target = getattr(inner, "target", None)
         self.params = getattr(inner, "params", None)
+
+    @property
+    def fitness_target(self) -> float | None:
+        return getattr(self.inner, "fitness_target", self.target)
 
     def __repr__(self) -> str:
         return repr(self.inner)

@@ -44,6 +44,7 @@ class GymTask(Task):
     """
 
     activation = "linear"
+    fitness_unit = "return per episode"
 
     def __init__(
         self, env_id: str, *, target: float | None = None, max_steps: int | None = None

@@ -49,6 +49,9 @@ class XorTask(Task):
     initial_bias = True
     #: The fitness of a perfect network (solving needs only the right side of 0.5).
     target = 4.0
+    #: No fitness solves XOR (the four answers' sides of 0.5 do): no target line in plots.
+    fitness_target = None
+    fitness_unit = "4 − sum of squared errors"
 
     def __repr__(self) -> str:
         return "XorTask()"

@@ -42,6 +42,7 @@ class CrawlerTask(Task):
     inputs: tuple[str, ...] = INPUTS
     outputs = 2
     params: CrawlerParams
+    fitness_unit = "average velocity, cm per step"
 
     def __init__(self, params: CrawlerParams = DEFAULT_PARAMS, target_fraction: float = 0.8):
         if not isinstance(params, CrawlerParams):
