@@ -9,10 +9,11 @@
   task's target as a dashed line (matplotlib, Agg);
 - ``best.svg``: the drawing of the best network (:func:`eantlang.draw.topology`); skipped
   with a warning when graphviz's ``dot`` is missing;
-- ``waveforms.png`` for the crawler: figure 9(c), the joint angles and touch sensor of the
-  best controller's trial.
+- the task's own files (:meth:`eantlang.tasks.base.Task.artifacts`): for the crawler,
+  ``waveforms.png``, figure 9(c), the joint angles and touch sensor of the best
+  controller's trial.
 
-Every file is written atomically (temporary file, then rename), and every one is a function
+Every file is written atomically (:mod:`eantlang.fileio`), and every one is a function
 of the run's settings alone: the same seed gives the same bytes (the wall time goes into
 no file).
 """
@@ -29,13 +30,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .checkpoint import atomic_write
+from ..fileio import atomic_path, atomic_write
 
 if TYPE_CHECKING:
     from ..tasks.base import Task
     from .engine import GenerationRecord, Result
 
-__all__ = ["FITNESS_UNITS", "fitness_unit", "plot_fitness", "write_history", "write_results"]
+__all__ = ["fitness_unit", "plot_fitness", "write_history", "write_results"]
 
 
 def write_history(path: str | os.PathLike[str], history: Sequence[GenerationRecord]) -> None:
@@ -50,21 +51,9 @@ def write_history(path: str | os.PathLike[str], history: Sequence[GenerationReco
     atomic_write(path, buf.getvalue())
 
 
-#: What the fitness measures, per task name (prefix ``gym:`` for every Gymnasium task).
-FITNESS_UNITS = {
-    "crawler": "average velocity, cm per step",
-    "xor": "4 − sum of squared errors",
-    "gym:": "return per episode",
-}
-
-
 def fitness_unit(task: Task) -> str | None:
-    """The unit of ``task``'s fitness: its ``fitness_unit`` attribute, else by its name."""
-    unit = getattr(task, "fitness_unit", None)
-    if unit is None:
-        name = task.name
-        unit = FITNESS_UNITS.get("gym:" if name.startswith("gym:") else name)
-    return unit
+    """The unit of ``task``'s fitness (its field ``fitness_unit``), for the y label."""
+    return task.fitness_unit
 
 
 def plot_fitness(
@@ -78,7 +67,7 @@ def plot_fitness(
     """Plot the best fitness against interactions into ``path`` (format from extension).
 
     ``target``: the fitness that solves the task, drawn as a dashed line (a task's
-    ``fitness_target``, else its ``target``); ``unit``: what the fitness measures, in the y
+    ``fitness_target``, by default its ``target``); ``unit``: what the fitness measures, in the y
     label (:func:`fitness_unit`).
     """
     import matplotlib
@@ -98,9 +87,8 @@ def plot_fitness(
         ax.set_ylabel(f"best fitness ({unit})" if unit else "best fitness")
         ax.set_title(title or "EANT: best fitness")
         ax.grid(True, alpha=0.3)
-        tmp = Path(path).with_name(f".{Path(path).name}.tmp{Path(path).suffix}")
-        fig.savefig(tmp, dpi=100)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=100)
     finally:
         plt.close(fig)
 
@@ -118,7 +106,7 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
         result.history,
         out / "fitness.png",
         title=f"EANT on {result.task}",
-        target=getattr(task, "fitness_target", getattr(task, "target", None)),
+        target=task.fitness_target,
         unit=fitness_unit(task),
     )
     try:
@@ -130,18 +118,7 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
         msg = f"best.svg skipped: cannot draw with graphviz ({type(exc).__name__})"
         skipped.append(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=2)
-    if result.task == "crawler":
-        _waveforms(out / "waveforms.png", result, task)
+    task.artifacts(result.best, out)
     # Last: its presence says that every result file is written (resume relies on it).
     atomic_write(out / "summary.json", json.dumps(result.summary(), indent=2) + "\n")
     return skipped
-
-
-def _waveforms(path: Path, result: Result, task: Task) -> None:
-    from ..tasks import crawler
-
-    params = getattr(task, "params", crawler.CrawlerParams())
-    trial = crawler.run_trial(result.best, params)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    crawler.plot_waveforms(trial, tmp, title="Best controller")
-    os.replace(tmp, path)
