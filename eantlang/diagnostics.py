@@ -28,7 +28,6 @@ from .model import (
     Input,
     Neuron,
     RecurrentJumper,
-    _label,  # a gene without its weight: N2/4, Ix, JF3
 )
 from .parser import loads
 from .validate import problems

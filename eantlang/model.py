@@ -10,8 +10,9 @@ neurons is fine), and the genome caches it.
 Genes and genomes are frozen, slotted dataclasses.  Source positions (for error messages)
 ride along in :class:`SourceMap`, which takes no part in equality.  Each gene class spells
 itself: :meth:`Neuron.text` is its canonical text (``N2/4=0.2``), :attr:`Neuron.label` its
-short name (``N2``), :attr:`Neuron.signature` the name with its arity (``N2/4``): the
-printer, the graphs and drawings, the validator's and the diagnostics' messages use them.
+short name (``N2``), :attr:`Neuron.signature` the gene without its weight (``N2/4:tanh``):
+the printer, the graphs and drawings, the validator's and the diagnostics' messages and the
+notebook table use them.
 
 The model imports nothing above :mod:`eantlang.errors`: ``str(genome)``,
 :attr:`Genome.is_valid` and the notebook drawing call hooks that the printer, the
@@ -143,8 +144,9 @@ class Neuron:
 
     @property
     def signature(self) -> str:
-        """The gene with its arity, without activation and weight: ``N2/4``."""
-        return f"N{self.id}/{self.arity}"
+        """The gene without its weight: ``N2/4``, ``N2/4:tanh``."""
+        act = f":{self.activation}" if self.activation else ""
+        return f"N{self.id}/{self.arity}{act}"
 
     def text(self) -> str:
         """The canonical text, e.g. ``N2/4:tanh=0.2`` (:class:`PrintError` if none spells it)."""
@@ -179,7 +181,7 @@ class Input:
         """The gene's short name, without its weight: ``Ix``."""
         return f"I{self.name}"
 
-    signature = label  # no arity: the same as the label
+    signature = label  # no arity, no activation: the same as the label
 
     def text(self) -> str:
         """The canonical text, e.g. ``Ix=0.5`` (:class:`PrintError` if none spells it)."""
@@ -231,7 +233,7 @@ class _Jumper:
         """The gene's short name, without its weight: ``JF3``, ``JR0``."""
         return f"{self.prefix}{self.source}"
 
-    signature = label  # no arity: the same as the label
+    signature = label  # no arity, no activation: the same as the label
 
     def text(self) -> str:
         """The canonical text, e.g. ``JF3=0.5`` (:class:`PrintError` if none spells it)."""
@@ -265,20 +267,6 @@ Jumper = ForwardJumper | RecurrentJumper
 
 #: Rows of the notebook table of genes before it is cut short.
 _HTML_ROWS = 500
-
-
-def _label(gene: Gene) -> str:
-    """The gene's kind and connection, without its weight: ``N2/4:tanh``, ``Ix``, ``JF3``."""
-    kind = type(gene)
-    if kind is Neuron:
-        return f"N{gene.id}/{gene.arity}" + (f":{gene.activation}" if gene.activation else "")
-    if kind is Input:
-        return f"I{gene.name}"
-    if kind is ForwardJumper:
-        return f"JF{gene.source}"
-    if kind is RecurrentJumper:
-        return f"JR{gene.source}"
-    return "B"
 
 
 @dataclass(frozen=True, slots=True)
@@ -500,7 +488,7 @@ class Genome:
             depth = s.depth[i]
             cols = (
                 str(i),
-                f"<code>{html.escape(_label(gene))}</code>",
+                f"<code>{html.escape(gene.signature)}</code>",
                 repr(gene.weight),
                 str(gene.value),
                 str(running),

@@ -88,7 +88,11 @@ def imports() -> set[tuple[str, str]]:
 
 
 def layer_of(module: str, table: dict[str, int]) -> int | None:
-    prefixes = [p for p in table if module == p or module.startswith(p + ".")]
+    """The layer of the longest prefix of ``module`` in the table; the facade ``eantlang``
+    stands for itself only."""
+    prefixes = [
+        p for p in table if module == p or (p != "eantlang" and module.startswith(p + "."))
+    ]
     return table[max(prefixes, key=len)] if prefixes else None
 
 
