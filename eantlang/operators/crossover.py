@@ -35,7 +35,7 @@ from collections import Counter
 
 import numpy as np
 
-from ..model import ForwardJumper, Gene, Genome, Neuron, RecurrentJumper
+from ..model import Gene, Genome, Jumper, Neuron
 from ..validate import validate
 from .errors import LineageError
 from .ids import IdSource
@@ -139,13 +139,10 @@ def _rename_clashes(a: Genome, b: Genome, ids: IdSource) -> Genome:
         return b
     genes: list[Gene] = []
     for gene in b.genes:
-        kind = type(gene)
-        if kind is Neuron and gene.id in renamed:
+        if type(gene) is Neuron and gene.id in renamed:
             gene = Neuron(renamed[gene.id], gene.arity, gene.weight, gene.activation)
-        elif kind is ForwardJumper and gene.source in renamed:
-            gene = ForwardJumper(renamed[gene.source], gene.weight)
-        elif kind is RecurrentJumper and gene.source in renamed:
-            gene = RecurrentJumper(renamed[gene.source], gene.weight)
+        elif isinstance(gene, Jumper) and gene.source in renamed:
+            gene = type(gene)(renamed[gene.source], gene.weight)
         genes.append(gene)
     return b.replace(genes=tuple(genes))
 
