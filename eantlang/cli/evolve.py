@@ -22,7 +22,9 @@ import sys
 import warnings
 from pathlib import Path
 
-from ._common import OK, USAGE, CliError, nonnegative_int, positive_int
+from ..errors import EantError
+from ..printer import dumps
+from ._common import OK, USAGE, CliError, integer, nonnegative_int, positive_int, read_genome
 from ._options import add_crawler_options, crawler_params, number
 
 _DEFAULT_BUDGET = 10_000
@@ -56,8 +58,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--workers",
-        type=positive_int,
-        default=1,
+        type=integer(1, 1024, bounds="a number of workers in 1..1,024"),
+        default=None,
         metavar="N",
         help="evaluate in N worker processes (default 1: in this process)",
     )
@@ -73,6 +75,24 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="replace the run in DIR if it is finished (an unfinished run is never replaced)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--from",
+        dest="from_file",
+        metavar="FILE.eant",
+        help="start from this genome (and structural mutations of it) instead of the task's "
+        "initial structure; its inputs are matched to the task's by name",
+    )
+    p.add_argument("--genome", metavar="NAME", help="the block of --from's file to start from")
+    p.add_argument(
+        "--config",
+        metavar="RUN.toml",
+        help="read the run's settings from a TOML run file (flags given override it)",
+    )
+    p.add_argument(
+        "--dump-config",
+        action="store_true",
+        help="print the TOML run file of this run (or of --resume DIR's) and do not run",
+    )
     g = p.add_argument_group(
         "task options (crawler; --steps, the most steps of an episode, and --target also for gym)"
     )
@@ -87,14 +107,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _task_options(args: argparse.Namespace) -> dict[str, object]:
-    name = args.task
-    given = {
-        "delta_max": args.delta_max,
-        "steps": args.steps,
-        "theta0": args.theta0,
-        "target": args.target,
-    }
+def _task_options(name: str, given: dict[str, object]) -> dict[str, object]:
+    """The task's options from the run file's and the flags' (merged, flags first), checked
+    as the command line checks them; the names are make_task's."""
     given = {k: v for k, v in given.items() if v is not None}
     if name == "crawler":
         if "target" in given and not 0 < given["target"] <= 1:
@@ -104,18 +119,102 @@ def _task_options(args: argparse.Namespace) -> dict[str, object]:
                 f"for the crawler but got {given['target']:g} (see 'eant evolve --help')",
                 USAGE,
             )
-        crawler_params(args, "evolve")  # the options' checks and v*'s memory, as eant crawl's
+        # The options' checks and v*'s memory, as eant crawl's.
+        crawler_params(argparse.Namespace(**given), "evolve")
+        if "theta0" in given:
+            given["theta0"] = [float(t) for t in given["theta0"]]  # as settings.json has it
         return given
     if name.startswith("gym:"):
         if "steps" in given:
             given["max_steps"] = given.pop("steps")
-        bad = sorted(set(given) - {"target", "max_steps"})
+        bad = sorted(set(given) - {"target", "max_steps", "episodes"})
     else:
         bad = sorted(given)
     if bad:
         flag = "--" + bad[0].replace("_", "-")
         raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
     return given
+
+
+def _flag_options(args: argparse.Namespace) -> dict[str, object]:
+    return {
+        "delta_max": args.delta_max,
+        "steps": args.steps,
+        "theta0": args.theta0,
+        "target": args.target,
+    }
+
+
+def _spec(args: argparse.Namespace):
+    """The run's settings: the run file's (``--config``), then the flags over them."""
+    from . import _runfile
+
+    spec = _runfile.read(args.config) if args.config is not None else _runfile.RunSpec()
+    if args.task is not None and spec.task is not None and args.task != spec.task:
+        # Another task: the file's task options are not its options.
+        spec.task_options = {}
+    for name in ("task", "seed", "workers", "out", "genome"):
+        if getattr(args, name) is not None:
+            setattr(spec, name, getattr(args, name))
+    if args.from_file is not None:
+        spec.from_file, spec.initial = args.from_file, None
+    if spec.task is None:
+        raise CliError("eant evolve: error: give a TASK (crawler, xor, gym:<id>) or --resume")
+    options = dict(spec.task_options)
+    if spec.task.startswith("gym:") and "max_steps" in options:
+        options["steps"] = options.pop("max_steps")
+    options.update({k: v for k, v in _flag_options(args).items() if v is not None})
+    spec.task_options = _task_options(spec.task, options)
+    if args.budget is not None:
+        spec.evolution["budget"] = args.budget
+    if args.strategy is not None:
+        spec.evolution["strategy"] = args.strategy
+    spec.evolution.setdefault("budget", _DEFAULT_BUDGET)
+    return spec
+
+
+def _initial_genome(spec, task):
+    """The genome to start from (``--from FILE [--genome NAME]`` or the run file's
+    ``initial``), its inputs put in the task's order by name; None when there is none."""
+    from ..parser import loads, select
+
+    if spec.from_file is not None:
+        genome = read_genome(spec.from_file, spec.genome)
+        where = spec.from_file
+    elif spec.initial is not None:
+        where = "the run file's initial genome"
+        try:
+            genome = select(loads(spec.initial, file="initial"), spec.genome)
+        except EantError as exc:
+            first = str(exc).split("\n")[0]
+            raise CliError(f"eant evolve: error: {where}: {first}") from None
+    else:
+        if spec.genome is not None:
+            raise CliError(
+                "eant evolve: error: --genome picks a block of --from's file; give --from"
+            )
+        return None
+    unknown = [n for n in genome.inputs if n not in task.inputs]
+    missing = [n for n in task.inputs if n not in genome.inputs]
+    if unknown or missing:
+        parts = []
+        if unknown:
+            parts.append(f"unknown input(s) {' '.join(unknown)}")
+        if missing:
+            parts.append(f"missing input(s) {' '.join(missing)}")
+        raise CliError(
+            f"eant evolve: error: {where}: the genome's inputs do not match task {task.name}'s: "
+            f"{' and '.join(parts)}; the task's inputs are {' '.join(task.inputs)} (declare "
+            "them all in the `inputs` header, in any order: a genome need not read every one)",
+            USAGE,
+        )
+    if len(genome.structure.outputs) != task.outputs:
+        raise CliError(
+            f"eant evolve: error: {where}: the genome has {len(genome.structure.outputs)} "
+            f"output(s) but task {task.name} takes {task.outputs}",
+            USAGE,
+        )
+    return genome.replace(inputs=tuple(task.inputs))
 
 
 def _default_out(task: str, seed: int, *, replace: bool = False) -> Path:
@@ -131,33 +230,63 @@ def _default_out(task: str, seed: int, *, replace: bool = False) -> Path:
     return out
 
 
+def _check_resume_flags(args: argparse.Namespace) -> None:
+    clash = [
+        flag
+        for flag, value in (
+            ("TASK", args.task),
+            ("--seed", args.seed),
+            ("--budget", args.budget),
+            ("--strategy", args.strategy),
+            ("--out", args.out),
+            ("--delta-max", args.delta_max),
+            ("--steps", args.steps),
+            ("--theta0", args.theta0),
+            ("--target", args.target),
+            ("--force", args.force or None),
+            ("--from", args.from_file),
+            ("--genome", args.genome),
+            ("--config", args.config),
+        )
+        if value is not None
+    ]
+    if clash:
+        raise CliError(
+            f"eant evolve: error: --resume takes the settings recorded in {args.resume}; "
+            f"do not give {clash[0]}",
+            USAGE,
+        )
+
+
+def _dump_resume(args: argparse.Namespace) -> int:
+    from ..evolution.checkpoint import read_settings
+    from . import _runfile
+
+    settings = read_settings(Path(args.resume))
+    sys.stdout.write(
+        _runfile.dump(
+            task=settings["task"],
+            seed=settings["seed"],
+            task_options=settings["task_options"],
+            config=settings["config"],
+            workers=args.workers,
+            initial=settings.get("initial"),
+            note=f"the settings of the run in {args.resume}",
+        )
+    )
+    return OK
+
+
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
+    from ..evolution.config import ConfigError
     from ..evolution.progress import progress_bar
 
+    initial = None
     if args.resume is not None:
-        clash = [
-            flag
-            for flag, value in (
-                ("TASK", args.task),
-                ("--seed", args.seed),
-                ("--budget", args.budget),
-                ("--strategy", args.strategy),
-                ("--out", args.out),
-                ("--delta-max", args.delta_max),
-                ("--steps", args.steps),
-                ("--theta0", args.theta0),
-                ("--target", args.target),
-                ("--force", args.force or None),
-            )
-            if value is not None
-        ]
-        if clash:
-            raise CliError(
-                f"eant evolve: error: --resume takes the settings recorded in {args.resume}; "
-                f"do not give {clash[0]}",
-                USAGE,
-            )
+        _check_resume_flags(args)
+        if args.dump_config:
+            return _dump_resume(args)
         out = Path(args.resume)
         from ..evolution.checkpoint import read_checkpoint, read_settings
 
@@ -166,31 +295,45 @@ def run(args: argparse.Namespace) -> int:
         done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
+        workers = 1 if args.workers is None else args.workers
     else:
-        if args.task is None:
-            raise CliError("eant evolve: error: give a TASK (crawler, xor, gym:<id>) or --resume")
         from ..tasks.registry import make_task
 
-        options = _task_options(args)
-        task = make_task(args.task, **options)
-        seed = 0 if args.seed is None else args.seed
-        config = EvolutionConfig(
-            budget=_DEFAULT_BUDGET if args.budget is None else args.budget,
-            strategy=args.strategy or "es",
-        )
-        if args.out is not None:
-            out = Path(args.out)
+        spec = _spec(args)
+        task = make_task(spec.task, **spec.task_options)
+        seed = 0 if spec.seed is None else spec.seed
+        workers = 1 if spec.workers is None else spec.workers
+        try:
+            config = EvolutionConfig(**spec.evolution)
+        except ConfigError as exc:
+            raise CliError(f"eant evolve: error: {exc}", USAGE) from None
+        initial = _initial_genome(spec, task)
+        if args.dump_config:
+            from . import _runfile
+
+            sys.stdout.write(
+                _runfile.dump(
+                    task=task.name,
+                    seed=seed,
+                    task_options=dict(task.options),
+                    config=config.for_task(task).to_dict(),
+                    workers=spec.workers,
+                    out=spec.out,
+                    initial=None if initial is None else dumps(initial),
+                )
+            )
+            return OK
+        if spec.out is not None:
+            out = Path(spec.out)
         else:
-            out = _default_out(args.task, seed, replace=args.force)
+            out = _default_out(spec.task, seed, replace=args.force)
         label, budget, start, finished = task.name, config.budget, 0, False
     executor = None
-    if args.workers > 1:
+    if workers > 1:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        executor = ProcessPoolExecutor(
-            args.workers, mp_context=multiprocessing.get_context("spawn")
-        )
+        executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
@@ -207,6 +350,7 @@ def run(args: argparse.Namespace) -> int:
                         out=out,
                         callback=update,
                         force=args.force,
+                        initial=initial,
                     )
         # Numerical warnings of evolved networks (overflow...) are expected and dropped.
         for w in caught:

@@ -275,6 +275,7 @@ def evolve(
     out: str | Path | None = None,
     callback: Callback | None = None,
     force: bool = False,
+    initial: Genome | None = None,
 ) -> Result:
     """Evolve a controller for ``task`` by EANT and return the :class:`Result`.
 
@@ -289,12 +290,19 @@ def evolve(
     A directory that already holds a run is refused (:class:`RunError`): work is never
     lost.  With ``force``, a *finished* run there is replaced (its run files are deleted
     first; other files stay); an unfinished one is still refused — resume it, or delete it.
+
+    ``initial``: a genome to start from instead of the task's initial structure (the
+    population is it and structural mutations of it, its weights the starting point); its
+    inputs must be the task's (in the task's order) and its outputs as many.  Recorded in
+    ``settings.json`` (as text, key ``initial``) so that :func:`resume` starts from it too.
     """
     config = EvolutionConfig() if config is None else config
     if not isinstance(config, EvolutionConfig):
         raise TypeError(f"evolve: expected an EvolutionConfig but got config={config!r:.60}")
     _check_seed(seed)
     _check_task(task)
+    if initial is not None:
+        _check_initial(initial, task)
     # The task's step sizes and initial weight scale, recorded in settings.json as used.
     config = config.for_task(task)
     if out is not None:
@@ -317,17 +325,19 @@ def evolve(
             raise RunError(f"{out}: cannot create the run directory: {exc.strerror}") from None
         from .. import __version__
 
-        write_settings(
-            out,
-            {
-                "task": task.name,
-                "task_options": dict(getattr(task, "options", {}) or {}),
-                "seed": seed,
-                "config": config.to_dict(),
-                "eantlang": __version__,
-            },
-        )
-    state = _initial(task, config, seed)
+        settings = {
+            "task": task.name,
+            "task_options": dict(getattr(task, "options", {}) or {}),
+            "seed": seed,
+            "config": config.to_dict(),
+            "eantlang": __version__,
+        }
+        if initial is not None:  # only then: the settings of other runs stay as they were
+            from ..printer import dumps
+
+            settings["initial"] = dumps(initial)
+        write_settings(out, settings)
+    state = _initial(task, config, seed, initial)
     return _run(task, config, seed, state, executor, out, callback)
 
 
@@ -367,9 +377,21 @@ def resume(
         raise CheckpointError(f"{where}: corrupt settings: {exc}") from None
     seed = settings["seed"]
     _check_seed(seed)
+    initial = None
+    if "initial" in settings:
+        from ..parser import loads
+
+        try:
+            (initial,) = loads(settings["initial"], file=str(where))
+            _check_initial(initial, task)
+        except ConfigurationError:
+            raise
+        except (TypeError, ValueError, EantError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
     data = read_checkpoint(out, task=task.name, seed=seed)
     if data is None:
-        state = _initial(task, config, seed)
+        state = _initial(task, config, seed, initial)
     else:
         state = _State.from_json(data, str(out / "checkpoint.json"))
     return _run(task, config, seed, state, executor, out, callback)
@@ -421,6 +443,20 @@ def _check_seed(seed: object) -> None:
         raise RunError(f"evolve: expected an int >= 0 but got seed={seed!r}")
 
 
+def _check_initial(genome: object, task: Task) -> None:
+    from ..validate import validate
+
+    if not isinstance(genome, Genome):
+        raise TypeError(f"evolve: expected a Genome but got initial={genome!r:.60}")
+    validate(genome)
+    if tuple(genome.inputs) != tuple(task.inputs) or len(genome.structure.outputs) != task.outputs:
+        raise RunError(
+            f"evolve: the initial genome has inputs {' '.join(genome.inputs)} and "
+            f"{len(genome.structure.outputs)} output(s); the task {task.name} needs inputs "
+            f"{' '.join(task.inputs)} (in this order) and {task.outputs}"
+        )
+
+
 def _check_task(task: object) -> None:
     for attr in ("name", "inputs", "outputs", "evaluate"):
         if not hasattr(task, attr):
@@ -430,14 +466,19 @@ def _check_task(task: object) -> None:
 # -- the loop ----------------------------------------------------------------------------------
 
 
-def _initial(task: Task, config: EvolutionConfig, seed: int) -> _State:
-    """The state before generation 0: copies of the initial structure, random weights."""
+def _initial(
+    task: Task, config: EvolutionConfig, seed: int, initial: Genome | None = None
+) -> _State:
+    """The state before generation 0: copies of the initial structure, random weights (or
+    ``initial`` and structural mutations of it, its weights kept)."""
     from ..operators import IdSource, minimal
 
     st = _State()
     st.rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
     ids = IdSource()
     scale = config.initial_weight_scale
+    if initial is not None:
+        return _from_genome(st, ids, config, initial)
     make = getattr(task, "initial", None)
     if callable(make):
         g0 = make(ids=ids, rng=st.rng)
@@ -460,6 +501,29 @@ def _initial(task: Task, config: EvolutionConfig, seed: int) -> _State:
             w = st.rng.normal(0.0, scale, len(g0))
             w[list(outputs)] = [g0.genes[i].weight for i in sorted(outputs)]
             g = g0.with_weights(w)
+        st.population.append(
+            Species(k, g.replace(name=f"s{k}"), np.full(len(g), config.sigma0), math.nan, 0)
+        )
+    st.next_species = config.initial_structures
+    st.next_id = ids.next_id
+    return st
+
+
+def _from_genome(st: _State, ids: Any, config: EvolutionConfig, g0: Genome) -> _State:
+    """The population of a run started from ``g0``: ``g0`` itself, then structural mutations
+    of it (new genes' weights as exploration gives them, the others ``g0``'s)."""
+    from ..operators import StructureError, mutate_structure
+
+    ids.observe(g0)
+    for k in range(config.initial_structures):
+        g = g0
+        if k > 0:
+            try:
+                g = mutate_structure(
+                    g0, st.rng, ids, p_m=config.p_m, init_scale=config.subnetwork_weight_scale
+                )
+            except StructureError:
+                g = g0
         st.population.append(
             Species(k, g.replace(name=f"s{k}"), np.full(len(g), config.sigma0), math.nan, 0)
         )

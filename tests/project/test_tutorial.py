@@ -35,7 +35,10 @@ def test_the_page_has_commands():
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
     path = tmp_path_factory.mktemp("tutorial")
-    for f in (ROOT / "docs" / "tutorial").glob("*.eant"):
+    for f in [
+        *(ROOT / "docs" / "tutorial").glob("*.eant"),
+        *(ROOT / "docs" / "tutorial").glob("*.toml"),
+    ]:
         shutil.copy(f, path)
     return path
 
@@ -48,4 +51,6 @@ def test_command_prints_what_the_page_shows(workdir, command, expected):
         [str(EANT), *argv[1:]], cwd=workdir, capture_output=True, text=True, timeout=300
     )
     assert done.stdout + done.stderr == expected
-    assert done.returncode == (1 if "error[" in expected else 0)
+    # Genome problems exit 1, usage errors (`eant CMD: error: ...`) 2.
+    status = 1 if "error[" in expected else 2 if expected.startswith("eant ") else 0
+    assert done.returncode == status

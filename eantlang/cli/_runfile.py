@@ -1,0 +1,329 @@
+"""Run files: ``eant evolve --config run.toml`` and ``--dump-config`` (issue 12, item 3).
+
+A run file sets every field of a run, in TOML (read with the standard library's
+:mod:`tomllib`)::
+
+    task = "crawler"          # crawler, xor or gym:<environment id>
+    seed = 0
+    workers = 1
+    out = "runs/crawler-0"    # optional: runs/<task>-<seed> by default
+    from = "mine.eant"        # optional: start from this genome (or initial = '''...''')
+    genome = "mine"           # optional: the block of `from` to start from
+
+    [task_options]            # the task's options, as `make_task` takes them
+    steps = 50
+
+    [evolution]               # every field of EvolutionConfig
+    budget = 10000
+    strategy = "es"
+
+Validation is declared, not written out per field: the top-level keys and each task's
+options are tables of :class:`Key` (a name and one validator each, the command line's own
+argparse types where the option has a flag), and ``[evolution]`` is checked by
+:class:`~eantlang.evolution.EvolutionConfig` itself — one validator per field, each field
+alone first (so that an error points at its line), then all together. Unknown keys and bad
+values are errors naming the file and the key's line, exit 2.
+
+:func:`dump` writes the TOML of a run such that ``--config`` on it reproduces the run bit
+for bit (every EvolutionConfig field explicit, as the run recorded it in settings.json).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import re
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from ._common import USAGE, CliError, integer
+from ._options import MAX_SEED, MAX_STEPS
+
+__all__ = ["Key", "RunSpec", "dump", "read"]
+
+
+@dataclass(frozen=True, slots=True)
+class Key:
+    """One key of a run file: its name and the validator of its value (returns the value,
+    normalised, or raises ValueError with the reason)."""
+
+    name: str
+    check: Callable[[Any], Any]
+    doc: str = ""
+
+
+def _of_type(kinds: tuple[type, ...], what: str) -> Callable[[Any], Any]:
+    def check(value: Any) -> Any:
+        if isinstance(value, bool) and bool not in kinds:
+            raise ValueError(f"expected {what} but got {value!r}")
+        if not isinstance(value, kinds):
+            raise ValueError(f"expected {what} but got {value!r}")
+        return value
+
+    return check
+
+
+def _int(low: int, high: int | None = None, what: str = "an integer") -> Callable[[Any], int]:
+    # The command line's type, on the value's decimal spelling: one rule for both.
+    parse = integer(low, high, what)
+
+    def check(value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ValueError(f"expected {what} but got {value!r}")
+        try:
+            return parse(str(value))
+        except argparse.ArgumentTypeError as exc:
+            raise ValueError(str(exc)) from None
+
+    return check
+
+
+def _number(low: float | None = None, high: float | None = None, *, low_open: bool = False):
+    def check(value: Any) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"expected a number but got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f"expected a finite number but got {value!r}")
+        if low is not None and (value <= low if low_open else value < low):
+            raise ValueError(
+                f"expected a number {'>' if low_open else '>='} {low:g} but got {value!r}"
+            )
+        if high is not None and value > high:
+            raise ValueError(f"expected a number <= {high:g} but got {value!r}")
+        return value
+
+    return check
+
+
+def _pair(value: Any) -> list[float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ValueError(f"expected two angles [T1, T2] but got {value!r}")
+    return [_number()(v) for v in value]
+
+
+def _task_name(value: Any) -> str:
+    value = _of_type((str,), "a task name")(value)
+    if value not in ("crawler", "xor") and not value.startswith("gym:"):
+        raise ValueError(f"expected crawler, xor or gym:<environment id> but got {value!r}")
+    return value
+
+
+_text = _of_type((str,), "a string")
+
+#: The top-level keys of a run file.
+TOP: tuple[Key, ...] = (
+    Key("task", _task_name, "crawler, xor or gym:<environment id>"),
+    Key("seed", _int(0, MAX_SEED, "a seed"), "the run's seed"),
+    Key("workers", _int(1, 1024, "a number of workers"), "worker processes"),
+    Key("out", _text, "the run directory"),
+    Key("from", _text, "a genome file to start from"),
+    Key("genome", _text, "the block of `from` to start from"),
+    Key("initial", _text, "the genome to start from, as text"),
+)
+
+#: Each task's options (``[task_options]``), with the checks of their command-line flags.
+TASK_OPTIONS: dict[str, tuple[Key, ...]] = {
+    "crawler": (
+        Key("delta_max", _number(0.0, low_open=True), "--delta-max"),
+        Key("steps", _int(1, MAX_STEPS, "a number of steps"), "--steps"),
+        Key("theta0", _pair, "--theta0"),
+        Key("target", _number(0.0, 1.0, low_open=True), "--target"),
+    ),
+    "xor": (),
+    "gym": (
+        Key("target", _number(), "--target"),
+        Key("max_steps", _int(1, MAX_STEPS, "a number of steps"), "--steps"),
+        Key("episodes", _int(1, 10_000, "a number of episodes"), "--episodes"),
+    ),
+}
+
+
+@dataclass
+class RunSpec:
+    """What a run file (and the flags over it) says of a run; None: not said."""
+
+    task: str | None = None
+    seed: int | None = None
+    workers: int | None = None
+    out: str | None = None
+    from_file: str | None = None
+    genome: str | None = None
+    initial: str | None = None
+    task_options: dict[str, Any] = field(default_factory=dict)
+    evolution: dict[str, Any] = field(default_factory=dict)
+
+
+def _task_kind(task: str) -> str:
+    return "gym" if task.startswith("gym:") else task
+
+
+def read(path: str) -> RunSpec:
+    """The :class:`RunSpec` of the run file at ``path``; a :class:`CliError` (exit 2) naming
+    the file and line for an unreadable file, a TOML error, an unknown key or a bad value."""
+    from ..evolution.config import ConfigError, EvolutionConfig
+
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+        text = raw.decode("utf-8")
+    except FileNotFoundError:
+        raise CliError(f"{path}: no such file", USAGE) from None
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise CliError(f"{path}:{line}: not UTF-8 text (byte {exc.start})", USAGE) from None
+    except OSError as exc:
+        raise CliError(f"{path}: cannot read: {exc.strerror or exc}", USAGE) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        # "Invalid value (at line 3, column 7)": the line first, as every file error.
+        message = str(exc)
+        m = re.search(r"\(at line (\d+), column (\d+)\)", message)
+        where = f"{path}:{m[1]}:{m[2]}" if m else path
+        reason = re.sub(r"\s*\(at line \d+, column \d+\)", "", message) or "invalid TOML"
+        raise CliError(f"{where}: not a TOML run file: {reason}", USAGE) from None
+
+    def bad(table: str | None, key: str | None, reason: str) -> CliError:
+        line = _line_of(text, table, key)
+        where = f"{path}:{line}" if line else path
+        name = key if table is None else (f"[{table}]" if key is None else f"{table}.{key}")
+        return CliError(f"{where}: {name}: {reason}", USAGE)
+
+    spec = RunSpec()
+    top = {k.name: k for k in TOP}
+    tables = ("task_options", "evolution")
+    for key, value in data.items():
+        if key in tables:
+            if not isinstance(value, dict):
+                raise bad(None, key, "expected a table")
+            continue
+        if key not in top:
+            known = ", ".join([*top, *(f"[{t}]" for t in tables)])
+            raise bad(None, key, f"unknown key (a run file has {known})")
+        try:
+            checked = top[key].check(value)
+        except ValueError as exc:
+            raise bad(None, key, str(exc)) from None
+        setattr(spec, "from_file" if key == "from" else key, checked)
+    if spec.from_file is not None and spec.initial is not None:
+        raise bad(None, "initial", "give either `from` (a file) or `initial` (its text)")
+
+    options = data.get("task_options", {})
+    if options:
+        if spec.task is None:
+            raise bad("task_options", None, "task options without a `task`")
+        keys = {k.name: k for k in TASK_OPTIONS[_task_kind(spec.task)]}
+        for key, value in options.items():
+            if key not in keys:
+                takes = ", ".join(keys) or "no options"
+                raise bad("task_options", key, f"unknown option of {spec.task} (it takes {takes})")
+            try:
+                spec.task_options[key] = keys[key].check(value)
+            except ValueError as exc:
+                raise bad("task_options", key, str(exc)) from None
+
+    evolution = data.get("evolution", {})
+    names = [f.name for f in dataclasses.fields(EvolutionConfig)]
+    for key, value in evolution.items():
+        if key not in names:
+            raise bad("evolution", key, f"unknown field of EvolutionConfig ({', '.join(names)})")
+        try:
+            EvolutionConfig(**_alone(key, value))  # the field's own validator
+        except ConfigError as exc:
+            raise bad("evolution", key, str(exc).removeprefix("EvolutionConfig: ")) from None
+        spec.evolution[key] = value
+    try:
+        EvolutionConfig(**spec.evolution)  # the checks across fields (mu <= lam)
+    except ConfigError as exc:
+        raise bad("evolution", None, str(exc).removeprefix("EvolutionConfig: ")) from None
+    return spec
+
+
+def _alone(key: str, value: Any) -> dict[str, Any]:
+    # A field checked on its own; mu and lam also check mu <= lam: give the other one room.
+    if key == "mu":
+        return {"mu": value, "lam": value if isinstance(value, int) and value > 6 else 6}
+    if key == "lam":
+        return {"lam": value, "mu": 1}
+    return {key: value}
+
+
+def _line_of(text: str, table: str | None, key: str | None) -> int | None:
+    """The line (1-based) of ``key`` in ``[table]`` (None: the top level), or of the table's
+    header when ``key`` is None."""
+    current: str | None = None
+    header = re.compile(r"\s*\[\s*([A-Za-z0-9_.\"-]+)\s*\]")
+    for n, line in enumerate(text.split("\n"), 1):
+        m = header.match(line)
+        if m:
+            current = m[1].strip('"')
+            if key is None and current == table:
+                return n
+            continue
+        if key is not None and current == table and re.match(
+            rf"\s*(\"{re.escape(key)}\"|'{re.escape(key)}'|{re.escape(key)})\s*=", line
+        ):
+            return n
+    return None
+
+
+# -- writing ---------------------------------------------------------------------------------
+
+
+def _toml(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return repr(value)  # shortest round-trip spelling, valid TOML for finite floats
+    if isinstance(value, str):
+        import json
+
+        return json.dumps(value, ensure_ascii=False)  # a TOML basic string
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    raise TypeError(f"cannot write {value!r} as TOML")
+
+
+def dump(
+    *,
+    task: str,
+    seed: int,
+    task_options: dict[str, Any],
+    config: dict[str, Any],
+    workers: int | None = None,
+    out: str | None = None,
+    initial: str | None = None,
+    note: str | None = None,
+) -> str:
+    """The run file of a run: ``config`` is the full EvolutionConfig dict as the run records
+    it (fields left None are written as comments: the task decides them)."""
+    lines = ["# eantlang run file: eant evolve --config FILE"]
+    if note:
+        lines.append(f"# {note}")
+    lines += [f"task = {_toml(task)}", f"seed = {seed}"]
+    if workers is not None:
+        lines.append(f"workers = {workers}")
+    if out is not None:
+        lines.append(f"out = {_toml(out)}")
+    else:
+        lines.append("# out: runs/<task>-<seed> (the next free name) unless given")
+    if initial is not None:
+        if "'''" in initial:
+            lines.append(f"initial = {_toml(initial)}")
+        else:
+            lines.append(f"initial = '''\n{initial}'''")
+    lines += ["", "[task_options]"]
+    lines += [f"{k} = {_toml(v)}" for k, v in task_options.items()]
+    lines += ["", "[evolution]"]
+    for k, v in config.items():
+        if v is None:
+            lines.append(f"# {k}: not set (the default: the task's choice, or CMA-ES's)")
+        else:
+            lines.append(f"{k} = {_toml(v)}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,196 @@
+"""``eant evolve --from FILE`` and run files (``--config``, ``--dump-config``), issue 12
+items 2 and 3."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from eantlang.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+HANDMADE = str(ROOT / "examples" / "crawler_handmade.eant")
+
+
+def run(capsys, *argv):
+    status = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def files(d: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+
+
+# -- --from ------------------------------------------------------------------------------------
+
+
+def test_from_a_hand_written_controller_starts_from_its_weights(tmp_path, capsys):
+    status, out, _ = run(
+        capsys, "evolve", "crawler", "--from", HANDMADE, "--out", tmp_path / "r", "--quiet"
+    )
+    assert status == 0 and "solved after" in out
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    # The controller is a gait already: solved in the first generation, not after hundreds.
+    assert summary["solved"] and summary["interactions"] <= 30
+    settings = json.loads((tmp_path / "r" / "settings.json").read_text())
+    assert settings["initial"].startswith("genome crawler_handmade {")
+
+
+def test_from_matches_inputs_by_name(tmp_path, capsys, write_file):
+    # Inputs in another order than the task's: put in the task's order, by name.
+    path = write_file(
+        "mine.eant",
+        "genome m {\n  inputs touch theta2 theta1\n  outputs 2\n"
+        "  N0/2 Itouch=-10 Itheta1=-3.9\n  N1/1 Itheta2=-16.9\n}\n",
+    )
+    status, _, err = run(
+        capsys,
+        "evolve",
+        "crawler",
+        "--from",
+        path,
+        "--budget",
+        "100",
+        "--out",
+        tmp_path / "r",
+        "--quiet",
+    )
+    assert status == 0, err
+    settings = json.loads((tmp_path / "r" / "settings.json").read_text())
+    assert "inputs theta1 theta2 touch" in settings["initial"]
+
+
+@pytest.mark.parametrize(
+    ("header", "message"),
+    [
+        ("inputs theta1 theta2 touch speed", "unknown input(s) speed"),
+        ("inputs theta1 touch", "missing input(s) theta2"),
+    ],
+)
+def test_from_names_unknown_and_missing_inputs(capsys, write_file, header, message):
+    path = write_file(
+        "bad.eant", f"genome b {{\n  {header}\n  outputs 2\n  N0/1 Itouch\n  N1/1 Itheta1\n}}\n"
+    )
+    status, out, err = run(capsys, "evolve", "crawler", "--from", path, "--dump-config")
+    assert status == 2 and out == ""
+    assert err.startswith("eant evolve: error: ") and message in err and len(err.splitlines()) == 1
+
+
+def test_from_checks_outputs_and_genome_choice(capsys, write_file):
+    path = write_file(
+        "one.eant", "genome a {\n  inputs theta1 theta2 touch\n  outputs 1\n  N0/1 Itouch\n}\n"
+    )
+    status, _, err = run(capsys, "evolve", "crawler", "--from", path, "--dump-config")
+    assert status == 2 and "1 output(s) but task crawler takes 2" in err
+    status, _, err = run(capsys, "evolve", "crawler", "--genome", "a", "--dump-config")
+    assert status == 2 and "give --from" in err
+
+
+# -- run files ---------------------------------------------------------------------------------
+
+
+def test_dump_config_reproduces_the_run_bit_for_bit(tmp_path, capsys):
+    flags = [
+        "evolve",
+        "crawler",
+        "--seed",
+        "4",
+        "--budget",
+        "300",
+        "--steps",
+        "30",
+        "--theta0",
+        "70,40",
+        "--strategy",
+        "cmaes",
+        "--from",
+        HANDMADE,
+    ]
+    status, toml, _ = run(capsys, *flags, "--dump-config")
+    assert status == 0 and toml.startswith("# eantlang run file")
+    (tmp_path / "run.toml").write_text(toml)
+    assert run(capsys, *flags, "--out", tmp_path / "a", "--quiet")[0] == 0
+    assert (
+        run(
+            capsys, "evolve", "--config", tmp_path / "run.toml", "--out", tmp_path / "b", "--quiet"
+        )[0]
+        == 0
+    )
+    assert files(tmp_path / "a") == files(tmp_path / "b")
+    # And a finished run's settings.json converts to the same file.
+    status, again, _ = run(capsys, "evolve", "--dump-config", "--resume", tmp_path / "a")
+    assert status == 0
+    strip = lambda t: [ln for ln in t.splitlines() if not ln.startswith("#")]  # noqa: E731
+    assert strip(again) == strip(toml)
+
+
+def test_config_sets_every_field_and_flags_override(tmp_path, capsys):
+    (tmp_path / "run.toml").write_text(
+        'task = "xor"\nseed = 7\nworkers = 1\n'
+        f'out = "{tmp_path / "from-file"}"\n\n'
+        '[evolution]\nbudget = 200\nmu = 3\nlam = 9\nrecombination = "discrete"\n'
+        "initial_bias = false\noptimise_outputs = true\nsigma0 = 0.25\n"
+    )
+    status, toml, err = run(
+        capsys,
+        "evolve",
+        "--config",
+        tmp_path / "run.toml",
+        "--seed",
+        "8",
+        "--budget",
+        "150",
+        "--dump-config",
+    )
+    assert status == 0, err
+    for line in (
+        'task = "xor"',
+        "seed = 8",
+        "budget = 150",
+        "mu = 3",
+        "lam = 9",
+        'recombination = "discrete"',
+        "initial_bias = false",
+        "optimise_outputs = true",
+        "sigma0 = 0.25",
+        f'out = "{tmp_path / "from-file"}"',
+    ):
+        assert line in toml.splitlines(), line
+    status, out, _ = run(capsys, "evolve", "--config", tmp_path / "run.toml", "--quiet")
+    assert status == 0 and str(tmp_path / "from-file") in out
+    settings = json.loads((tmp_path / "from-file" / "settings.json").read_text())
+    assert settings["seed"] == 7 and settings["config"]["mu"] == 3
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('task = "crawler"\nsed = 3\n', "run.toml:2: sed: unknown key"),
+        ('task = "crawler"\nseed = -3\n', "run.toml:2: seed: expected a seed"),
+        ('task = "crawler"\nseed = "3"\n', "run.toml:2: seed: expected a seed"),
+        ('task = "chess"\n', "run.toml:1: task: expected crawler, xor or gym"),
+        ('task = "crawler"\n\n[evolution]\nbudget = 0\n', "run.toml:4: evolution.budget: expected"),
+        ('task = "crawler"\n[evolution]\nmu = 9\nlam = 3\n', "run.toml:2: [evolution]: a (µ,λ)"),
+        ('task = "crawler"\n[evolution]\nbudgte = 5\n', "run.toml:3: evolution.budgte: unknown"),
+        ('task = "crawler"\n[evolution]\np_m = 1.5\n', "run.toml:3: evolution.p_m: expected"),
+        ('task = "crawler"\n[evolution]\nstrategy = "ga"\n', "run.toml:3: evolution.strategy"),
+        ('task = "crawler"\n[task_options]\nsteps = 2000000\n', "run.toml:3: task_options.steps"),
+        ('task = "crawler"\n[task_options]\ntarget = 1.5\n', "run.toml:3: task_options.target"),
+        ('task = "xor"\n[task_options]\nsteps = 20\n', "run.toml:3: task_options.steps: unknown"),
+        ('task = "crawler"\nseed = \n', "run.toml:2:"),
+        ('task = "crawler"\n[task_options]\ntheta0 = [1, 2, 3]\n', "task_options.theta0"),
+    ],
+)
+def test_bad_run_files_name_the_line(tmp_path, capsys, monkeypatch, text, message):
+    monkeypatch.chdir(tmp_path)
+    Path("run.toml").write_text(text)
+    status, out, err = run(capsys, "evolve", "--config", "run.toml", "--dump-config")
+    assert status == 2 and out == ""
+    assert message in err and err.startswith("eant evolve: error: run.toml:"), err
+    assert len(err.splitlines()) == 1
+
+
+def test_config_and_resume_do_not_mix(tmp_path, capsys):
+    status, _, err = run(capsys, "evolve", "--resume", tmp_path, "--config", "x.toml")
+    assert status == 2 and "do not give --config" in err
