@@ -430,13 +430,13 @@ def _outputs_culprit(genome: Genome) -> tuple[int | None, str | None]:
                 parent = genes[p]
                 k = s.children[p].index(c) + 1
                 fix = (
-                    f"; if {_label(gene)} starts an output of its own, write "
+                    f"; if N{gene.id} starts an output of its own, write "
                     f"`{_respell(parent, k - 1)}`"
                     if k == len(s.children[p]) and k > 1
                     else ""
                 )
                 return p, (
-                    f"{_label(parent)} takes {_label(gene)} (line {src.lines[c]}) as its "
+                    f"{_label(parent)} takes N{gene.id} (line {src.lines[c]}) as its "
                     f"input {k} of {parent.arity}{fix}"
                 )
         return None, _outputs_listing(genome)
@@ -448,7 +448,7 @@ def _outputs_culprit(genome: Genome) -> tuple[int | None, str | None]:
             if not first_on_line(o):
                 neuron = genes[before]
                 return before, (
-                    f"{_label(neuron)} is complete before {_label(genes[o])} on the same line, "
+                    f"{_label(neuron)} is complete before N{genes[o].id} on the same line, "
                     f"which so starts output {k + 1}; if it is an input of "
                     f"N{neuron.id}, write `{_respell(neuron, neuron.arity + 1)}`"
                 )

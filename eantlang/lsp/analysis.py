@@ -508,14 +508,8 @@ class Analysis:
 
     def semantic_tokens(self) -> list[tuple[int, int, int, str]]:
         """``(line, col, length, kind)`` of every token worth colouring, in order (length in
-        UTF-16 code units, as the protocol counts by default)."""
-        out = []
-        for tok in self.tokens:
-            if tok.kind == "space":
-                continue
-            length = len(tok.text.encode("utf-16-le")) // 2
-            out.append((tok.line, tok.col, length, tok.kind))
-        return out
+        characters)."""
+        return [(t.line, t.col, len(t.text), t.kind) for t in self.tokens if t.kind != "space"]
 
 
 def _spell(gene: object) -> str:

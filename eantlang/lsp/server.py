@@ -6,7 +6,8 @@ and, while typing, once the text has been still for :data:`DEBOUNCE` seconds.  H
 definition, references, rename, completion, quick fixes (the edit a diagnostic's help
 suggests), formatting (:func:`eantlang.fmt.format_text`,
 comments kept), document symbols and semantic tokens answer from the analysis of the
-current text, made once per version.
+current text, made once per version.  Positions are converted between eantlang's columns
+(characters) and the code units negotiated with the client (:class:`Codec`).
 
 Needs ``pygls`` (``pip install 'eantlang[lsp]'``); works with pygls 2 and 3.
 """
@@ -70,26 +71,66 @@ _COMPLETION_KIND = {
 }
 
 
-def _range(span: Span) -> T.Range:
-    return T.Range(
-        start=T.Position(line=span.line - 1, character=span.col - 1),
-        end=T.Position(line=span.last_line - 1, character=span.end_col - 1),
-    )
+class Codec:
+    """Positions of an analysis (1-based lines, columns counted in characters, as the parser
+    counts them: a byte-order mark is no column) to and from the protocol's (0-based, in the
+    code units negotiated with the client: UTF-16 unless it asked for UTF-8 or UTF-32)."""
 
+    def __init__(self, text: str, encoding: str = "utf-16") -> None:
+        self.lines = text.split("\n")
+        self.bom = 1 if text.startswith("\ufeff") else 0
+        self.encoding = str(encoding).lower()
 
-def _lsp_diagnostic(d: Diagnostic) -> T.Diagnostic:
-    message = d.message if not d.help else f"{d.message}\nhelp: {d.help}"
-    return T.Diagnostic(
-        range=T.Range(
-            start=T.Position(line=d.line - 1, character=d.col - 1),
-            end=T.Position(line=d.end_line - 1, character=d.end_col - 1),
-        ),
-        message=message,
-        severity=T.DiagnosticSeverity.Error,
-        code=d.code,
-        source="eant",
-        data={"help": d.help} if d.help else None,
-    )
+    def units(self, chars: str) -> int:
+        """Code units of ``chars`` in the negotiated encoding."""
+        if chars.isascii() or self.encoding == "utf-32":
+            return len(chars)
+        if self.encoding == "utf-8":
+            return len(chars.encode("utf-8"))
+        return len(chars.encode("utf-16-le")) // 2
+
+    def _raw(self, line: int) -> str:
+        return self.lines[line - 1] if 1 <= line <= len(self.lines) else ""
+
+    def position(self, line: int, col: int) -> T.Position:
+        """The protocol's position of ``line:col``."""
+        shift = self.bom if line == 1 else 0
+        return T.Position(line=line - 1, character=self.units(self._raw(line)[: col - 1 + shift]))
+
+    def range(self, span: Span) -> T.Range:
+        """The protocol's range of a span."""
+        return T.Range(
+            start=self.position(span.line, span.col),
+            end=self.position(span.last_line, span.end_col),
+        )
+
+    def at(self, position: T.Position) -> tuple[int, int]:
+        """``(line, col)`` of a protocol position."""
+        line = position.line + 1
+        raw = self._raw(line)
+        k, units = 0, 0
+        while k < len(raw) and units < position.character:
+            units += self.units(raw[k])
+            k += 1
+        shift = self.bom if line == 1 else 0
+        return line, max(k + 1 - shift, 1)
+
+    def length(self, line: int, col: int, chars: int) -> int:
+        """Code units of ``chars`` characters from ``line:col``."""
+        shift = self.bom if line == 1 else 0
+        return self.units(self._raw(line)[col - 1 + shift : col - 1 + shift + chars])
+
+    def diagnostic(self, d: Diagnostic) -> T.Diagnostic:
+        """The protocol's diagnostic: the CLI's message, then its help on a line of its own."""
+        message = d.message if not d.help else f"{d.message}\nhelp: {d.help}"
+        return T.Diagnostic(
+            range=self.range(Span(d.line, d.col, d.end_col, d.end_line)),
+            message=message,
+            severity=T.DiagnosticSeverity.Error,
+            code=d.code,
+            source="eant",
+            data={"help": d.help} if d.help else None,
+        )
 
 
 def _path_of(uri: str) -> str:
@@ -102,19 +143,32 @@ class EantLanguageServer(LanguageServer):
 
     def __init__(self) -> None:
         super().__init__("eant", __version__, text_document_sync_kind=T.TextDocumentSyncKind.Full)
-        self._analyses: dict[str, tuple[int | None, str, Analysis]] = {}
+        self._analyses: dict[str, tuple[str, Analysis, Codec]] = {}
         self._pending: dict[str, asyncio.TimerHandle] = {}
 
     def analysis(self, uri: str) -> Analysis:
         """The analysis of the document's current text (made once per text)."""
-        doc = self.workspace.get_text_document(uri)
-        text = doc.source
+        return self.state(uri)[0]
+
+    def state(self, uri: str) -> tuple[Analysis, Codec]:
+        """The analysis of the document's current text and its position codec."""
+        text = self.workspace.get_text_document(uri).source
         cached = self._analyses.get(uri)
-        if cached is not None and cached[1] == text:
-            return cached[2]
-        result = Analysis(text, _path_of(uri))
-        self._analyses[uri] = (doc.version, text, result)
+        if cached is not None and cached[0] == text:
+            return cached[1], cached[2]
+        try:
+            encoding = self.server_capabilities.position_encoding or "utf-16"
+        except Exception:  # pragma: no cover - before initialisation
+            encoding = "utf-16"
+        result = (Analysis(text, _path_of(uri)), Codec(text, encoding))
+        self._analyses[uri] = (text, *result)
         return result
+
+    def at(self, uri: str, position: T.Position) -> tuple[Analysis, Codec, int, int]:
+        """The analysis, its codec, and the 1-based line and column of a request's position."""
+        a, codec = self.state(uri)
+        line, col = codec.at(position)
+        return a, codec, line, col
 
     def publish(self, uri: str) -> None:
         """Publish the diagnostics of the document's current text."""
@@ -123,10 +177,12 @@ class EantLanguageServer(LanguageServer):
             doc = self.workspace.get_text_document(uri)
         except KeyError:  # pragma: no cover - closed meanwhile
             return
-        found = self.analysis(uri).diagnostics
+        a, codec = self.state(uri)
         self.text_document_publish_diagnostics(
             T.PublishDiagnosticsParams(
-                uri=uri, version=doc.version, diagnostics=[_lsp_diagnostic(d) for d in found]
+                uri=uri,
+                version=doc.version,
+                diagnostics=[codec.diagnostic(d) for d in a.diagnostics],
             )
         )
 
@@ -147,7 +203,7 @@ class EantLanguageServer(LanguageServer):
         self.text_document_publish_diagnostics(T.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
 
-def _symbols(top: list[Symbol]) -> list[T.DocumentSymbol]:
+def _symbols(top: list[Symbol], codec: Codec) -> list[T.DocumentSymbol]:
     # Iterative: a chain of thousands of neurons nests as deep as it is long.
     out: list[T.DocumentSymbol] = []
     todo: list[tuple[Symbol, list[T.DocumentSymbol]]] = [(s, out) for s in reversed(top)]
@@ -157,8 +213,8 @@ def _symbols(top: list[Symbol]) -> list[T.DocumentSymbol]:
             name=sym.name,
             detail=sym.detail,
             kind=T.SymbolKind.Module if sym.kind == "genome" else T.SymbolKind.Function,
-            range=_range(sym.span),
-            selection_range=_range(sym.selection),
+            range=codec.range(sym.span),
+            selection_range=codec.range(sym.selection),
             children=[],
         )
         into.append(made)
@@ -188,56 +244,58 @@ def build_server() -> EantLanguageServer:
 
     @ls.feature(T.TEXT_DOCUMENT_HOVER)
     def hover(ls: EantLanguageServer, params: T.HoverParams) -> T.Hover | None:
-        p = params.position
-        found = ls.analysis(params.text_document.uri).hover(p.line + 1, p.character + 1)
+        a, codec, line, col = ls.at(params.text_document.uri, params.position)
+        found = a.hover(line, col)
         if found is None:
             return None
         text, span = found
         return T.Hover(
-            contents=T.MarkupContent(kind=T.MarkupKind.Markdown, value=text), range=_range(span)
+            contents=T.MarkupContent(kind=T.MarkupKind.Markdown, value=text),
+            range=codec.range(span),
         )
 
     @ls.feature(T.TEXT_DOCUMENT_DEFINITION)
     def definition(ls: EantLanguageServer, params: T.DefinitionParams) -> T.Location | None:
-        p, uri = params.position, params.text_document.uri
-        span = ls.analysis(uri).definition(p.line + 1, p.character + 1)
-        return T.Location(uri=uri, range=_range(span)) if span is not None else None
+        uri = params.text_document.uri
+        a, codec, line, col = ls.at(uri, params.position)
+        span = a.definition(line, col)
+        return T.Location(uri=uri, range=codec.range(span)) if span is not None else None
 
     @ls.feature(T.TEXT_DOCUMENT_REFERENCES)
     def references(ls: EantLanguageServer, params: T.ReferenceParams) -> list[T.Location]:
-        p, uri = params.position, params.text_document.uri
-        spans = ls.analysis(uri).references(
-            p.line + 1, p.character + 1, declaration=params.context.include_declaration
-        )
-        return [T.Location(uri=uri, range=_range(s)) for s in spans]
+        uri = params.text_document.uri
+        a, codec, line, col = ls.at(uri, params.position)
+        spans = a.references(line, col, declaration=params.context.include_declaration)
+        return [T.Location(uri=uri, range=codec.range(s)) for s in spans]
 
     @ls.feature(T.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT)
     def document_highlight(
         ls: EantLanguageServer, params: T.DocumentHighlightParams
     ) -> list[T.DocumentHighlight]:
-        p = params.position
-        spans = ls.analysis(params.text_document.uri).references(p.line + 1, p.character + 1)
+        a, codec, line, col = ls.at(params.text_document.uri, params.position)
         return [
-            T.DocumentHighlight(range=_range(s), kind=T.DocumentHighlightKind.Text) for s in spans
+            T.DocumentHighlight(range=codec.range(s), kind=T.DocumentHighlightKind.Text)
+            for s in a.references(line, col)
         ]
 
     @ls.feature(T.TEXT_DOCUMENT_PREPARE_RENAME)
     def prepare_rename(ls: EantLanguageServer, params: T.PrepareRenameParams) -> T.Range | None:
-        p = params.position
-        span = ls.analysis(params.text_document.uri).rename_target(p.line + 1, p.character + 1)
-        return _range(span) if span is not None else None
+        a, codec, line, col = ls.at(params.text_document.uri, params.position)
+        span = a.rename_target(line, col)
+        return codec.range(span) if span is not None else None
 
     @ls.feature(T.TEXT_DOCUMENT_RENAME)
     def rename(ls: EantLanguageServer, params: T.RenameParams) -> T.WorkspaceEdit | None:
-        p, uri = params.position, params.text_document.uri
+        uri = params.text_document.uri
+        a, codec, line, col = ls.at(uri, params.position)
         try:
-            edits = ls.analysis(uri).rename(p.line + 1, p.character + 1, params.new_name)
+            edits = a.rename(line, col, params.new_name)
         except ValueError as exc:
             from pygls.exceptions import JsonRpcInvalidParams
 
             raise JsonRpcInvalidParams(str(exc)) from None
         return T.WorkspaceEdit(
-            changes={uri: [T.TextEdit(range=_range(s), new_text=t) for s, t in edits]}
+            changes={uri: [T.TextEdit(range=codec.range(s), new_text=t) for s, t in edits]}
         )
 
     @ls.feature(
@@ -245,18 +303,17 @@ def build_server() -> EantLanguageServer:
         T.CompletionOptions(trigger_characters=["I", "J", ":", "F", "R"]),
     )
     def completion(ls: EantLanguageServer, params: T.CompletionParams) -> T.CompletionList:
-        p = params.position
-        found = ls.analysis(params.text_document.uri).completions(p.line + 1, p.character + 1)
+        a, codec, line, col = ls.at(params.text_document.uri, params.position)
         items = [
             T.CompletionItem(
                 label=c.label,
                 kind=_COMPLETION_KIND.get(c.kind),
                 detail=c.detail,
-                text_edit=T.TextEdit(range=_range(c.replace), new_text=c.label)
+                text_edit=T.TextEdit(range=codec.range(c.replace), new_text=c.label)
                 if c.replace is not None
                 else None,
             )
-            for c in found
+            for c in a.completions(line, col)
         ]
         return T.CompletionList(is_incomplete=False, items=items)
 
@@ -265,20 +322,23 @@ def build_server() -> EantLanguageServer:
         T.CodeActionOptions(code_action_kinds=[T.CodeActionKind.QuickFix]),
     )
     def code_action(ls: EantLanguageServer, params: T.CodeActionParams) -> list[T.CodeAction]:
-        uri, r = params.text_document.uri, params.range
-        want = ((r.start.line + 1, r.start.character + 1), (r.end.line + 1, r.end.character + 1))
+        uri = params.text_document.uri
+        a, codec = ls.state(uri)
+        want = (codec.at(params.range.start), codec.at(params.range.end))
         actions = []
-        for d in ls.analysis(uri).diagnostics:
+        for d in a.diagnostics:
             fix = d.fix
             if fix is None or (d.end_line, d.end_col) < want[0] or (d.line, d.col) > want[1]:
                 continue
-            edit = T.TextEdit(range=_range(Span(fix.line, fix.col, fix.end_col)), new_text=fix.text)
+            where = codec.range(Span(fix.line, fix.col, fix.end_col))
             actions.append(
                 T.CodeAction(
                     title=f"Write `{fix.text}`",
                     kind=T.CodeActionKind.QuickFix,
-                    diagnostics=[_lsp_diagnostic(d)],
-                    edit=T.WorkspaceEdit(changes={uri: [edit]}),
+                    diagnostics=[codec.diagnostic(d)],
+                    edit=T.WorkspaceEdit(
+                        changes={uri: [T.TextEdit(range=where, new_text=fix.text)]}
+                    ),
                     is_preferred=True,
                 )
             )
@@ -296,8 +356,10 @@ def build_server() -> EantLanguageServer:
             return None  # the diagnostics say why
         if canonical == text:
             return []
-        lines = text.split("\n")
-        end = T.Position(line=len(lines) - 1, character=len(lines[-1]))
+        # The whole text, in the client's units (its last line may hold a non-ASCII comment).
+        codec = Codec(text, ls.state(uri)[1].encoding)
+        last = len(codec.lines)
+        end = T.Position(line=last - 1, character=codec.units(codec.lines[-1]))
         whole = T.Range(start=T.Position(line=0, character=0), end=end)
         return [T.TextEdit(range=whole, new_text=canonical)]
 
@@ -305,7 +367,8 @@ def build_server() -> EantLanguageServer:
     def document_symbol(
         ls: EantLanguageServer, params: T.DocumentSymbolParams
     ) -> list[T.DocumentSymbol]:
-        return _symbols(ls.analysis(params.text_document.uri).symbols())
+        a, codec = ls.state(params.text_document.uri)
+        return _symbols(a.symbols(), codec)
 
     legend = T.SemanticTokensLegend(
         token_types=list(TOKEN_TYPES), token_modifiers=list(TOKEN_MODIFIERS)
@@ -313,19 +376,22 @@ def build_server() -> EantLanguageServer:
 
     @ls.feature(T.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, legend)
     def semantic_tokens(ls: EantLanguageServer, params: T.SemanticTokensParams) -> T.SemanticTokens:
+        a, codec = ls.state(params.text_document.uri)
         data: list[int] = []
-        prev_line, prev_col = 1, 1
-        for line, col, length, kind in ls.analysis(params.text_document.uri).semantic_tokens():
+        prev_line, prev_start = 0, 0
+        for line, col, chars, kind in a.semantic_tokens():
             if kind not in _KIND_TOKEN:
                 continue
             token_type, modifiers = _KIND_TOKEN[kind]
             bits = 0
             for m in modifiers:
                 bits |= 1 << TOKEN_MODIFIERS.index(m)
-            delta_line = line - prev_line
-            delta_col = col - prev_col if delta_line == 0 else col - 1
-            data += [delta_line, delta_col, length, TOKEN_TYPES.index(token_type), bits]
-            prev_line, prev_col = line, col
+            start = codec.position(line, col)
+            delta_line = start.line - prev_line
+            delta_start = start.character - prev_start if delta_line == 0 else start.character
+            length = codec.length(line, col, chars)
+            data += [delta_line, delta_start, length, TOKEN_TYPES.index(token_type), bits]
+            prev_line, prev_start = start.line, start.character
         return T.SemanticTokens(data=data)
 
     return ls

@@ -98,7 +98,7 @@ def test_outputs_points_at_the_neuron_that_takes_one_input_too_many():
     text = "genome g {\n  outputs 2\n  N0/4 Ix Iy Iz\n  N1/1 Ix\n}\n"
     d = only(text, "outputs")
     assert (d.line, d.col) == (3, 3)
-    assert "`N0/3`" in d.help and "N1/1 (line 4)" in d.help
+    assert "`N0/3`" in d.help and "N1 (line 4)" in d.help
 
 
 def test_outputs_points_at_the_neuron_that_takes_one_input_too_few():

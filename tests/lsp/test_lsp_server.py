@@ -218,3 +218,18 @@ def test_changes_are_debounced_and_formatting_keeps_comments(served):
     assert served["published_after_changes"] == 2
     (edit,) = served["formatting"]
     assert edit.new_text == format_text("N0/2   Ix  # kept\n Iy\n") == "N0/2 Ix  # kept\nIy\n"
+
+
+def test_codec_counts_in_the_clients_code_units():
+    from eantlang.lsp.server import Codec
+
+    text = "\ufeffN0/2 Ix 😀x JR0  # 1 − arity\n"
+    utf16 = Codec(text)
+    # After the BOM (one unit), ten ASCII characters and the emoji (two units): 13.
+    assert utf16.position(1, 12) == T.Position(line=0, character=13)
+    assert utf16.at(T.Position(line=0, character=13)) == (1, 12)
+    assert utf16.at(T.Position(line=0, character=0)) == (1, 1)
+    utf8 = Codec(text, "utf-8")
+    assert utf8.position(1, 12) == T.Position(line=0, character=3 + 10 + 4)
+    assert Codec(text, "utf-32").position(1, 12) == T.Position(line=0, character=12)
+    assert utf16.length(1, 9, 2) == 3  # the emoji and x
