@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import os
+import sys
 from collections.abc import Sequence
 from importlib import resources
 
@@ -51,8 +52,16 @@ def lark_parser() -> Lark:
 
 
 def _build_lark() -> Lark:
+    # Building the strict parser (interegular's check of every pair of terminals) costs more
+    # than the rest of ``eant check`` together; lark can cache the checked parser, keyed by
+    # the grammar's hash.  Without interegular no cache is read, so that lark still reports
+    # the missing dependency.
+    from lark.lexer import has_interegular
+
+    cache = _cache_file() if has_interegular else None
     return Lark(
         grammar_text(),
+        cache=cache or False,
         parser="lalr",
         lexer="contextual",
         strict=True,
@@ -62,6 +71,21 @@ def _build_lark() -> Lark:
         propagate_positions=False,
         maybe_placeholders=False,
     )
+
+
+def _cache_file() -> str | None:
+    """Where the built parser is cached: the user's cache directory (not a shared /tmp,
+    since lark reads the cache with pickle); None when it cannot be created."""
+    import lark
+
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "eantlang")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+    except OSError:
+        return None
+    py = "{}{}".format(*sys.version_info[:2])
+    return os.path.join(folder, f"parser-lark{lark.__version__}-py{py}")
 
 
 def loads(text: str, *, file: str | None = None) -> list[Genome]:

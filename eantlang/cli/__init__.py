@@ -23,8 +23,21 @@ from ._common import OK, PROBLEMS, USAGE, CliError, OneLineParser, fail
 
 __all__ = ["main"]
 
-#: The order of subcommands in ``eant --help``; modules not named here come after.
-ORDER = ("check", "fmt", "eval", "draw", "mutate", "cross", "crawl", "evolve")
+#: The subcommands in ``eant --help`` order, with their one-line help.  A command's module
+#: is imported only when that command runs (or shows its own help): ``eant --help`` and
+#: ``eant check`` do not pay for numpy, networkx or numba.  Modules not named here are
+#: found on disk, imported for their help, and listed after.
+COMMANDS: dict[str, str] = {
+    "check": "parse and validate genome files",
+    "fmt": "print genome files in canonical form",
+    "eval": "evaluate a genome over a sequence of inputs",
+    "draw": "draw a genome with graphviz (network, tree or linear genome)",
+    "mutate": "print a genome after structural mutations",
+    "cross": "print the crossover child of two genomes of one lineage",
+    "crawl": "run one trial of the crawling robot, or print its optimum v*",
+    "evolve": "evolve a controller by EANT",
+}
+ORDER = tuple(COMMANDS)
 
 
 def _commands() -> list[str]:
@@ -32,16 +45,22 @@ def _commands() -> list[str]:
     return sorted(found, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``eant`` with every subcommand registered."""
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``eant``.  Without ``argv``, every subcommand is registered;
+    with it, only the command that ``argv`` names (the others take no arguments, enough
+    for ``eant --help`` and for argparse's choice of command)."""
     parser = OneLineParser(
         prog="eant",
         description="EANT neuroevolution: check, format, evaluate, draw and evolve linear genomes.",
     )
     parser.add_argument("--version", action="version", version=f"eant {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    wanted = None if argv is None else next((a for a in argv if not a.startswith("-")), "")
     for name in _commands():
-        importlib.import_module(f"{__name__}.{name}").register(sub)
+        if wanted is None or name == wanted or name not in COMMANDS:
+            importlib.import_module(f"{__name__}.{name}").register(sub)
+        else:
+            sub.add_parser(name, help=COMMANDS[name])
     return parser
 
 
@@ -51,7 +70,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     Never raises (``--help`` and ``--version`` return 0 instead of exiting) and never prints
     a traceback: every error is one line on stderr per problem.
     """
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     try:
         args = parser.parse_args(argv)
     except CliError as exc:

@@ -161,3 +161,15 @@ def atomic_write(path: str, text: str) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def add_backend_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--backend compiled|numpy`` (:mod:`eantlang.evaluation.backends`; named here so
+    that registering a command imports no evaluation code)."""
+    parser.add_argument(
+        "--backend",
+        choices=("compiled", "numpy"),
+        default="compiled",
+        help="evaluation backend: compiled (numba, the default) or numpy (the fallback and "
+        "oracle; tasks without a compiled path always use it)",
+    )

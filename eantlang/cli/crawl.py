@@ -17,7 +17,7 @@ import math
 
 from ..errors import EantError
 from ..tasks.crawler import CrawlerError, CrawlerParams, optimal_velocity
-from ._common import OK, PROBLEMS, USAGE, CliError, read_genome
+from ._common import OK, PROBLEMS, USAGE, CliError, add_backend_option, read_genome
 
 __all__ = ["add_task_options", "register", "run", "task_params"]
 
@@ -126,6 +126,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--plot", metavar="PNG", help="draw the waveforms of figure 9(c) to this file")
     p.add_argument("--animate", metavar="GIF", help="write an animation of the trial (GIF)")
+    add_backend_option(p)
     p.set_defaults(func=run)
 
 
@@ -153,7 +154,7 @@ def run(args: argparse.Namespace) -> int:
     from ..tasks.crawler import run_trial
 
     try:
-        trial = run_trial(genome, params)
+        trial = run_trial(genome, params, backend=args.backend)
     except CrawlerError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
     # Files first: when one cannot be written, stdout holds nothing half-done.

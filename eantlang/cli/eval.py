@@ -17,7 +17,7 @@ from typing import Any
 
 from ..errors import EantError
 from ..interpreter import Network
-from ._common import OK, USAGE, CliError, read_file, read_genome
+from ._common import OK, USAGE, CliError, add_backend_option, read_file, read_genome
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,6 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "or the path of a JSON file",
     )
     p.add_argument("--genome", metavar="NAME", help="the block to evaluate in a file of several")
+    add_backend_option(p)
     p.set_defaults(func=run)
 
 
@@ -48,7 +49,12 @@ def run(args: argparse.Namespace) -> int:
     net = Network(genome)
     rows = _check_steps(steps, net.inputs)
     try:
-        out = net.run(rows) if rows else []
+        if rows and args.backend == "compiled":
+            from ..evaluation.kernel import evaluate
+
+            out = evaluate(genome, rows)
+        else:
+            out = net.run(rows) if rows else []
     except EantError as exc:  # pragma: no cover - _check_steps catches these first
         raise CliError(f"eant eval: --inputs: {exc}", USAGE) from None
     result = [[_json_number(v) for v in row] for row in (out.tolist() if rows else [])]

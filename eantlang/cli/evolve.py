@@ -23,7 +23,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from ._common import OK, USAGE, CliError, nonnegative_int, positive_int
+from ._common import OK, USAGE, CliError, add_backend_option, nonnegative_int, positive_int
 
 _DEFAULT_BUDGET = 10_000
 
@@ -90,6 +90,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="replace the run in DIR if it is finished (an unfinished run is never replaced)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_backend_option(p)
     g = p.add_argument_group("task options (crawler; --target and --steps also for gym)")
     g.add_argument("--delta-max", type=_number, metavar="DEG", help="largest joint change")
     g.add_argument("--steps", type=positive_int, metavar="N", help="time steps per trial")
@@ -140,6 +141,28 @@ def _default_out(task: str, seed: int, *, replace: bool = False) -> Path:
     return out
 
 
+def _recorded_task(out: Path, settings: dict):
+    """The task recorded in a run directory (None when it cannot be rebuilt: then
+    :func:`~eantlang.evolution.resume` reports why)."""
+    from ..errors import ConfigurationError, EantError
+    from ..tasks.registry import make_task
+
+    try:
+        return make_task(settings["task"], **settings["task_options"])
+    except ConfigurationError:
+        raise
+    except (EantError, KeyError, TypeError):
+        return None
+
+
+def _with_backend(task, backend: str):
+    """The task evaluating on ``backend``, for tasks that have more than one (the choice of
+    backend is no setting of the run: it is recorded nowhere)."""
+    if task is not None and hasattr(task, "backend"):
+        task.backend = backend
+    return task
+
+
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.progress import progress_bar
@@ -171,6 +194,7 @@ def run(args: argparse.Namespace) -> int:
         from ..evolution.checkpoint import read_checkpoint, read_settings
 
         settings = read_settings(out)
+        task = _with_backend(_recorded_task(out, settings), args.backend)
         label, budget = settings["task"], int(settings["config"].get("budget", 0) or 1)
         done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
         start = 0 if done is None else done["interactions"]
@@ -181,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
         from ..tasks.registry import make_task
 
         options = _task_options(args)
-        task = make_task(args.task, **options)
+        task = _with_backend(make_task(args.task, **options), args.backend)
         seed = 0 if args.seed is None else args.seed
         config = EvolutionConfig(
             budget=_DEFAULT_BUDGET if args.budget is None else args.budget,
@@ -206,7 +230,7 @@ def run(args: argparse.Namespace) -> int:
             quiet = args.quiet or finished
             with progress_bar(budget, label=label, quiet=quiet, start=start) as update:
                 if args.resume is not None:
-                    result = resume(out, executor=executor, callback=update)
+                    result = resume(out, task=task, executor=executor, callback=update)
                 else:
                     result = evolve(
                         task,

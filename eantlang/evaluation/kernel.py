@@ -57,6 +57,7 @@ from ..validate import validate
 __all__ = [
     "ACTIVATION_CODES",
     "BIAS",
+    "HEADER",
     "INPUT",
     "RECURRENT",
     "VALUE",
@@ -83,52 +84,79 @@ class KernelError(EantError, ValueError):
     """Genomes or weights that do not fit the kernel's inputs or shapes."""
 
 
-class Packed(NamedTuple):
-    """Genomes as flat arrays (see the module documentation); passed as one argument to the
-    compiled functions.  Indices of genome ``g``'s neurons are ``neuron_off[g]:
-    neuron_off[g + 1]`` (and likewise for terms, outputs and recurrent sources); ``source``
-    of a :data:`VALUE` term and ``out_slot``/``rec_slot`` are slots local to the genome
-    (0 = its first neuron in evaluation order); ``term`` and ``weight`` are global and
-    local indices, respectively."""
+#: Ints per genome in the header of :attr:`Packed.code`.
+HEADER = 8
+_CODE = np.int32
 
-    neuron_off: np.ndarray
-    term_off: np.ndarray
-    out_off: np.ndarray
-    rec_off: np.ndarray
-    genes: np.ndarray
-    term: np.ndarray
+
+class _Piece(NamedTuple):
+    """One genome: its header (pointers relative to its body), body and descriptive arrays."""
+
+    header: np.ndarray
+    body: np.ndarray
+    n_recurrent: int
     arity: np.ndarray
     act: np.ndarray
     kind: np.ndarray
     source: np.ndarray
     weight: np.ndarray
-    out_slot: np.ndarray
-    out_weight: np.ndarray
-    rec_slot: np.ndarray
-    #: The most neurons, outputs and recurrent sources of any genome (buffer sizes).
-    max_neurons: int
-    max_outputs: int
-    max_recurrent: int
+
+
+class Packed:
+    """Genomes as flat arrays, made by :func:`pack`.
+
+    ``code`` is what :func:`forward` reads: one int32 array, a header of :data:`HEADER`
+    ints per genome (inputs, neurons, outputs, recurrent sources, where its neuron records,
+    outputs and recurrent sources start, its number of genes), then each genome's records:
+    per neuron ``arity, activation code`` and ``arity`` pairs ``(buffer slot, weight
+    index)``; per output ``(slot, weight index)``; per recurrent source its slot.  A slot
+    indexes the buffer of one step: the inputs, the constant 1, the neurons' values (in
+    evaluation order), the recurrent state.  ``genes``, ``n_inputs``, ``n_outputs``: per
+    genome; ``max_outputs``, ``max_recurrent``, ``max_buffer``: the sizes of the buffers
+    a caller allocates.
+
+    The same genomes for inspection, concatenated (computed on first use): ``arity`` and
+    ``act`` per neuron in evaluation order (genome g's at ``neuron_off[g]:neuron_off[g +
+    1]``); ``kind``, ``source`` (input column, neuron in evaluation order, or recurrent
+    source) and ``weight`` (gene index) per term (``term_off[g]:term_off[g + 1]``).
+    """
+
+    def __init__(self, pieces: list[_Piece]) -> None:
+        n = len(pieces)
+        headers = np.array([p.header for p in pieces], _CODE).reshape(n, HEADER)
+        sizes = [len(p.body) for p in pieces]
+        if HEADER * n + sum(sizes) >= 2**31:
+            raise KernelError("kernel: the genomes are too large to pack at once")
+        at = HEADER * n + np.cumsum([0, *sizes[:-1]]) if n else np.empty(0, np.int64)
+        headers[:, 4:7] += np.asarray(at, _CODE)[:, None]
+        self.code: np.ndarray = np.concatenate([headers.reshape(-1), *(p.body for p in pieces)])
+        self.genes: np.ndarray = headers[:, 7].astype(np.int64)
+        self.n_inputs: np.ndarray = headers[:, 0].astype(np.int64)
+        self.n_outputs: np.ndarray = headers[:, 2].astype(np.int64)
+        self.max_outputs = int(headers[:, 2].max(initial=0))
+        self.max_recurrent = int(headers[:, 3].max(initial=0))
+        self.max_buffer = int((headers[:, 0] + 1 + headers[:, 1] + headers[:, 3]).max(initial=0))
+        self._pieces = pieces
 
     @property
     def n_genomes(self) -> int:
         """The number of genomes packed."""
         return len(self.genes)
 
+    def _cat(self, field: str) -> np.ndarray:
+        parts = [getattr(p, field) for p in self._pieces]
+        return np.concatenate(parts) if parts else np.empty(0, np.int64)
 
-class _Piece(NamedTuple):
-    """One genome's arrays with local indices (``term`` relative to its first term)."""
+    def _offsets(self, field: str) -> np.ndarray:
+        return np.cumsum([0, *(len(getattr(p, field)) for p in self._pieces)])
 
-    genes: int
-    term: np.ndarray
-    arity: np.ndarray
-    act: np.ndarray
-    kind: np.ndarray
-    source: np.ndarray
-    weight: np.ndarray
-    out_slot: np.ndarray
-    out_weight: np.ndarray
-    rec_slot: np.ndarray
+    neuron_off = property(lambda self: self._offsets("arity"), doc="Neuron offsets per genome.")
+    term_off = property(lambda self: self._offsets("kind"), doc="Term offsets per genome.")
+    arity = property(lambda self: self._cat("arity"), doc="Inputs of each neuron.")
+    act = property(lambda self: self._cat("act"), doc="Activation code of each neuron.")
+    kind = property(lambda self: self._cat("kind"), doc="Kind of each term.")
+    source = property(lambda self: self._cat("source"), doc="Source of each term.")
+    weight = property(lambda self: self._cat("weight"), doc="Weight index of each term.")
 
 
 def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
@@ -143,10 +171,9 @@ def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
     order = sorted(neurons, key=lambda i: -depth[i])  # type: ignore[operator]
     slot = {i: k for k, i in enumerate(order)}
     rec: dict[int, int] = {}
-    term, arity, act = [], [], []
+    arity, act = [], []
     kind, source, weight = [], [], []
     for i in order:
-        term.append(len(kind))
         arity.append(genes[i].arity)
         act.append(ACTIVATION_CODES[genome.activation_of(i)])
         for c in s.children[i]:
@@ -168,29 +195,48 @@ def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
                 kind.append(RECURRENT)
                 source.append(rec.setdefault(slot[s.neurons[g.source]], len(rec)))
             weight.append(c)
-    rec_slot = sorted(rec, key=rec.__getitem__)
-    a = np.array
-    return _Piece(
-        len(genes),
-        a(term, _INT),
-        a(arity, _INT),
-        a(act, _INT),
-        a(kind, _INT),
-        a(source, _INT),
-        a(weight, _INT),
-        a([slot[i] for i in s.outputs], _INT),
-        a(list(s.outputs), _INT),
-        a(rec_slot, _INT),
+    n_in, n_neurons, n_out, n_rec = len(columns), len(order), len(s.outputs), len(rec)
+    # Buffer slots: inputs, the constant 1, the neurons' values, the recurrent state.  Every
+    # term reads one slot: no branch on its kind in the inner loop.
+    values = n_in + 1
+    base = np.array([0, n_in, values, values + n_neurons], np.int64)
+    kinds = np.array(kind, np.int64)
+    sources = np.array(source, np.int64)
+    slots = base[kinds] + np.where(kinds == BIAS, 0, sources)
+    arities = np.array(arity, np.int64)
+    # Neuron records: arity, act, then (slot, weight) per term.
+    starts = np.zeros(n_neurons, np.int64)
+    np.cumsum(2 + 2 * arities[:-1], out=starts[1:])
+    records = np.empty(int(np.sum(2 + 2 * arities)), np.int64)
+    records[starts] = arities
+    records[starts + 1] = act
+    first = np.repeat(starts + 2, arities)
+    within = np.arange(len(kinds)) - np.repeat(np.cumsum(arities) - arities, arities)
+    records[first + 2 * within] = slots
+    records[first + 2 * within + 1] = weight
+    outs = np.array([[values + slot[i], i] for i in s.outputs], np.int64).reshape(-1)
+    recs = np.array([values + r for r in sorted(rec, key=rec.__getitem__)], np.int64)
+    body = np.concatenate([records, outs, recs]).astype(_CODE)
+    header = np.array(
+        [n_in, n_neurons, n_out, n_rec, 0, len(records), len(records) + len(outs), len(genes)],
+        _CODE,
     )
+    return _Piece(
+        header, body, n_rec, arities, np.array(act, np.int64), kinds, sources,
+        np.array(weight, np.int64),
+    )  # fmt: skip
 
 
 # Pieces of recently packed genomes, by identity (the engine packs the same genome objects
 # every ES generation of a phase).  The entry holds the genome, so its id stays its own.
+# At most _CACHE_TERMS ints of code in all (a piece costs about 50 bytes per gene).
 _CACHE: OrderedDict[tuple[int, tuple[str, ...] | None], tuple[Genome, _Piece]] = OrderedDict()
-_CACHE_SIZE = 512
+_CACHE_TERMS = 2_000_000
+_cached_terms = 0
 
 
 def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
+    global _cached_terms
     key = (id(genome), inputs)
     hit = _CACHE.get(key)
     if hit is not None and hit[0] is genome:
@@ -205,9 +251,12 @@ def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
             f"{', '.join(names) or 'none'}"
         )
     piece = _piece(genome, {n: k for k, n in enumerate(names)})
+    if hit is not None:  # another genome at a recycled id
+        _cached_terms -= len(_CACHE.pop(key)[1].body)
     _CACHE[key] = (genome, piece)
-    if len(_CACHE) > _CACHE_SIZE:
-        _CACHE.popitem(last=False)
+    _cached_terms += len(piece.body)
+    while _cached_terms > _CACHE_TERMS and len(_CACHE) > 1:
+        _cached_terms -= len(_CACHE.popitem(last=False)[1][1].body)
     return piece
 
 
@@ -220,75 +269,45 @@ def pack(genomes: Sequence[Genome], inputs: Sequence[str] | None = None) -> Pack
     read any of them; None: each genome is fed its own ``genome.inputs`` in order.
     """
     names = None if inputs is None else tuple(inputs)
-    pieces = [_cached_piece(g, names) for g in genomes]
-
-    def offsets(sizes: list[int]) -> np.ndarray:
-        out = np.zeros(len(sizes) + 1, _INT)
-        np.cumsum(sizes, out=out[1:])
-        return out
-
-    def cat(field: str) -> np.ndarray:
-        parts = [getattr(p, field) for p in pieces]
-        return np.concatenate(parts) if parts else np.empty(0, _INT)
-
-    neuron_off = offsets([len(p.arity) for p in pieces])
-    term_off = offsets([len(p.kind) for p in pieces])
-    out_off = offsets([len(p.out_slot) for p in pieces])
-    rec_off = offsets([len(p.rec_slot) for p in pieces])
-    term = cat("term")
-    term += np.repeat(term_off[:-1], np.diff(neuron_off))
-    return Packed(
-        neuron_off,
-        term_off,
-        out_off,
-        rec_off,
-        np.array([p.genes for p in pieces], _INT),
-        term,
-        cat("arity"),
-        cat("act"),
-        cat("kind"),
-        cat("source"),
-        cat("weight"),
-        cat("out_slot"),
-        cat("out_weight"),
-        cat("rec_slot"),
-        max((len(p.arity) for p in pieces), default=0),
-        max((len(p.out_slot) for p in pieces), default=0),
-        max((len(p.rec_slot) for p in pieces), default=0),
-    )
+    return Packed([_cached_piece(g, names) for g in genomes])
 
 
 # -- the compiled step -------------------------------------------------------------------
 
 
 @njit(cache=True, error_model="numpy")
-def forward(k, g, w, x, state, values, out):  # pragma: no cover - compiled
-    """One time step of genome ``g`` of the packed batch ``k``.
+def forward(code, g, w, x, state, buf, out):  # pragma: no cover - compiled
+    """One time step of genome ``g`` of a packed batch (``code``: :attr:`Packed.code`).
 
     ``w``: its weight row (one weight per gene, gene order); ``x``: the input vector;
     ``state``: its recurrent state (one value per recurrent source, 0 at the start), updated
-    in place; ``values``: scratch of at least ``k.max_neurons``; ``out``: receives the
+    in place; ``buf``: scratch of at least :attr:`Packed.max_buffer`; ``out``: receives the
     outputs (at least as many as the genome has).
     """
-    n0 = k.neuron_off[g]
-    r0 = k.rec_off[g]
-    for n in range(n0, k.neuron_off[g + 1]):
-        t = k.term[n]
-        total = 0.0
-        for j in range(t, t + k.arity[n]):
-            kind = k.kind[j]
-            src = k.source[j]
-            if kind == 0:
-                v = x[src] * w[k.weight[j]]
-            elif kind == 1:
-                v = w[k.weight[j]]
-            elif kind == 2:
-                v = values[src] * w[k.weight[j]]
-            else:
-                v = state[src] * w[k.weight[j]]
-            # The first term starts the sum (0.0 + -0.0 would lose the sign of zero).
-            total = v if j == t else total + v
-        a = k.act[n]
+    h = g * 8
+    n_in = code[h]
+    n_neurons = code[h + 1]
+    n_out = code[h + 2]
+    n_rec = code[h + 3]
+    p = code[h + 4]
+    op = code[h + 5]
+    rp = code[h + 6]
+    for i in range(n_in):
+        buf[i] = x[i]
+    buf[n_in] = 1.0
+    values = n_in + 1
+    base = values + n_neurons
+    for j in range(n_rec):
+        buf[base + j] = state[j]
+    for n in range(n_neurons):
+        arity = code[p]
+        a = code[p + 1]
+        p += 2
+        # Left to right, the first term starting the sum (0.0 + -0.0 would lose a sign).
+        total = buf[code[p]] * w[code[p + 1]]
+        for j in range(p + 2, p + 2 * arity, 2):
+            total += buf[code[j]] * w[code[j + 1]]
+        p += 2 * arity
         if a == 1:
             total = 1.0 / (1.0 + math.exp(-total))
         elif a == 2:
@@ -298,26 +317,25 @@ def forward(k, g, w, x, state, values, out):  # pragma: no cover - compiled
                 total = 0.0
         elif a == 4:
             total = math.exp(-(total * total))
-        values[n - n0] = total
-    o0 = k.out_off[g]
-    for j in range(o0, k.out_off[g + 1]):
-        out[j - o0] = values[k.out_slot[j]] * w[k.out_weight[j]]
-    for j in range(r0, k.rec_off[g + 1]):
-        state[j - r0] = values[k.rec_slot[j]]
+        buf[values + n] = total
+    for j in range(n_out):
+        out[j] = buf[code[op + 2 * j]] * w[code[op + 2 * j + 1]]
+    for j in range(n_rec):
+        state[j] = buf[code[rp + j]]
 
 
 @njit(cache=True, error_model="numpy")
-def _sequences(k, pair_genome, pair_offset, weights, xs, outs):  # pragma: no cover - compiled
-    """Pair b (genome ``pair_genome[b]``, weights ``weights[pair_offset[b]:]``) over the
-    time steps ``xs[:, b]`` from a fresh state; outputs into ``outs[:, b]``."""
-    values = np.empty(k.max_neurons)
-    state = np.empty(k.max_recurrent)
-    for b in range(len(pair_genome)):
-        g = pair_genome[b]
-        w = weights[pair_offset[b] : pair_offset[b] + k.genes[g]]
+def _sequences(code, genes, pairs, offsets, weights, xs, outs, n_buf, n_rec):  # pragma: no cover
+    """Pair b (genome ``pairs[b]``, weights ``weights[offsets[b]:]``) over the time steps
+    ``xs[:, b]`` from a fresh state; outputs into ``outs[:, b]``."""
+    buf = np.empty(n_buf)
+    state = np.empty(n_rec)
+    for b in range(len(pairs)):
+        g = pairs[b]
+        w = weights[offsets[b] : offsets[b] + genes[g]]
         state[:] = 0.0
         for t in range(xs.shape[0]):
-            forward(k, g, w, xs[t, b], state, values, outs[t, b])
+            forward(code, g, w, xs[t, b], state, buf, outs[t, b])
 
 
 # -- helpers -----------------------------------------------------------------------------
@@ -372,7 +390,10 @@ def run_sequences(
         x = np.broadcast_to(x[:, None, :], (x.shape[0], len(pair_genome), x.shape[1]))
     x = np.ascontiguousarray(x)
     outs = np.zeros((x.shape[0], len(pair_genome), packed.max_outputs))
-    _sequences(packed, pair_genome, pair_offset, flat, x, outs)
+    _sequences(
+        packed.code, packed.genes, pair_genome, pair_offset, flat, x, outs,
+        packed.max_buffer, packed.max_recurrent,
+    )  # fmt: skip
     return outs
 
 

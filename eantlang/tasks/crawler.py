@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from ..errors import EantError
+from ..evaluation.backends import DEFAULT_BACKEND, check_backend
 from ..model import Genome
 from .base import Evaluation
 
@@ -373,13 +374,15 @@ def run_population(
     params: CrawlerParams = CrawlerParams(),
     *,
     trajectories: bool = False,
+    backend: str = DEFAULT_BACKEND,
 ) -> np.ndarray | tuple[np.ndarray, Trial]:
     """The fitness of each of P weight vectors (``weights`` of shape (P, len(genome))) of
     the topology of ``genome``, one trial each, simulated together.
 
     With ``trajectories=True``, returns ``(fitness, trials)`` with the batched
     :class:`Trial`.  Each row gives exactly what :func:`run_trial` gives for
-    ``genome.with_weights(row)``.
+    ``genome.with_weights(row)``.  ``backend``: ``"compiled"`` (one compiled call,
+    :mod:`eantlang.tasks.crawler_compiled`) or ``"numpy"``.
     """
     from ..interpreter import Network
 
@@ -389,6 +392,10 @@ def run_population(
         raise CrawlerError(
             f"crawler: expected weights of shape (P, {len(genome)}) but got shape {w.shape}"
         )
+    if check_backend(backend) == "compiled":
+        from .crawler_compiled import run_batch
+
+        return run_batch([genome], [w], params, trajectories=trajectories)
     network = Network(genome, weights=w)
     _check_outputs(genome)
     trials = run_policy(_network_policy(network, columns), params, batch=w.shape[0])
@@ -396,13 +403,20 @@ def run_population(
     return (fitness, trials) if trajectories else fitness
 
 
-def run_trial(genome: Genome, params: CrawlerParams = CrawlerParams()) -> Trial:
+def run_trial(
+    genome: Genome, params: CrawlerParams = CrawlerParams(), *, backend: str = DEFAULT_BACKEND
+) -> Trial:
     """One trial of the controller ``genome`` (validated by the interpreter): the inputs
     named ``theta1``, ``theta2``, ``touch`` are fed by name (any subset, any order); the
     genome must have exactly 2 outputs.  Returns the :class:`Trial` record."""
     from ..interpreter import Network
 
     columns = _input_columns(genome)
+    if check_backend(backend) == "compiled":
+        from .crawler_compiled import run_batch
+
+        _, trials = run_batch([genome], [genome.weights[None, :]], params, trajectories=True)
+        return trials.row(0)  # type: ignore[union-attr]
     # A population of one: the same evaluation path as run_population, so that a trial
     # gives bit for bit what the same weights give inside a population (the batched path
     # of one network sums dense levels with BLAS, which may differ in the last bit).
@@ -423,7 +437,13 @@ class CrawlerTask:
     inputs: tuple[str, ...] = INPUTS
     outputs = 2
 
-    def __init__(self, params: CrawlerParams = CrawlerParams(), target_fraction: float = 0.8):
+    def __init__(
+        self,
+        params: CrawlerParams = CrawlerParams(),
+        target_fraction: float = 0.8,
+        backend: str = DEFAULT_BACKEND,
+    ):
+        self.backend = check_backend(backend, "CrawlerTask")
         if not isinstance(params, CrawlerParams):
             raise TypeError(f"CrawlerTask: expected CrawlerParams but got params={params!r}")
         if (
@@ -447,8 +467,28 @@ class CrawlerTask:
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
         """One trial per row of ``weights`` (P, len(genome)); solved where the fitness
         reaches :attr:`target`."""
-        fitness = np.asarray(run_population(genome, weights, self.params))
+        fitness = np.asarray(run_population(genome, weights, self.params, backend=self.backend))
         return Evaluation(fitness, fitness >= self.target)
+
+    def evaluate_many(
+        self, genomes: Sequence[Genome], weights_list: Sequence[np.ndarray], seeds: Sequence[int]
+    ) -> list[Evaluation]:
+        """:meth:`evaluate` of each genome with its weights; on the compiled backend, all
+        the trials in one compiled call."""
+        if self.backend != "compiled":
+            return [
+                self.evaluate(g, w, s) for g, w, s in zip(genomes, weights_list, seeds, strict=True)
+            ]
+        from .crawler_compiled import run_batch
+
+        fitness = np.asarray(run_batch(genomes, weights_list, self.params))
+        out = []
+        start = 0
+        for w in weights_list:
+            f = fitness[start : start + len(w)]
+            start += len(w)
+            out.append(Evaluation(f, f >= self.target))
+        return out
 
 
 # -- the optimum ---------------------------------------------------------------------------

@@ -52,22 +52,23 @@ def _physics(params: CrawlerParams) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
-def _trials(k, pair_genome, pair_offset, weights, p, steps, rewards, record, rec):
-    """Each pair's trial: rewards (pairs, steps); with ``record``, ``rec`` (5, pairs,
-    steps + 1) receives θ1, θ2, x0, y0 and touch at t = 0..N."""
+def _trials(code, genes, pairs, offsets, weights, sizes, p, steps, rewards, record, rec):
+    """Each pair's trial (genome ``pairs[b]``, weights ``weights[offsets[b]:]``): rewards
+    (pairs, steps); with ``record``, ``rec`` (5, pairs, steps + 1) receives θ1, θ2, x0, y0
+    and touch at t = 0..N.  ``sizes``: the buffer, state and output sizes to allocate."""
     l1, l2, h, lo1, hi1, lo2, hi2, th1, th2, dmax, ground = (
         p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10],
     )  # fmt: skip
     rad = math.pi / 180.0
     span1 = hi1 - lo1
     span2 = hi2 - lo2
-    values = np.empty(k.max_neurons)
-    state = np.empty(k.max_recurrent)
+    buf = np.empty(sizes[0])
+    state = np.empty(sizes[1])
     x = np.empty(3)
-    out = np.empty(max(k.max_outputs, 2))
-    for b in range(len(pair_genome)):
-        g = pair_genome[b]
-        w = weights[pair_offset[b] : pair_offset[b] + k.genes[g]]
+    out = np.empty(max(sizes[2], 2))
+    for b in range(len(pairs)):
+        g = pairs[b]
+        w = weights[offsets[b] : offsets[b] + genes[g]]
         state[:] = 0.0
         t1 = th1
         t2 = th2
@@ -90,7 +91,7 @@ def _trials(k, pair_genome, pair_offset, weights, p, steps, rewards, record, rec
             x[0] = (t1 - lo1) / span1
             x[1] = (t2 - lo2) / span2
             x[2] = 1.0 if touch else 0.0
-            forward(k, g, w, x, state, values, out)
+            forward(code, g, w, x, state, buf, out)
             # δ = δmax · clip(o, −1, 1), NaN as 0 (numpy's nan_to_num, then clip).
             o = out[0]
             c1 = 0.0 if o != o else (1.0 if o > 1.0 else (-1.0 if o < -1.0 else o))
@@ -173,7 +174,12 @@ def _run(
     b = len(pair_genome)
     rewards = np.empty((b, n))
     rec = np.empty((5, b, n + 1) if trajectories else (5, 0, 0))
-    _trials(packed, pair_genome, pair_offset, flat, _physics(params), n, rewards, trajectories, rec)
+    sizes = np.array([packed.max_buffer, packed.max_recurrent, packed.max_outputs])
+    physics = _physics(params)
+    _trials(
+        packed.code, packed.genes, pair_genome, pair_offset, flat, sizes, physics, n, rewards,
+        trajectories, rec,
+    )  # fmt: skip
     fitness = rewards.mean(axis=1)  # numpy's pairwise sum, as run_policy
     if not trajectories:
         return fitness
