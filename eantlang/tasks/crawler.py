@@ -384,7 +384,7 @@ def run_population(
     ``genome.with_weights(row)``.  ``backend``: ``"compiled"`` (one compiled call,
     :mod:`eantlang.tasks.crawler_compiled`) or ``"numpy"``.
     """
-    from ..interpreter import Network
+    from ..evaluation import Network
 
     columns = _input_columns(genome)
     w = np.asarray(weights, dtype=np.float64)
@@ -409,7 +409,7 @@ def run_trial(
     """One trial of the controller ``genome`` (validated by the interpreter): the inputs
     named ``theta1``, ``theta2``, ``touch`` are fed by name (any subset, any order); the
     genome must have exactly 2 outputs.  Returns the :class:`Trial` record."""
-    from ..interpreter import Network
+    from ..evaluation import Network
 
     columns = _input_columns(genome)
     if check_backend(backend) == "compiled":

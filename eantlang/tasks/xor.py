@@ -48,6 +48,8 @@ class XorTask:
     initial_bias = True
     #: The fitness of a perfect network (solving needs only the right side of 0.5).
     target = 4.0
+    #: No fitness solves XOR (the four answers' sides of 0.5 do): no target line in plots.
+    fitness_target = None
 
     @property
     def options(self) -> dict[str, object]:
@@ -65,7 +67,7 @@ class XorTask:
     def outputs_of(self, genome: Genome, weights: np.ndarray) -> np.ndarray:
         """The network outputs, shape (P, 4): row p holds the outputs of weight vector p on
         the four patterns, each evaluated from a reset state."""
-        from ..interpreter import Network
+        from ..evaluation import Network
 
         w = _weights(genome, weights)
         columns = _columns(genome)
