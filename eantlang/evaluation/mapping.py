@@ -75,8 +75,7 @@ def reference_rows(names: Sequence[str], xs: Any) -> list[dict[str, float]]:
             raise InputError(f"step {t}: expected a sequence of input values but got {row!r:.80}")
         if len(row) != len(names):
             raise InputError(
-                f"step {t}: expected {_values(len(names))} ({names_text(names)}) "
-                f"but got {len(row)}"
+                f"step {t}: expected {_values(len(names))} ({names_text(names)}) but got {len(row)}"
             )
         try:
             rows.append({n: float(v) for n, v in zip(names, row, strict=True)})
@@ -100,8 +99,7 @@ def coerce_row(names: Sequence[str], x: Any, where: str = "inputs") -> np.ndarra
             a = np.asarray(x, dtype=np.float64)
         except (TypeError, ValueError):
             raise InputError(
-                f"{where}: expected numbers, one per input ({names_text(names)}), "
-                f"but got {x!r:.80}"
+                f"{where}: expected numbers, one per input ({names_text(names)}), but got {x!r:.80}"
             ) from None
     if a.ndim == 1:
         if a.shape[0] != n:

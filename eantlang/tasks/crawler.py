@@ -58,6 +58,7 @@ __all__ = [
     "optimal_velocity",
     "plot_waveforms",
     "robot_points",
+    "run_batch",
     "run_policy",
     "run_population",
     "run_trial",
@@ -393,8 +394,6 @@ def run_population(
             f"crawler: expected weights of shape (P, {len(genome)}) but got shape {w.shape}"
         )
     if check_backend(backend) == "compiled":
-        from .crawler_compiled import run_batch
-
         return run_batch([genome], [w], params, trajectories=trajectories)
     network = Network(genome, weights=w)
     _check_outputs(genome)
@@ -413,8 +412,6 @@ def run_trial(
 
     columns = _input_columns(genome)
     if check_backend(backend) == "compiled":
-        from .crawler_compiled import run_batch
-
         _, trials = run_batch([genome], [genome.weights[None, :]], params, trajectories=True)
         return trials.row(0)  # type: ignore[union-attr]
     # A population of one: the same evaluation path as run_population, so that a trial
@@ -423,6 +420,39 @@ def run_trial(
     network = Network(genome, weights=genome.weights[np.newaxis, :])
     _check_outputs(genome)
     return run_policy(_network_policy(network, columns), params, batch=1).row(0)
+
+
+def run_batch(
+    genomes: Sequence[Genome],
+    weights_list: Sequence[np.ndarray],
+    params: CrawlerParams = CrawlerParams(),
+    *,
+    trajectories: bool = False,
+) -> np.ndarray | tuple[np.ndarray, Trial]:
+    """The fitness of every (genome, weight row) pair on the compiled backend:
+    ``weights_list[i]`` holds the rows (P_i, len(genomes[i])) to try with genome i; the
+    result has one fitness per pair, genome 0's rows first.  One compiled call runs all the
+    trials (:mod:`eantlang.tasks.crawler_compiled`): the structures of a whole ES generation.
+
+    With ``trajectories=True``, returns ``(fitness, trials)``, the batched :class:`Trial`
+    of all pairs.  Each pair gives what :func:`run_population` on the numpy backend gives
+    for its row: the same bits for ``linear`` and ``relu`` networks, ``exp``/``tanh`` to
+    the last bit otherwise (:mod:`eantlang.evaluation.kernel`).
+    """
+    from ..evaluation.kernel import pack
+    from .crawler_compiled import run_packed
+
+    for genome in genomes:
+        _input_columns(genome)
+    packed = pack(genomes, INPUTS)  # validates
+    for genome in genomes:
+        _check_outputs(genome)
+    fitness, rec = run_packed(
+        packed, weights_list, params, TOUCH_TOLERANCE, trajectories=trajectories
+    )
+    if rec is None:
+        return fitness
+    return fitness, Trial(fitness, rec[0], rec[1], rec[4].astype(np.int8), rec[2], rec[3])
 
 
 class CrawlerTask:
@@ -479,8 +509,6 @@ class CrawlerTask:
             return [
                 self.evaluate(g, w, s) for g, w, s in zip(genomes, weights_list, seeds, strict=True)
             ]
-        from .crawler_compiled import run_batch
-
         fitness = np.asarray(run_batch(genomes, weights_list, self.params))
         out = []
         start = 0

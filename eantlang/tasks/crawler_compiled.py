@@ -6,7 +6,8 @@ a batch — all the structures and weight vectors of an ES generation — runs i
 of N steps inside one call, the networks evaluated by :func:`eantlang.evaluation.kernel.
 forward`.  No Python runs per step; trajectories are recorded only on request.
 
-Agreement with :func:`~eantlang.tasks.crawler.run_population` (the numpy backend): the same
+The public entry point is :func:`eantlang.tasks.crawler.run_batch`.  Agreement with
+:func:`~eantlang.tasks.crawler.run_population` (the numpy backend): the same
 operations in the same order — ``radians`` as ``θ · (π/180)``, ``sin``/``cos`` of the C
 library (which numpy also calls here: measured identical on this machine), the arm vector
 of the pose a move starts from and ends in, ``clip`` as numpy's ``min(max(x, lo), hi)``,
@@ -21,18 +22,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numba import njit
 
-from ..evaluation.kernel import KernelError, Packed, flat_weights, forward, pack
-from ..model import Genome
-from .crawler import INPUTS, TOUCH_TOLERANCE, CrawlerError, CrawlerParams, Trial
+from ..evaluation.kernel import Packed, flat_weights, forward
 
-__all__ = ["run_batch"]
+__all__ = ["run_packed"]
 
 
-def _physics(params: CrawlerParams) -> np.ndarray:
+def _physics(params: Any, touch_tolerance: float) -> np.ndarray:
     (lo1, hi1), (lo2, hi2) = params.theta1_range, params.theta2_range
     return np.array(
         [
@@ -46,7 +46,7 @@ def _physics(params: CrawlerParams) -> np.ndarray:
             params.theta0[0],
             params.theta0[1],
             params.delta_max,
-            params.H - TOUCH_TOLERANCE,
+            params.H - touch_tolerance,
         ]
     )
 
@@ -121,67 +121,32 @@ def _trials(code, genes, pairs, offsets, weights, sizes, p, steps, rewards, reco
             dy = ndy
 
 
-def _check(genomes: Sequence[Genome]) -> None:
-    for genome in genomes:
-        if genome.n_outputs != 2:
-            what = f"genome {genome.name!r}" if genome.name else "the genome"
-            raise CrawlerError(
-                f"crawler: {what} has {genome.n_outputs} output neurons; the crawler needs "
-                "exactly 2 (one joint change per joint)"
-            )
-
-
-def run_batch(
-    genomes: Sequence[Genome],
+def run_packed(
+    packed: Packed,
     weights_list: Sequence[np.ndarray],
-    params: CrawlerParams | None = None,
+    params: Any,
+    touch_tolerance: float,
     *,
     trajectories: bool = False,
-) -> np.ndarray | tuple[np.ndarray, Trial]:
-    """The fitness of every (genome, weight row) pair: ``weights_list[i]`` holds the rows
-    (P_i, len(genomes[i])) to try with genome i; the result has one fitness per pair,
-    genome 0's rows first.  One compiled call runs all the trials.
-
-    With ``trajectories=True``, returns ``(fitness, trials)``, the batched :class:`Trial`
-    of all pairs.  Each pair gives what :func:`~eantlang.tasks.crawler.run_population` of
-    its genome gives for its row (see the module documentation for the last bits).
-    """
-    packed = _pack(genomes)
-    if params is None:
-        params = CrawlerParams()
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Every (genome, weight row) pair's trial in one compiled call: ``packed`` holds the
+    controllers (fed the crawler's inputs in order), ``weights_list[i]`` the rows (P_i,
+    genes of genome i) to try with genome i; ``params``: the
+    :class:`~eantlang.tasks.crawler.CrawlerParams` (not imported here: the crawler module
+    imports this one).  Returns the fitness of each pair (genome 0's
+    rows first) and, with ``trajectories``, an array (5, pairs, N + 1) of θ1, θ2, x0, y0
+    and touch at t = 0..N (else None).  Public entry point:
+    :func:`eantlang.tasks.crawler.run_batch`."""
     pair_genome, pair_offset, flat = flat_weights(packed, weights_list)
-    return _run(packed, pair_genome, pair_offset, flat, params, trajectories)
-
-
-def _pack(genomes: Sequence[Genome]) -> Packed:
-    try:
-        packed = pack(genomes, INPUTS)
-    except KernelError as exc:  # an input name the crawler does not have
-        raise CrawlerError(str(exc).replace("kernel:", "crawler:", 1)) from None
-    _check(genomes)
-    return packed
-
-
-def _run(
-    packed: Packed,
-    pair_genome: np.ndarray,
-    pair_offset: np.ndarray,
-    flat: np.ndarray,
-    params: CrawlerParams,
-    trajectories: bool,
-) -> np.ndarray | tuple[np.ndarray, Trial]:
     n = params.steps
     b = len(pair_genome)
     rewards = np.empty((b, n))
     rec = np.empty((5, b, n + 1) if trajectories else (5, 0, 0))
     sizes = np.array([packed.max_buffer, packed.max_recurrent, packed.max_outputs])
-    physics = _physics(params)
+    physics = _physics(params, touch_tolerance)
     _trials(
         packed.code, packed.genes, pair_genome, pair_offset, flat, sizes, physics, n, rewards,
         trajectories, rec,
     )  # fmt: skip
     fitness = rewards.mean(axis=1)  # numpy's pairwise sum, as run_policy
-    if not trajectories:
-        return fitness
-    trial = Trial(fitness, rec[0], rec[1], rec[4].astype(np.int8), rec[2], rec[3])
-    return fitness, trial
+    return fitness, (rec if trajectories else None)

@@ -11,7 +11,7 @@ import eantlang
 from eantlang.model import Genome, Neuron
 from eantlang.strategies import genomes
 from eantlang.tasks import crawler
-from eantlang.tasks.crawler_compiled import run_batch
+from eantlang.tasks.crawler import run_batch
 
 CONTROLLERS = genomes(
     inputs=crawler.INPUTS, min_outputs=2, max_outputs=2, max_neurons=8, max_depth=4
