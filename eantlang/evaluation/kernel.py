@@ -95,11 +95,11 @@ class _Piece(NamedTuple):
     header: np.ndarray
     body: np.ndarray
     n_recurrent: int
-    arity: np.ndarray
-    act: np.ndarray
-    kind: np.ndarray
-    source: np.ndarray
-    weight: np.ndarray
+    arity: list[int]
+    act: list[int]
+    kind: list[int]
+    source: list[int]
+    weight: list[int]
 
 
 class Packed:
@@ -123,7 +123,11 @@ class Packed:
 
     def __init__(self, pieces: list[_Piece]) -> None:
         n = len(pieces)
-        headers = np.array([p.header for p in pieces], _CODE).reshape(n, HEADER)
+        headers = (
+            pieces[0].header.reshape(1, HEADER).copy()
+            if n == 1
+            else np.array([p.header for p in pieces], _CODE).reshape(n, HEADER)
+        )
         sizes = [len(p.body) for p in pieces]
         if HEADER * n + sum(sizes) >= 2**31:
             raise KernelError("kernel: the genomes are too large to pack at once")
@@ -144,8 +148,7 @@ class Packed:
         return len(self.genes)
 
     def _cat(self, field: str) -> np.ndarray:
-        parts = [getattr(p, field) for p in self._pieces]
-        return np.concatenate(parts) if parts else np.empty(0, np.int64)
+        return np.array([v for p in self._pieces for v in getattr(p, field)], np.int64)
 
     def _offsets(self, field: str) -> np.ndarray:
         return np.cumsum([0, *(len(getattr(p, field)) for p in self._pieces)])
@@ -170,78 +173,79 @@ def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
     # computed before it.
     order = sorted(neurons, key=lambda i: -depth[i])  # type: ignore[operator]
     slot = {i: k for k, i in enumerate(order)}
+    n_in = len(columns)
+    values = n_in + 1  # buffer slots: inputs, the constant 1, the values, the state
+    state = values + len(order)
     rec: dict[int, int] = {}
     arity, act = [], []
     kind, source, weight = [], [], []
+    body: list[int] = []  # neuron records: arity, act, then (slot, weight) per term
     for i in order:
-        arity.append(genes[i].arity)
-        act.append(ACTIVATION_CODES[genome.activation_of(i)])
-        for c in s.children[i]:
+        children = s.children[i]
+        a = ACTIVATION_CODES[genome.activation_of(i)]
+        arity.append(len(children))
+        act.append(a)
+        body += (len(children), a)
+        for c in children:
             g = genes[c]
             t = type(g)
             if t is Input:
-                kind.append(INPUT)
-                source.append(columns[g.name])
+                k, src, at = INPUT, columns[g.name], columns[g.name]
             elif t is Bias:
-                kind.append(BIAS)
-                source.append(0)
+                k, src, at = BIAS, 0, n_in
             elif t is Neuron:
-                kind.append(VALUE)
-                source.append(slot[c])
+                k, src = VALUE, slot[c]
+                at = values + src
             elif t is ForwardJumper:
-                kind.append(VALUE)
-                source.append(slot[s.neurons[g.source]])
+                k, src = VALUE, slot[s.neurons[g.source]]
+                at = values + src
             else:
-                kind.append(RECURRENT)
-                source.append(rec.setdefault(slot[s.neurons[g.source]], len(rec)))
+                k, src = RECURRENT, rec.setdefault(slot[s.neurons[g.source]], len(rec))
+                at = state + src
+            kind.append(k)
+            source.append(src)
             weight.append(c)
-    n_in, n_neurons, n_out, n_rec = len(columns), len(order), len(s.outputs), len(rec)
-    # Buffer slots: inputs, the constant 1, the neurons' values, the recurrent state.  Every
-    # term reads one slot: no branch on its kind in the inner loop.
-    values = n_in + 1
-    base = np.array([0, n_in, values, values + n_neurons], np.int64)
-    kinds = np.array(kind, np.int64)
-    sources = np.array(source, np.int64)
-    slots = base[kinds] + np.where(kinds == BIAS, 0, sources)
-    arities = np.array(arity, np.int64)
-    # Neuron records: arity, act, then (slot, weight) per term.
-    starts = np.zeros(n_neurons, np.int64)
-    np.cumsum(2 + 2 * arities[:-1], out=starts[1:])
-    records = np.empty(int(np.sum(2 + 2 * arities)), np.int64)
-    records[starts] = arities
-    records[starts + 1] = act
-    first = np.repeat(starts + 2, arities)
-    within = np.arange(len(kinds)) - np.repeat(np.cumsum(arities) - arities, arities)
-    records[first + 2 * within] = slots
-    records[first + 2 * within + 1] = weight
-    outs = np.array([[values + slot[i], i] for i in s.outputs], np.int64).reshape(-1)
-    recs = np.array([values + r for r in sorted(rec, key=rec.__getitem__)], np.int64)
-    body = np.concatenate([records, outs, recs]).astype(_CODE)
-    header = np.array(
-        [n_in, n_neurons, n_out, n_rec, 0, len(records), len(records) + len(outs), len(genes)],
-        _CODE,
-    )
+            body += (at, c)
+    n_records = len(body)
+    for i in s.outputs:
+        body += (values + slot[i], i)
+    n_outputs = len(body)
+    body += (values + r for r in sorted(rec, key=rec.__getitem__))
+    header = [n_in, len(order), len(s.outputs), len(rec), 0, n_records, n_outputs, len(genes)]
     return _Piece(
-        header, body, n_rec, arities, np.array(act, np.int64), kinds, sources,
-        np.array(weight, np.int64),
+        np.array(header, _CODE), np.array(body, _CODE), len(rec), arity, act, kind, source,
+        weight,
     )  # fmt: skip
 
 
-# Pieces of recently packed genomes, by identity (the engine packs the same genome objects
-# every ES generation of a phase).  The entry holds the genome, so its id stays its own.
-# At most _CACHE_TERMS ints of code in all (a piece costs about 50 bytes per gene).
-_CACHE: OrderedDict[tuple[int, tuple[str, ...] | None], tuple[Genome, _Piece]] = OrderedDict()
-_CACHE_TERMS = 2_000_000
-_cached_terms = 0
+# The pieces of recently packed genomes, by topology: the engine packs the same structures
+# with new weights every ES generation (a genome's own weights are not in its piece).  At
+# most _CACHE_CODE ints of code in all (a piece costs about 10 bytes per gene).
+_CACHE: OrderedDict[tuple, _Piece] = OrderedDict()
+_CACHE_CODE = 4_000_000
+_cached_code = 0
+
+
+def _gene_key(g: object) -> object:
+    t = type(g)
+    if t is Neuron:
+        return (g.id, g.arity, g.activation)  # type: ignore[attr-defined]
+    if t is Input:
+        return g.name  # type: ignore[attr-defined]
+    if t is Bias:
+        return None
+    return (t is ForwardJumper, g.source)  # type: ignore[attr-defined]
 
 
 def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
-    global _cached_terms
-    key = (id(genome), inputs)
-    hit = _CACHE.get(key)
-    if hit is not None and hit[0] is genome:
+    global _cached_code
+    key = (inputs, genome.inputs, genome.activation, tuple(map(_gene_key, genome.genes)))
+    piece = _CACHE.get(key)
+    if piece is not None:
         _CACHE.move_to_end(key)
-        return hit[1]
+        if not all(math.isfinite(g.weight) for g in genome.genes):
+            validate(genome)  # the one problem a genome of a cached topology can have
+        return piece
     names = genome.inputs if inputs is None else inputs
     unknown = [n for n in genome.inputs if n not in names]
     if unknown:
@@ -251,12 +255,10 @@ def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
             f"{', '.join(names) or 'none'}"
         )
     piece = _piece(genome, {n: k for k, n in enumerate(names)})
-    if hit is not None:  # another genome at a recycled id
-        _cached_terms -= len(_CACHE.pop(key)[1].body)
-    _CACHE[key] = (genome, piece)
-    _cached_terms += len(piece.body)
-    while _cached_terms > _CACHE_TERMS and len(_CACHE) > 1:
-        _cached_terms -= len(_CACHE.popitem(last=False)[1][1].body)
+    _CACHE[key] = piece
+    _cached_code += len(piece.body)
+    while _cached_code > _CACHE_CODE and len(_CACHE) > 1:
+        _cached_code -= len(_CACHE.popitem(last=False)[1].body)
     return piece
 
 

@@ -131,3 +131,19 @@ def test_inputs_by_name_and_errors():
         kernel.flat_weights(kernel.pack([genome]), [np.array([1.0, np.nan, 1.0])])
     with pytest.raises(eantlang.GenomeValidationError):
         kernel.pack([eantlang.loads("N0/2 Ix")[0]])
+
+
+def test_the_packed_arrays_describe_the_genome():
+    genome = eantlang.loads(FIG5)[0]
+    packed = kernel.pack([genome, genome])
+    assert packed.n_genomes == 2
+    assert list(packed.genes) == [11, 11]
+    assert list(packed.n_inputs) == [2, 2] and packed.max_outputs == 1
+    assert packed.max_recurrent == 1
+    # Deepest first: N3 (depth 2), then N1 and N2 (depth 1), then N0.
+    assert list(packed.arity[:4]) == [2, 2, 4, 2]
+    assert list(packed.act[:4]) == [0, 0, 0, 0]
+    kinds = list(packed.kind[: packed.term_off[1]])
+    assert kinds.count(kernel.RECURRENT) == 1 and kinds.count(kernel.VALUE) == 4
+    assert list(packed.neuron_off) == [0, 4, 8]
+    assert len(packed.code) == 2 * kernel.HEADER + 2 * (4 * 2 + 10 * 2 + 2 + 1)
