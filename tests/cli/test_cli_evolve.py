@@ -148,7 +148,10 @@ def test_resume_of_a_finished_run_prints_its_result_and_recomputes_nothing(tmp_p
 def test_sigkilled_run_resumes_to_the_uninterrupted_result(tmp_path):
     """A run killed with SIGKILL after some checkpoints, then ``--resume``d, ends with the
     very files of a run that was never interrupted."""
+    # The numpy backend keeps the run slow enough for the kill to land between checkpoints;
+    # on the compiled backend it would often land in the writing of the results at the end.
     args = ["evolve", "crawler", "--seed", "5", "--budget", "4000", "--target", "1"]
+    args += ["--backend", "numpy"]
     whole, cut = tmp_path / "whole", tmp_path / "cut"
     assert main([*args, "--out", str(whole), "--quiet"]) == 0
     env = dict(os.environ, PYTHONPATH=str(ROOT))
@@ -166,7 +169,7 @@ def test_sigkilled_run_resumes_to_the_uninterrupted_result(tmp_path):
         proc.wait()
     assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed"
     assert not (cut / "summary.json").exists()
-    assert main(["evolve", "--resume", str(cut), "--quiet"]) == 0
+    assert main(["evolve", "--resume", str(cut), "--quiet", "--backend", "numpy"]) == 0
     assert sorted(p.name for p in cut.iterdir()) == sorted(p.name for p in whole.iterdir())
     for path in whole.iterdir():
         assert (cut / path.name).read_bytes() == path.read_bytes(), path.name
