@@ -98,6 +98,9 @@ async def session(tmp_path: Path) -> dict:
                 context=T.ReferenceContext(include_declaration=True),
             )
         )
+        got["highlight"] = await client.text_document_document_highlight_async(
+            T.DocumentHighlightParams(text_document=doc(uri), position=pos(genes, 82))
+        )
         got["rename"] = await client.text_document_rename_async(
             T.RenameParams(text_document=doc(uri), position=pos(genes, 61), new_name="N7")
         )
@@ -175,6 +178,7 @@ def test_definition_references_and_rename(served):
     assert (d.range.start.line, d.range.start.character, d.range.end.character) == (6, 20, 28)
     refs = sorted(r.range.start.character for r in served["references"])
     assert refs == [2, 81]  # N0 and JR0
+    assert sorted(h.range.start.character for h in served["highlight"]) == refs
     (edits,) = served["rename"].changes.values()
     assert sorted((e.range.start.character, e.new_text) for e in edits) == [(21, "7"), (61, "7")]
 
@@ -214,3 +218,18 @@ def test_changes_are_debounced_and_formatting_keeps_comments(served):
     assert served["published_after_changes"] == 2
     (edit,) = served["formatting"]
     assert edit.new_text == format_text("N0/2   Ix  # kept\n Iy\n") == "N0/2 Ix  # kept\nIy\n"
+
+
+def test_codec_counts_in_the_clients_code_units():
+    from eantlang.lsp.server import Codec
+
+    text = "\ufeffN0/2 Ix 😀x JR0  # 1 − arity\n"
+    utf16 = Codec(text)
+    # After the BOM (one unit), ten ASCII characters and the emoji (two units): 13.
+    assert utf16.position(1, 12) == T.Position(line=0, character=13)
+    assert utf16.at(T.Position(line=0, character=13)) == (1, 12)
+    assert utf16.at(T.Position(line=0, character=0)) == (1, 1)
+    utf8 = Codec(text, "utf-8")
+    assert utf8.position(1, 12) == T.Position(line=0, character=3 + 10 + 4)
+    assert Codec(text, "utf-32").position(1, 12) == T.Position(line=0, character=12)
+    assert utf16.length(1, 9, 2) == 3  # the emoji and x

@@ -1,12 +1,12 @@
 """The crawler's physics compiled: whole trials of many controllers in one call.
 
-The same contract as the numpy step of :mod:`eantlang.tasks.crawler` (``shared/spec/
+The same contract as the numpy step of ``eantlang.tasks.crawler.physics`` (``shared/spec/
 crawler.md``), written as one loop compiled by numba: every (genome, weight vector) pair of
 a batch — all the structures and weight vectors of an ES generation — runs its full trial
 of N steps inside one call, the networks evaluated by :func:`eantlang.evaluation.kernel.
 forward`.  No Python runs per step; trajectories are recorded only on request.
 
-The public entry point is :func:`eantlang.tasks.crawler.run_batch`.  Agreement with
+The public entry point is :func:`eantlang.tasks.crawler.trial.run_batch`.  Agreement with
 :func:`~eantlang.tasks.crawler.run_population` (the numpy backend): the same
 operations in the same order — ``radians`` as ``θ · (π/180)``, ``sin``/``cos`` of the C
 library (which numpy also calls here: measured identical on this machine), the arm vector
@@ -22,17 +22,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 from numba import njit
 
-from ..evaluation.kernel import Packed, flat_weights, forward
+from ...evaluation.kernel import Packed, flat_weights, forward
+from .physics import TOUCH_TOLERANCE, CrawlerParams
 
 __all__ = ["run_packed"]
 
 
-def _physics(params: Any, touch_tolerance: float) -> np.ndarray:
+def _physics(params: CrawlerParams, touch_tolerance: float = TOUCH_TOLERANCE) -> np.ndarray:
     (lo1, hi1), (lo2, hi2) = params.theta1_range, params.theta2_range
     return np.array(
         [
@@ -124,19 +124,17 @@ def _trials(code, genes, pairs, offsets, weights, sizes, p, steps, rewards, reco
 def run_packed(
     packed: Packed,
     weights_list: Sequence[np.ndarray],
-    params: Any,
-    touch_tolerance: float,
+    params: CrawlerParams,
+    touch_tolerance: float = TOUCH_TOLERANCE,
     *,
     trajectories: bool = False,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Every (genome, weight row) pair's trial in one compiled call: ``packed`` holds the
     controllers (fed the crawler's inputs in order), ``weights_list[i]`` the rows (P_i,
-    genes of genome i) to try with genome i; ``params``: the
-    :class:`~eantlang.tasks.crawler.CrawlerParams` (not imported here: the crawler module
-    imports this one).  Returns the fitness of each pair (genome 0's
+    genes of genome i) to try with genome i.  Returns the fitness of each pair (genome 0's
     rows first) and, with ``trajectories``, an array (5, pairs, N + 1) of θ1, θ2, x0, y0
     and touch at t = 0..N (else None).  Public entry point:
-    :func:`eantlang.tasks.crawler.run_batch`."""
+    :func:`eantlang.tasks.crawler.trial.run_batch`."""
     pair_genome, pair_offset, flat = flat_weights(packed, weights_list)
     n = params.steps
     b = len(pair_genome)
