@@ -1,43 +1,48 @@
 """The compiled kernel: linear genomes as flat arrays, evaluated by one compiled loop.
 
 Seed paper, section 2: a linear genome is a postfix program, evaluated by a stack machine.
-Here a genome becomes flat integer arrays, and one function compiled once by numba
-(``@njit(cache=True)``) evaluates any genome of a :class:`Packed` batch, one time step, one
-weight vector, one input vector:
+Here a genome becomes flat integer arrays (:func:`pack`), and one function compiled once by
+numba (``@njit(cache=True)``), :func:`forward`, evaluates any genome of a :class:`Packed`
+batch for one time step with one weight vector on one input vector.  The tasks' episode
+loops (the crawler's in :mod:`eantlang.tasks.crawler.compiled`) call it from their own
+compiled code, so a whole generation runs without Python per step.
 
-- per neuron, in an order where every neuron follows the values it reads this step
-  (deepest level first, as the numpy population plan): ``term`` (its first term), ``arity``
-  and ``act`` (activation code, :data:`ACTIVATION_CODES`);
-- per term (one input of a neuron, left to right): ``kind`` (:data:`INPUT`, :data:`BIAS`,
-  :data:`VALUE` — a child neuron or a forward jumper, both read the value computed this
-  step — or :data:`RECURRENT`), ``source`` (input column, neuron slot or recurrent slot)
-  and ``weight`` (the gene whose weight scales it: an index into the genome's weight row);
-- per output: the neuron slot and the gene of its weight; per recurrent source: the slot
-  whose value the next step reads;
-- per genome: offsets into those arrays, and its number of genes.
+The neurons come in an order where every neuron follows the values it reads this step
+(deepest level first, as the numpy plan).  For each, :attr:`Packed.code` holds its arity,
+its activation code (:data:`ACTIVATION_CODES`) and, per term (one input, left to right),
+a buffer slot and a weight index (the gene whose weight scales the term, in the genome's
+weight row).  The buffer of one step holds the inputs, the constant 1 (a bias gene's
+value), the neurons' values and the recurrent state, so a term of any kind — input,
+bias, child neuron, forward jumper (both read the value computed this step) or recurrent
+jumper — is one load and one product, with no branch on its kind.  The descriptive arrays
+of :class:`Packed` (``kind``, ``source``, ``weight``, ``arity``, ``act``) name the same
+terms for inspection.
 
-A neuron pops its ``arity`` terms and sums them from left to right (the stack machine's
-order: ``t0 + t1 + ...``), applies its activation and stores ``o``; a term is its value
-times its weight; output k is ``o * w`` of output neuron k.  After a step, each recurrent
-source's ``o`` moves into ``state``, which the recurrent jumpers of the next step read
-(0 before the first step).
+A neuron sums its terms from left to right (the stack machine's order: ``t0 + t1 +
+...``), applies its activation and stores ``o``; a term is its value times its weight;
+output k is ``o * w`` of output neuron k.  After a step each recurrent source's ``o``
+moves into ``state``, which the recurrent jumpers of the next step read (0 before the
+first step).
 
 Agreement with the numpy population path (:class:`eantlang.Network` with a weight
-population, which the crawler uses): the same terms, products and left-to-right sums, so
-genomes whose neurons are ``linear`` or ``relu`` give the same bits, NaN and infinities
-included (IEEE arithmetic in both; the kernel is compiled without fast-math).  ``sigmoid``,
-``tanh`` and ``gauss`` call ``exp``/``tanh`` of the C library, where numpy uses its own
-vectorised functions (SVML on AVX-512 machines): on this machine they differ in the last
-bit for about 5% (``exp``) and 19% (``tanh``) of random arguments, at most 1 ulp (relative
-2.2e-16 and 4.2e-16); an error of that size passes through the rest of the network as any
-rounding does.  The one-row path of ``Network`` (generated Python, ``math.exp``) uses the
-C library too but sums terms of neurons of more than 64 inputs in chunks and computes
-``sigmoid`` of a negative sum as ``e^s / (1 + e^s)``: it may differ from both in the last
-bit.
+population, which the crawler's numpy backend uses): the same terms, products and
+left-to-right sums, so genomes whose neurons are ``linear`` or ``relu`` give the same bits,
+NaN and infinities included (IEEE arithmetic in both; no fast-math).  ``sigmoid``, ``tanh``
+and ``gauss`` call ``exp``/``tanh`` of the C library, where numpy uses its own vectorised
+functions (SVML on AVX-512 machines): on this machine they differ in the last bit for about
+5% (``exp``) and 19% (``tanh``) of random arguments, by at most 1 ulp (relative 2.2e-16 and
+4.2e-16; ``sin``/``cos``, which the crawler's physics uses, agree everywhere measured); an
+error of that size passes through the rest of the network as any rounding does (the tests
+bound the outputs to 1e-12 on random genomes and chains of 3,000 ``tanh`` neurons).  The
+one-row path of ``Network`` (generated Python, ``math.exp``) uses the C library too but
+computes ``sigmoid`` of a negative sum as ``e^s / (1 + e^s)``: it may differ from both in
+the last bit.
 
-Only this module and the tasks' compiled episode loops import numba (the numpy backend never
-does); numba caches the machine code next to the sources, so only the first call after an
-install compiles.
+Only this module and the tasks' compiled loops import numba (the numpy backend never does).
+numba caches the machine code in ``__pycache__`` beside the sources, so only the first call
+after an install compiles (a few seconds; then about 0.2 s to load).  The cache of a
+compiled caller is keyed by its own source file: after editing this module, touch the
+callers (or delete their ``*.nbi``/``*.nbc`` files) so they are compiled again.
 """
 
 from __future__ import annotations
