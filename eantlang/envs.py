@@ -46,7 +46,7 @@ from .tasks.crawler import (
     step,
 )
 
-__all__ = ["ENV_ID", "CrawlerEnv", "render_frame"]
+__all__ = ["ENV_ID", "CrawlerEnv", "register_envs", "render_frame"]
 
 #: The id the environment is registered under.
 ENV_ID = "eantlang/Crawler-v0"
@@ -215,7 +215,15 @@ class CrawlerEnv(gym.Env):
         )
 
 
-if ENV_ID not in gym.registry:
-    gym.register(
-        id=ENV_ID, entry_point="eantlang.envs:CrawlerEnv", max_episode_steps=CrawlerParams().steps
-    )
+def register_envs() -> None:
+    """Register eantlang's environments with Gymnasium (idempotent); also the package's
+    ``gymnasium.envs`` plugin entry point, which Gymnasium < 1.0 calls at import."""
+    if ENV_ID not in gym.registry:
+        gym.register(
+            id=ENV_ID,
+            entry_point="eantlang.envs:CrawlerEnv",
+            max_episode_steps=CrawlerParams().steps,
+        )
+
+
+register_envs()

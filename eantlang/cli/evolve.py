@@ -104,6 +104,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="crawler: the fraction of v* that counts as learned, in (0, 1] (default 0.8); "
         "gym: the return that solves (default: the environment's reward threshold)",
     )
+    g.add_argument(
+        "--episodes",
+        type=integer(1, 10_000, what="a number of episodes"),
+        metavar="K",
+        help="gym: episodes per trial, 1..10,000 (default 5); the fitness is their mean return, "
+        "each episode one interaction; solved needs the champion's mean over 100 fresh "
+        "episodes to reach the target too",
+    )
     p.set_defaults(func=run)
 
 
@@ -142,6 +150,7 @@ def _flag_options(args: argparse.Namespace) -> dict[str, object]:
         "steps": args.steps,
         "theta0": args.theta0,
         "target": args.target,
+        "episodes": args.episodes,
     }
 
 
@@ -170,6 +179,13 @@ def _spec(args: argparse.Namespace):
     if args.strategy is not None:
         spec.evolution["strategy"] = args.strategy
     spec.evolution.setdefault("budget", _DEFAULT_BUDGET)
+    episodes = spec.task_options.get("episodes", 5 if spec.task.startswith("gym:") else 1)
+    if spec.evolution["budget"] < episodes:
+        raise CliError(
+            f"eant evolve: error: a budget of {spec.evolution['budget']} interactions is less "
+            f"than one trial of {episodes} episodes",
+            USAGE,
+        )
     return spec
 
 
@@ -243,6 +259,7 @@ def _check_resume_flags(args: argparse.Namespace) -> None:
             ("--steps", args.steps),
             ("--theta0", args.theta0),
             ("--target", args.target),
+            ("--episodes", args.episodes),
             ("--force", args.force or None),
             ("--from", args.from_file),
             ("--genome", args.genome),

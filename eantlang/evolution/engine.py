@@ -31,6 +31,7 @@ same seed gives the same run bit for bit, in process, in a process pool or on Da
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -138,6 +139,9 @@ class Result:
     history: tuple[GenerationRecord, ...]
     config: EvolutionConfig
     wall_time: float
+    #: The task's held-out test of ``best`` (:meth:`GymTask.test`: ``test_mean``,
+    #: ``test_episodes``...), None for tasks without one; ``solved`` then requires it.
+    test: dict[str, Any] | None = None
 
     def summary(self) -> dict[str, Any]:
         """The content of ``summary.json`` (results only: no wall time)."""
@@ -152,6 +156,7 @@ class Result:
             "generations": self.generations,
             "best_size": len(self.best),
             "best_neurons": sum(1 for g in self.best.genes if type(g) is Neuron),
+            **(self.test or {}),
         }
 
 
@@ -587,6 +592,15 @@ def _run(
         config=config,
         wall_time=time.perf_counter() - start,
     )
+    held_out = getattr(task, "test", None)
+    if callable(held_out):
+        # "Solved" by a task with a held-out test (gym: the mean return over fresh episodes,
+        # seeds disjoint from training) only when the champion also passes it.
+        test = dict(held_out(result.best, seed))
+        passed = bool(test.pop("passed"))
+        result = dataclasses.replace(
+            result, solved=result.solved and passed, test=test, wall_time=result.wall_time
+        )
     if out is not None and not done:
         from .results import write_results
 
@@ -616,7 +630,10 @@ def _generation(
     gen = st.generation
     pop = st.population
     sizes = [config.batch_size(len(sp.genome)) for sp in pop]
-    rows = _schedule(sizes, config.exploitation_generations, config.budget - st.interactions)
+    # A trial of several episodes (gym: --episodes) counts one interaction per episode.
+    per_trial = int(getattr(task, "episodes", 1))
+    left = (config.budget - st.interactions) // per_trial
+    rows = _schedule(sizes, config.exploitation_generations, left)
     jobs = [
         (task, sp.genome, sp.sigmas, config, (seed, 1, gen, sp.id), r)
         for sp, r in zip(pop, rows, strict=True)
@@ -643,7 +660,9 @@ def _generation(
             if first is None or (g, s, r) < first:
                 first = (g, s, r)
     if first is None:
-        st.interactions += sum(int(ph.trial_fitness.size) for ph in phases if ph is not None)
+        st.interactions += per_trial * sum(
+            int(ph.trial_fitness.size) for ph in phases if ph is not None
+        )
     else:
         g1, s1, r1 = first
         counted_best = -math.inf
@@ -653,7 +672,7 @@ def _generation(
             n = sum(rows[s][:g1])
             if g1 < len(rows[s]):
                 n += rows[s][g1] if s < s1 else (r1 + 1 if s == s1 else 0)
-            st.interactions += n
+            st.interactions += per_trial * n
             f = ph.trial_fitness[:n]
             if n and np.any(~np.isnan(f)):
                 counted_best = max(counted_best, float(np.nanmax(f)))
@@ -699,7 +718,7 @@ def _generation(
     )
     st.history.append(record)
     st.generation = gen + 1
-    if st.solved or st.interactions >= config.budget:
+    if st.solved or config.budget - st.interactions < per_trial:
         st.population = pop
         st.finished = True
         return record

@@ -7,11 +7,16 @@ The mapping (documented in ``docs/evolution.md``):
 - ``Box`` action of d components: d outputs; where both bounds are finite, output o becomes
   ``low + (tanh(o) + 1) / 2 · (high − low)``; an unbounded component takes o as it is;
 - ``Discrete(n)`` action: n outputs, the action is the index of the largest (NaN loses);
-- one interaction is one episode; its fitness is the episode's return (sum of rewards);
-- a trial solves the task when its return reaches ``target`` (default: the environment's
-  ``reward_threshold``; without one the run spends its budget);
-- reproducible: row p of a batch resets its environment with the p-th seed drawn from
-  ``numpy.random.SeedSequence(seed)``, so one ``seed`` gives the same returns anywhere.
+- a trial is ``episodes`` episodes (default 5), each one interaction; its fitness is the
+  mean return (sum of rewards) over them, so that one lucky episode decides nothing;
+- a trial reaches the target when its mean return reaches ``target`` (default: the
+  environment's ``reward_threshold``; without one the run spends its budget), which stops
+  the run; the task is *solved* only if the champion's mean return over
+  :data:`TEST_EPISODES` fresh episodes reaches it too (:meth:`GymTask.test`, recorded in
+  ``summary.json`` as ``test_mean`` and ``test_episodes``);
+- reproducible: episode k of row p of a batch resets its environment with seed number
+  p·episodes + k drawn from ``numpy.random.SeedSequence(seed)``, made even; the test's
+  seeds are odd, so training and test episodes never share a start.
 
 This realises the reinforcement-learning setting of the seed paper (section 1, figure 1) on
 standard benchmarks.  Environments are made inside :meth:`GymTask.evaluate`, so the task
@@ -28,7 +33,12 @@ from ..errors import EantError
 from ..model import Genome
 from .base import Evaluation, Task
 
-__all__ = ["GymTask", "GymTaskError"]
+__all__ = ["DEFAULT_EPISODES", "TEST_EPISODES", "GymTask", "GymTaskError"]
+
+#: Episodes per trial unless given (``--episodes``).
+DEFAULT_EPISODES = 5
+#: Fresh episodes of the held-out test of a run's champion.
+TEST_EPISODES = 100
 
 
 class GymTaskError(EantError, ValueError):
@@ -40,14 +50,20 @@ class GymTask(Task):
 
     ``target``: the return that solves the task (default: the environment's
     ``reward_threshold``, None if it has none); ``max_steps``: cap on the steps of an
-    episode (default: the environment's own limit).
+    episode (default: the environment's own limit); ``episodes``: episodes per trial, its
+    fitness their mean return (default :data:`DEFAULT_EPISODES`).
     """
 
     activation = "linear"
     fitness_unit = "return per episode"
 
     def __init__(
-        self, env_id: str, *, target: float | None = None, max_steps: int | None = None
+        self,
+        env_id: str,
+        *,
+        target: float | None = None,
+        max_steps: int | None = None,
+        episodes: int | None = None,
     ) -> None:
         if not isinstance(env_id, str) or not env_id:
             raise GymTaskError(f"gym: expected an environment id but got {env_id!r}")
@@ -61,8 +77,13 @@ class GymTask(Task):
             or not math.isfinite(target)
         ):
             raise GymTaskError(f"gym: expected a finite target but got target={target!r}")
+        if episodes is not None and (
+            isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1
+        ):
+            raise GymTaskError(f"gym: expected episodes >= 1 but got episodes={episodes!r}")
         self.env_id = env_id
         self.max_steps = max_steps
+        self.episodes = DEFAULT_EPISODES if episodes is None else episodes
         self.name = f"gym:{env_id}"
         env = self._make()
         try:
@@ -93,15 +114,23 @@ class GymTask(Task):
             out["target"] = self._target_option
         if self.max_steps is not None:
             out["max_steps"] = self.max_steps
+        out["episodes"] = self.episodes
         return out
 
     def __repr__(self) -> str:
-        return f"GymTask({self.env_id!r}, target={self.target!r}, max_steps={self.max_steps!r})"
+        return (
+            f"GymTask({self.env_id!r}, target={self.target!r}, max_steps={self.max_steps!r}, "
+            f"episodes={self.episodes!r})"
+        )
 
     def _make(self):
         import gymnasium as gym
 
         kwargs = {} if self.max_steps is None else {"max_episode_steps": self.max_steps}
+        if self.env_id.startswith("eantlang/"):
+            # eantlang's own environments (a fixed module of this package, never a name read
+            # from data); Gymnasium >= 1.0 has no plugin entry points to register them.
+            import eantlang.envs  # noqa: F401
         try:
             return gym.make(self.env_id, **kwargs)
         except Exception as exc:  # gymnasium raises several kinds for unknown ids
@@ -136,8 +165,33 @@ class GymTask(Task):
         return np.where(self._bounded, squashed, o).reshape(self._shape).astype(np.float32)
 
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
-        """One episode per row of ``weights`` (P, len(genome)), the P environments stepped
-        in lockstep; fitness is the return, solved where it reaches :attr:`target`."""
+        """:attr:`episodes` episodes per row of ``weights`` (P, len(genome)), all stepped in
+        lockstep; fitness is the mean return, solved where it reaches :attr:`target`."""
+        w = np.asarray(weights, dtype=np.float64)
+        k = self.episodes
+        seeds = np.random.SeedSequence(int(seed)).generate_state(w.shape[0] * k, dtype=np.uint32)
+        returns = self.returns(genome, np.repeat(w, k, axis=0), seeds & ~np.uint32(1))
+        mean = returns.reshape(-1, k).mean(axis=1)
+        solved = np.zeros(len(mean), dtype=bool) if self.target is None else mean >= self.target
+        return Evaluation(mean, solved)
+
+    def test(self, genome: Genome, seed: int, episodes: int = TEST_EPISODES) -> dict:
+        """The held-out test of a run's champion: its mean return over ``episodes`` fresh
+        episodes (odd seeds, drawn apart from training's), and whether it reaches
+        :attr:`target` (``passed``; False without a target)."""
+        seeds = np.random.SeedSequence([int(seed), 7]).generate_state(episodes, dtype=np.uint32)
+        w = np.asarray(genome.weights, dtype=np.float64)[None, :]
+        returns = self.returns(genome, np.repeat(w, episodes, axis=0), seeds | np.uint32(1))
+        mean = float(np.mean(returns))
+        return {
+            "test_mean": mean,
+            "test_min": float(np.min(returns)),
+            "test_episodes": episodes,
+            "passed": self.target is not None and mean >= self.target,
+        }
+
+    def returns(self, genome: Genome, weights: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+        """The return of one episode per row of ``weights``, row p started from ``seeds[p]``."""
         from ..evaluation import Network
 
         w = np.asarray(weights, dtype=np.float64)
@@ -153,7 +207,6 @@ class GymTask(Task):
             raise GymTaskError(f"gym: the network reads input {unknown[0]!r}, not an observation")
         columns = np.array([self.inputs.index(n) for n in genome.inputs], dtype=np.intp)
         p = w.shape[0]
-        seeds = np.random.SeedSequence(int(seed)).generate_state(p, dtype=np.uint32)
         envs = [self._make() for _ in range(p)]
         try:
             obs = np.zeros((p, len(self.inputs)))
@@ -174,5 +227,4 @@ class GymTask(Task):
         finally:
             for env in envs:
                 env.close()
-        solved = np.zeros(p, dtype=bool) if self.target is None else returns >= self.target
-        return Evaluation(returns, solved)
+        return returns

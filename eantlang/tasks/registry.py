@@ -11,7 +11,8 @@ Options:
   ``target`` (the fraction of v* that counts as learned, default 0.8) — seed paper
   section 3, ``shared/spec/crawler.md``;
 - ``xor``: none;
-- ``gym:<id>``: ``target`` (the return that solves), ``max_steps`` (episode length cap).
+- ``gym:<id>``: ``target`` (the return that solves), ``max_steps`` (episode length cap),
+  ``episodes`` (episodes per trial, default 5).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ __all__ = ["TASKS", "TaskError", "make_task"]
 #: The task names (``gym:`` takes an environment id after the colon).
 TASKS: tuple[str, ...] = ("crawler", "xor", "gym:<id>")
 
-_GYM_OPTIONS = ("target", "max_steps")
+_GYM_OPTIONS = ("target", "max_steps", "episodes")
 
 
 class TaskError(EantError, ValueError):
