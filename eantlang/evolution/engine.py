@@ -31,6 +31,7 @@ same seed gives the same run bit for bit, in process, in a process pool or on Da
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -138,6 +139,9 @@ class Result:
     history: tuple[GenerationRecord, ...]
     config: EvolutionConfig
     wall_time: float
+    #: The task's held-out test of ``best`` (:meth:`GymTask.test`: ``test_mean``,
+    #: ``test_episodes``...), None for tasks without one; ``solved`` then requires it.
+    test: dict[str, Any] | None = None
 
     def summary(self) -> dict[str, Any]:
         """The content of ``summary.json`` (results only: no wall time)."""
@@ -152,6 +156,7 @@ class Result:
             "generations": self.generations,
             "best_size": len(self.best),
             "best_neurons": sum(1 for g in self.best.genes if type(g) is Neuron),
+            **(self.test or {}),
         }
 
 
@@ -276,6 +281,7 @@ def evolve(
     out: str | Path | None = None,
     callback: Callback | None = None,
     force: bool = False,
+    initial: Genome | None = None,
 ) -> Result:
     """Evolve a controller for ``task`` by EANT and return the :class:`Result`.
 
@@ -290,12 +296,19 @@ def evolve(
     A directory that already holds a run is refused (:class:`RunError`): work is never
     lost.  With ``force``, a *finished* run there is replaced (its run files are deleted
     first; other files stay); an unfinished one is still refused — resume it, or delete it.
+
+    ``initial``: a genome to start from instead of the task's initial structure (the
+    population is it and structural mutations of it, its weights the starting point); its
+    inputs must be the task's (in the task's order) and its outputs as many.  Recorded in
+    ``settings.json`` (as text, key ``initial``) so that :func:`resume` starts from it too.
     """
     config = EvolutionConfig() if config is None else config
     if not isinstance(config, EvolutionConfig):
         raise TypeError(f"evolve: expected an EvolutionConfig but got config={config!r:.60}")
     _check_seed(seed)
     task = as_task(task)
+    if initial is not None:
+        _check_initial(initial, task)
     # The task's step sizes and initial weight scale, recorded in settings.json as used.
     config = config.for_task(task)
     if out is not None:
@@ -318,17 +331,19 @@ def evolve(
             raise RunError(f"{out}: cannot create the run directory: {exc.strerror}") from None
         from .. import __version__
 
-        write_settings(
-            out,
-            {
-                "task": task.name,
-                "task_options": task.options,
-                "seed": seed,
-                "config": config.to_dict(),
-                "eantlang": __version__,
-            },
-        )
-    state = _initial(task, config, seed)
+        settings = {
+            "task": task.name,
+            "task_options": task.options,
+            "seed": seed,
+            "config": config.to_dict(),
+            "eantlang": __version__,
+        }
+        if initial is not None:  # only then: the settings of other runs stay as they were
+            from ..printer import dumps
+
+            settings["initial"] = dumps(initial)
+        write_settings(out, settings)
+    state = _initial(task, config, seed, initial)
     return _run(task, config, seed, state, executor, out, callback)
 
 
@@ -372,9 +387,21 @@ def resume(
         raise CheckpointError(f"{where}: corrupt settings: {exc}") from None
     seed = settings["seed"]
     _check_seed(seed)
+    initial = None
+    if "initial" in settings:
+        from ..parser import loads
+
+        try:
+            (initial,) = loads(settings["initial"], file=str(where))
+            _check_initial(initial, task)
+        except ConfigurationError:
+            raise
+        except (TypeError, ValueError, EantError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
     data = read_checkpoint(out, task=task.name, seed=seed)
     if data is None:
-        state = _initial(task, config, seed)
+        state = _initial(task, config, seed, initial)
     else:
         state = _State.from_json(data, str(out / "checkpoint.json"))
     return _run(task, config, seed, state, executor, out, callback)
@@ -426,17 +453,36 @@ def _check_seed(seed: object) -> None:
         raise RunError(f"evolve: expected an int >= 0 but got seed={seed!r}")
 
 
+def _check_initial(genome: object, task: Task) -> None:
+    from ..validate import validate
+
+    if not isinstance(genome, Genome):
+        raise TypeError(f"evolve: expected a Genome but got initial={genome!r:.60}")
+    validate(genome)
+    if tuple(genome.inputs) != tuple(task.inputs) or len(genome.structure.outputs) != task.outputs:
+        raise RunError(
+            f"evolve: the initial genome has inputs {' '.join(genome.inputs)} and "
+            f"{len(genome.structure.outputs)} output(s); the task {task.name} needs inputs "
+            f"{' '.join(task.inputs)} (in this order) and {task.outputs}"
+        )
+
+
 # -- the loop ----------------------------------------------------------------------------------
 
 
-def _initial(task: Task, config: EvolutionConfig, seed: int) -> _State:
-    """The state before generation 0: copies of the initial structure, random weights."""
+def _initial(
+    task: Task, config: EvolutionConfig, seed: int, initial: Genome | None = None
+) -> _State:
+    """The state before generation 0: copies of the initial structure, random weights (or
+    ``initial`` and structural mutations of it, its weights kept)."""
     from ..operators import IdSource, minimal
 
     st = _State()
     st.rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
     ids = IdSource()
     scale = config.initial_weight_scale
+    if initial is not None:
+        return _from_genome(st, ids, config, initial)
     g0 = task.initial(ids=ids, rng=st.rng)
     if g0 is not None:
         ids.observe(g0)
@@ -462,6 +508,29 @@ def _initial(task: Task, config: EvolutionConfig, seed: int) -> _State:
             w = st.rng.normal(0.0, scale, len(g0))
             w[list(outputs)] = [g0.genes[i].weight for i in sorted(outputs)]
             g = g0.with_weights(w)
+        st.population.append(
+            Species(k, g.replace(name=f"s{k}"), np.full(len(g), config.sigma0), math.nan, 0)
+        )
+    st.next_species = config.initial_structures
+    st.next_id = ids.next_id
+    return st
+
+
+def _from_genome(st: _State, ids: Any, config: EvolutionConfig, g0: Genome) -> _State:
+    """The population of a run started from ``g0``: ``g0`` itself, then structural mutations
+    of it (new genes' weights as exploration gives them, the others ``g0``'s)."""
+    from ..operators import StructureError, mutate_structure
+
+    ids.observe(g0)
+    for k in range(config.initial_structures):
+        g = g0
+        if k > 0:
+            try:
+                g = mutate_structure(
+                    g0, st.rng, ids, p_m=config.p_m, init_scale=config.subnetwork_weight_scale
+                )
+            except StructureError:
+                g = g0
         st.population.append(
             Species(k, g.replace(name=f"s{k}"), np.full(len(g), config.sigma0), math.nan, 0)
         )
@@ -523,6 +592,15 @@ def _run(
         config=config,
         wall_time=time.perf_counter() - start,
     )
+    held_out = getattr(task, "test", None)
+    if callable(held_out):
+        # "Solved" by a task with a held-out test (gym: the mean return over fresh episodes,
+        # seeds disjoint from training) only when the champion also passes it.
+        test = dict(held_out(result.best, seed))
+        passed = bool(test.pop("passed"))
+        result = dataclasses.replace(
+            result, solved=result.solved and passed, test=test, wall_time=result.wall_time
+        )
     if out is not None and not done:
         from .results import write_results
 
@@ -552,7 +630,10 @@ def _generation(
     gen = st.generation
     pop = st.population
     sizes = [config.batch_size(len(sp.genome)) for sp in pop]
-    rows = _schedule(sizes, config.exploitation_generations, config.budget - st.interactions)
+    # A trial of several episodes (gym: --episodes) counts one interaction per episode.
+    per_trial = int(getattr(task, "episodes", 1))
+    left = (config.budget - st.interactions) // per_trial
+    rows = _schedule(sizes, config.exploitation_generations, left)
     jobs = [
         (task, sp.genome, sp.sigmas, config, (seed, 1, gen, sp.id), r)
         for sp, r in zip(pop, rows, strict=True)
@@ -579,7 +660,9 @@ def _generation(
             if first is None or (g, s, r) < first:
                 first = (g, s, r)
     if first is None:
-        st.interactions += sum(int(ph.trial_fitness.size) for ph in phases if ph is not None)
+        st.interactions += per_trial * sum(
+            int(ph.trial_fitness.size) for ph in phases if ph is not None
+        )
     else:
         g1, s1, r1 = first
         counted_best = -math.inf
@@ -589,7 +672,7 @@ def _generation(
             n = sum(rows[s][:g1])
             if g1 < len(rows[s]):
                 n += rows[s][g1] if s < s1 else (r1 + 1 if s == s1 else 0)
-            st.interactions += n
+            st.interactions += per_trial * n
             f = ph.trial_fitness[:n]
             if n and np.any(~np.isnan(f)):
                 counted_best = max(counted_best, float(np.nanmax(f)))
@@ -635,7 +718,7 @@ def _generation(
     )
     st.history.append(record)
     st.generation = gen + 1
-    if st.solved or st.interactions >= config.budget:
+    if st.solved or config.budget - st.interactions < per_trial:
         st.population = pop
         st.finished = True
         return record
