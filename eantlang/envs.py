@@ -219,3 +219,4 @@ if ENV_ID not in gym.registry:
     gym.register(
         id=ENV_ID, entry_point="eantlang.envs:CrawlerEnv", max_episode_steps=CrawlerParams().steps
     )
+from . import envs_dpole  # noqa: E402, F401  (registers eantlang/DoublePole-v0 too)

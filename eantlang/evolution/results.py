@@ -94,8 +94,17 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
         warnings.warn(msg, RuntimeWarning, stacklevel=2)
     if result.task == "crawler":
         _waveforms(out / "waveforms.png", result, task)
+    # Task hooks (tasks/base.py): result files of the task's own, and what it reports of
+    # the champion beside the run's results (the double pole's tests).
+    artifacts = getattr(task, "artifacts", None)
+    if callable(artifacts):
+        artifacts(result.best, out)
+    summary = result.summary()
+    report = getattr(task, "report", None)
+    if callable(report):
+        summary["champion"] = report(result.best)
     # Last: its presence says that every result file is written (resume relies on it).
-    atomic_write(out / "summary.json", json.dumps(result.summary(), indent=2) + "\n")
+    atomic_write(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return skipped
 
 

@@ -10,6 +10,8 @@ Options:
   ``target`` (the fraction of v* that counts as learned, default 0.8) — seed paper
   section 3, ``shared/spec/crawler.md``;
 - ``xor``: none;
+- ``dpole``, ``dpole-nv``: ``backend`` (``"compiled"``, the default, or ``"numpy"``) —
+  double pole balancing with and without velocities, ``shared/spec/double-pole.md``;
 - ``gym:<id>``: ``target`` (the return that solves), ``max_steps`` (episode length cap).
 """
 
@@ -23,7 +25,7 @@ from .base import Task
 __all__ = ["TASKS", "TaskError", "make_task"]
 
 #: The task names (``gym:`` takes an environment id after the colon).
-TASKS: tuple[str, ...] = ("crawler", "xor", "gym:<id>")
+TASKS: tuple[str, ...] = ("crawler", "xor", "dpole", "dpole-nv", "gym:<id>")
 
 _CRAWLER_OPTIONS = ("delta_max", "steps", "theta0", "target")
 _GYM_OPTIONS = ("target", "max_steps")
@@ -46,12 +48,19 @@ def make_task(name: str, **options: Any) -> Task:
         from .xor import XorTask
 
         return XorTask()
+    if name in ("dpole", "dpole-nv"):
+        _known(name, options, ("backend",))
+        from .dpole import DoublePoleTask
+
+        return DoublePoleTask(velocities=name == "dpole", **options)
     if name.startswith("gym:"):
         _known(name, options, _GYM_OPTIONS)
         from .gym import GymTask
 
         return GymTask(name[4:], **options)
-    raise TaskError(f"unknown task {name!r}; expected crawler, xor or gym:<environment id>")
+    raise TaskError(
+        f"unknown task {name!r}; expected crawler, xor, dpole, dpole-nv or gym:<environment id>"
+    )
 
 
 def _known(name: str, options: dict[str, Any], allowed: tuple[str, ...]) -> None:

@@ -1,0 +1,242 @@
+"""``eant trial TASK FILE [--json] [--steps N] [--start ...]``: one trial of a genome on a task.
+
+TASK is any task of ``eant evolve``: ``crawler`` (seed paper, section 3), ``xor``,
+``dpole``/``dpole-nv`` (double pole balancing, ``shared/spec/double-pole.md``) or
+``gym:<environment id>``.  Prints the trial's fitness as the task defines it; ``--json``
+prints its record:
+
+- double pole: ``{"fitness": f, "balanced": T, "states": [[x, ẋ, θ1, θ̇1, θ2, θ̇2], ...]}``
+  with ``states[0]`` the start, ``states[i]`` the state after action i and the failing state
+  last; ``--start x,ẋ,θ1,θ̇1[,θ2,θ̇2]`` (θ2 = θ̇2 = 0 when 4 values), ``--steps N`` actions at
+  most (default 100,000 with velocities, 1,000 without); ``--generalization`` runs the 625
+  starts instead and prints the score (``--json``: every start's T); ``--animate GIF`` and
+  ``--plot PNG`` draw the trial;
+- crawler: the keys of ``eant crawl --json``; ``--steps N``, ``--start T1,T2`` (degrees);
+- xor: ``{"fitness", "outputs", "solved"}`` (the four patterns);
+- gym: ``{"fitness", "solved"}``, one episode seeded by ``--seed`` (default 0), ``--steps``
+  caps its length.
+
+Exit status: 0 success, 1 a genome that does not fit the task (its inputs, its outputs),
+2 usage errors and unreadable files (``shared/spec/cli.md``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+from ..errors import EantError
+from ._common import OK, PROBLEMS, USAGE, CliError, nonnegative_int, positive_int, read_genome
+
+__all__ = ["register", "run"]
+
+
+def _start(text: str) -> list[float]:
+    try:
+        values = [float(p) for p in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected numbers separated by commas but got {text!r}"
+        ) from None
+    if not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected finite numbers but got {text!r}")
+    return values
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "trial",
+        help="run one trial of a genome on a task and print its fitness",
+        description="Run one trial of the controller in FILE on TASK (crawler, xor, dpole, "
+        "dpole-nv or gym:<environment id>) and print its fitness. With --json, print the "
+        "trial's record; for the double pole "
+        '{"fitness", "balanced", "states"} with states[0] the start and the failing state '
+        "last.",
+    )
+    p.add_argument("task", metavar="TASK", help="crawler, xor, dpole, dpole-nv or gym:<id>")
+    p.add_argument("file", metavar="FILE", help="the controller's genome file")
+    p.add_argument("--genome", metavar="NAME", help="the genome to use, in a file of several")
+    p.add_argument("--json", action="store_true", help="print the trial's record as JSON")
+    p.add_argument("--steps", type=positive_int, metavar="N", help="actions (time steps) at most")
+    p.add_argument(
+        "--start",
+        type=_start,
+        metavar="A,B,C,D[,E,F]",
+        help="start state: double pole x,x_dot,theta1,theta1_dot[,theta2,theta2_dot] "
+        "(default 0,0,0.07,0,0,0); crawler T1,T2 in degrees",
+    )
+    p.add_argument(
+        "--generalization",
+        action="store_true",
+        help="double pole: the generalisation test (625 starts of 1,000 actions); prints "
+        "the number balanced throughout",
+    )
+    p.add_argument("--seed", type=nonnegative_int, help="gym: the episode's seed (default 0)")
+    p.add_argument("--plot", metavar="PNG", help="double pole, crawler: draw the trial")
+    p.add_argument("--animate", metavar="GIF", help="double pole, crawler: animate the trial")
+    p.set_defaults(func=run)
+
+
+def _refuse(args: argparse.Namespace, task: str, flags: tuple[str, ...]) -> None:
+    for flag in flags:
+        value = getattr(args, flag.lstrip("-").replace("-", "_"))
+        if value not in (None, False):
+            raise CliError(f"eant trial: error: task {task} does not take {flag}", USAGE)
+
+
+def run(args: argparse.Namespace) -> int:
+    task = args.task
+    if task in ("dpole", "dpole-nv"):
+        _refuse(args, task, ("--seed",))
+        return _dpole(args, velocities=task == "dpole")
+    if task == "crawler":
+        _refuse(args, task, ("--generalization", "--seed"))
+        return _crawler(args)
+    if task == "xor":
+        _refuse(args, task, ("--steps", "--start", "--generalization", "--seed", "--plot"))
+        _refuse(args, task, ("--animate",))
+        return _xor(args)
+    if task.startswith("gym:"):
+        _refuse(args, task, ("--start", "--generalization", "--plot", "--animate"))
+        return _gym(args)
+    raise CliError(
+        f"eant trial: error: unknown task {task!r}; expected crawler, xor, dpole, dpole-nv "
+        "or gym:<environment id>",
+        USAGE,
+    )
+
+
+def _draw(write, path: str) -> None:
+    try:
+        write()
+    except (OSError, ValueError, EantError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise CliError(f"{path}: cannot write: {reason}", USAGE) from None
+
+
+def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
+    from ..tasks.dpole import DoublePoleError, DoublePoleTask, generalization_starts, run_trial
+
+    if args.start is not None and len(args.start) not in (4, 6):
+        raise CliError(
+            "eant trial: error: --start takes 4 or 6 numbers "
+            f"(x,x_dot,theta1,theta1_dot[,theta2,theta2_dot]) but got {len(args.start)}",
+            USAGE,
+        )
+    genome = read_genome(args.file, args.genome)
+    if args.generalization:
+        _refuse(args, args.task, ("--steps", "--start", "--plot", "--animate"))
+        task = DoublePoleTask(velocities=velocities)
+        try:
+            score, balanced = task.generalization(genome)
+        except DoublePoleError as exc:
+            raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
+        if args.json:
+            steps = 1_000
+            record = {
+                "score": score,
+                "trials": [
+                    {"start": s.tolist(), "balanced": int(t), "passed": bool(t == steps)}
+                    for s, t in zip(generalization_starts(), balanced, strict=True)
+                ],
+            }
+            print(json.dumps(record))
+        else:
+            print(score)
+        return OK
+    try:
+        trial = run_trial(genome, velocities=velocities, steps=args.steps, start=args.start)
+    except DoublePoleError as exc:
+        raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
+    if args.plot:
+        from ..tasks.dpole.plots import plot_trial
+
+        _draw(lambda: plot_trial(trial, args.plot, title=genome.name or args.file), args.plot)
+    if args.animate:
+        from ..tasks.dpole.plots import animate
+
+        _draw(lambda: animate(trial, args.animate), args.animate)
+    if args.json:
+        print(json.dumps(trial.to_json()))
+    else:
+        print(repr(float(trial.fitness)))
+    return OK
+
+
+def _crawler(args: argparse.Namespace) -> int:
+    from ..tasks.crawler import CrawlerError, CrawlerParams, run_trial
+
+    changes: dict[str, object] = {}
+    if args.steps is not None:
+        changes["steps"] = args.steps
+    if args.start is not None:
+        if len(args.start) != 2:
+            raise CliError(
+                "eant trial: error: the crawler's --start is the pose T1,T2 (degrees), "
+                f"2 numbers, but got {len(args.start)}",
+                USAGE,
+            )
+        changes["theta0"] = tuple(args.start)
+    try:
+        params = CrawlerParams(**changes)
+    except CrawlerError as exc:
+        raise CliError(f"eant trial: error: {str(exc).removeprefix('CrawlerParams: ')}") from None
+    genome = read_genome(args.file, args.genome)
+    try:
+        trial = run_trial(genome, params)
+    except CrawlerError as exc:
+        raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
+    if args.plot:
+        from ..tasks.crawler import plot_waveforms
+
+        _draw(lambda: plot_waveforms(trial, args.plot, title=genome.name or args.file), args.plot)
+    if args.animate:
+        from ..tasks.crawler import animate
+
+        _draw(lambda: animate(trial, args.animate, params), args.animate)
+    print(json.dumps(trial.to_json()) if args.json else repr(float(trial.fitness)))
+    return OK
+
+
+def _xor(args: argparse.Namespace) -> int:
+    from ..tasks.xor import XorTask
+
+    genome = read_genome(args.file, args.genome)
+    task = XorTask()
+    try:
+        outputs = task.outputs_of(genome, genome.weights[None, :])[0]
+        ev = task.evaluate(genome, genome.weights[None, :], 0)
+    except EantError as exc:
+        raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
+    fitness = float(ev.fitness[0])
+    if args.json:
+        record = {
+            "fitness": fitness if math.isfinite(fitness) else None,
+            "outputs": [v if math.isfinite(v) else None for v in outputs.tolist()],
+            "solved": bool(ev.solved[0]),
+        }
+        print(json.dumps(record))
+    else:
+        print(repr(fitness))
+    return OK
+
+
+def _gym(args: argparse.Namespace) -> int:
+    from ..tasks.gym import GymTask, GymTaskError
+
+    genome = read_genome(args.file, args.genome)
+    try:
+        task = GymTask(args.task[4:], max_steps=args.steps)
+    except GymTaskError as exc:
+        raise CliError(f"eant trial: error: {exc}", USAGE) from None
+    try:
+        ev = task.evaluate(genome, genome.weights[None, :], 0 if args.seed is None else args.seed)
+    except GymTaskError as exc:
+        raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
+    fitness = float(ev.fitness[0])
+    if args.json:
+        print(json.dumps({"fitness": fitness, "solved": bool(ev.solved[0])}))
+    else:
+        print(repr(fitness))
+    return OK

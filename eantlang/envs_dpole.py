@@ -1,0 +1,191 @@
+"""Double pole balancing as a Gymnasium environment (contract ``shared/spec/double-pole.md``).
+
+Importing this module (or :mod:`eantlang.envs`) registers ``eantlang/DoublePole-v0``::
+
+    import gymnasium as gym
+    import eantlang.envs  # noqa: F401  (registers the environments)
+
+    env = gym.make("eantlang/DoublePole-v0", velocities=False, render_mode="rgb_array")
+
+The environment is the compiled simulation of :mod:`eantlang.tasks.dpole.physics`:
+
+- observation: the contract's normalised state, a ``Box`` of shape ``(6,)`` (float64,
+  unbounded but for float64's largest values) with
+  velocities (x/4.8, ẋ/2, θ1/0.52, θ̇1/2, θ2/0.52, θ̇2/2), ``(3,)`` without (x/4.8, θ1/0.52,
+  θ2/0.52); float64 so that an episode matches the task's trials to the last bit;
+- action: ``Box(-1, 1, (1,), float64)``; the force is 10·clip(a, −1, 1) N (NaN counts as 0),
+  held for two RK4 steps of 0.01 s;
+- reward: 1 for each action that ends inside the limits, 0 for the failing one, so the
+  return of an episode is the contract's T;
+- ``terminated`` when the cart leaves ±2.4 m or a pole passes 0.628329 rad; ``truncated``
+  after ``steps`` actions (default 100,000 with velocities, 1,000 without);
+- ``reset(options={"start": (x, ẋ, θ1, θ̇1[, θ2, θ̇2])})`` starts from another state (default
+  s0 = (0, 0, 0.07, 0, 0, 0)); the system is deterministic, the seed only seeds
+  ``np_random``; ``info["state"]`` is the raw state (6 floats);
+- ``render_mode="rgb_array"``: an (H, W, 3) uint8 picture of the track with its limits,
+  the cart and both poles, drawn with numpy (:func:`render_frame`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from .tasks.dpole import physics
+from .tasks.dpole.trial import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
+
+__all__ = ["ENV_ID", "DoublePoleEnv", "render_frame"]
+
+#: The id the environment is registered under.
+ENV_ID = "eantlang/DoublePole-v0"
+
+_SKY = np.array([250, 250, 246], dtype=np.uint8)
+_TRACK = np.array([120, 110, 95], dtype=np.uint8)
+_LIMIT = np.array([200, 60, 60], dtype=np.uint8)
+_CART = np.array([60, 110, 190], dtype=np.uint8)
+_EDGE = np.array([25, 45, 80], dtype=np.uint8)
+_POLE1 = np.array([40, 40, 40], dtype=np.uint8)
+_POLE2 = np.array([230, 140, 30], dtype=np.uint8)
+_FAILED = np.array([220, 40, 40], dtype=np.uint8)
+
+
+def _segment(px: np.ndarray, py: np.ndarray, a: tuple, b: tuple, r: float) -> np.ndarray:
+    """Pixels within ``r`` of the segment a-b (pixel units)."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = np.zeros_like(px) if length2 == 0 else ((px - a[0]) * dx + (py - a[1]) * dy) / length2
+    t = np.clip(t, 0.0, 1.0)
+    return (px - a[0] - t * dx) ** 2 + (py - a[1] - t * dy) ** 2 <= r * r
+
+
+def render_frame(state: Any, *, width: int = 360, height: int = 200) -> np.ndarray:
+    """A picture of the cart and poles in ``state`` (x, ẋ, θ1, θ̇1, θ2, θ̇2), shape
+    ``(height, width, 3)`` uint8: the track between its limits ±2.4 m (red marks), the
+    cart, the long pole (1 m) and the short one (0.1 m) at their angles, red once failed."""
+    s = np.asarray(state, dtype=np.float64).reshape(-1)
+    if s.shape != (6,):
+        raise DoublePoleError(f"render_frame: expected a state of 6 values, got shape {s.shape}")
+    span = 2 * physics.X_LIMIT + 0.6  # metres shown
+    scale = width / span
+    left = -span / 2
+    track_y = height * 0.78
+    cart_w, cart_h = 0.4 * scale, 0.2 * scale
+
+    def px_of(x: float) -> float:
+        return (x - left) * scale
+
+    px, py = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
+    img = np.empty((height, width, 3), dtype=np.uint8)
+    img[:] = _SKY
+    img[np.abs(py - track_y) <= 1.0] = _TRACK
+    for x_lim in (-physics.X_LIMIT, physics.X_LIMIT):
+        img[(np.abs(px - px_of(x_lim)) <= 1.0) & (py >= track_y - 12) & (py <= track_y + 6)] = (
+            _LIMIT
+        )
+    failed = bool(physics.failed(s.copy()))
+    cx = px_of(float(s[0])) if math.isfinite(s[0]) else width / 2
+    top = track_y - cart_h
+    inside = (np.abs(px - cx) <= cart_w / 2) & (py >= top) & (py <= track_y)
+    img[inside] = _FAILED if failed else _CART
+    edge = inside & ~((np.abs(px - cx) <= cart_w / 2 - 1) & (py >= top + 1) & (py <= track_y - 1))
+    img[edge] = _EDGE
+    pivot = (cx, top)
+    for theta, half, colour, r in (
+        (s[2], physics.LENGTH_1, _POLE1, max(1.5, 0.02 * scale)),
+        (s[4], physics.LENGTH_2, _POLE2, max(1.5, 0.02 * scale)),
+    ):
+        th = float(theta) if math.isfinite(theta) else 0.0
+        length = 2 * half * scale
+        tip = (pivot[0] + length * math.sin(th), pivot[1] - length * math.cos(th))
+        img[_segment(px, py, pivot, tip, r)] = _FAILED if failed else colour
+    img[_segment(px, py, pivot, pivot, 2.5)] = _EDGE
+    return img
+
+
+class DoublePoleEnv(gym.Env):
+    """Double pole balancing as a Gymnasium environment (see the module documentation)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}  # noqa: RUF012 - gymnasium's API
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        velocities: bool = True,
+        steps: int | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise DoublePoleError(
+                f"DoublePoleEnv: render_mode must be one of {self.metadata['render_modes']} "
+                f"or None but got render_mode={render_mode!r}"
+            )
+        if type(velocities) is not bool:
+            raise DoublePoleError(
+                f"DoublePoleEnv: expected a bool but got velocities={velocities!r}"
+            )
+        if steps is None:
+            steps = MARKOV_STEPS if velocities else DAMPING_STEPS
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+            raise DoublePoleError(f"DoublePoleEnv: expected steps >= 1 but got steps={steps!r}")
+        self.render_mode = render_mode
+        self.velocities = velocities
+        self.steps = steps
+        n = 6 if velocities else 3
+        # Unbounded in effect (velocities have no limit), with finite bounds as gymnasium's
+        # checker asks.
+        big = float(np.finfo(np.float64).max)
+        self.observation_space = spaces.Box(-big, big, shape=(n,), dtype=np.float64)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float64)
+        self._state = np.array(physics.START, dtype=np.float64)
+        self._obs = np.empty(n)
+        self._t = 0
+        self._failed = False
+
+    def _observation(self) -> np.ndarray:
+        physics.observe(self._state, self.velocities, self._obs)
+        return self._obs.copy()
+
+    def _info(self) -> dict[str, Any]:
+        return {"state": self._state.tolist(), "t": self._t}
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Put the system in s0 (or ``options["start"]``)."""
+        super().reset(seed=seed)
+        options = dict(options or {})
+        start = options.pop("start", None)
+        if options:
+            raise DoublePoleError(
+                f"DoublePoleEnv.reset: unknown options {sorted(options)}; the only option "
+                "is 'start'"
+            )
+        self._state = start_rows(start, 1)[0]
+        self._t = 0
+        self._failed = False
+        return self._observation(), self._info()
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Push with 10·clip(action, −1, 1) N for 0.02 s; reward 1 while inside the limits."""
+        if self._failed:
+            raise DoublePoleError("DoublePoleEnv.step: the episode has ended; call reset()")
+        a = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+        physics.advance(self._state, physics.force(a, False))
+        self._t += 1
+        self._failed = bool(physics.failed(self._state))
+        reward = 0.0 if self._failed else 1.0
+        truncated = not self._failed and self._t >= self.steps
+        return self._observation(), reward, self._failed, truncated, self._info()
+
+    def render(self) -> np.ndarray | None:
+        """The current frame, (200, 360, 3) uint8, for ``render_mode="rgb_array"``."""
+        if self.render_mode != "rgb_array":
+            return None
+        return render_frame(self._state)
+
+
+if ENV_ID not in gym.registry:
+    gym.register(id=ENV_ID, entry_point="eantlang.envs_dpole:DoublePoleEnv")

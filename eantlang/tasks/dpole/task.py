@@ -1,0 +1,240 @@
+"""The double pole as tasks of the evolution engine: ``dpole`` and ``dpole-nv``.
+
+Contract ``shared/spec/double-pole.md``; the thesis' Table 5.1 compares EANT with CE, ESP,
+NEAT and CMA-ES on both (Kassahun's thesis §5.4.2).
+
+- ``dpole`` (Markov): inputs ``x x_dot theta1 theta1_dot theta2 theta2_dot``; one evaluation
+  is one trial of at most 100,000 actions from s0; fitness T, solved at T = 100,000.
+- ``dpole-nv`` (non-Markov): inputs ``x theta1 theta2``; one evaluation is one trial of at
+  most 1,000 actions scored by Gruau's damping fitness.  After each generation — here each
+  evaluated batch, i.e. one ES generation of one structure — its best network by f (the
+  first of the best) is tested without velocities: 100,000 actions from s0, and if it
+  balances throughout, the 625 starts of the generalisation grid.  A score of at least 200
+  solves the task, and that network's trial is the solving evaluation, so the engine counts
+  the f-evaluations up to and including it (NEAT's pop × (gen − 1) + index).  The tests are
+  not evaluations: they cost no interactions.
+
+Both tasks are deterministic (``seed`` is ignored).  ``backend="compiled"`` (default) runs
+whole trials in numba (:mod:`eantlang.tasks.dpole.compiled`), ``"numpy"`` steps the numpy
+network action by action (:func:`eantlang.tasks.dpole.trial.run_population`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...model import Genome
+from ..base import Evaluation
+from . import physics
+from .trial import (
+    DAMPING_STEPS,
+    GENERALIZATION_STEPS,
+    GENERALIZATION_TARGET,
+    INPUTS,
+    INPUTS_NV,
+    MARKOV_STEPS,
+    TEST_STEPS,
+    DoublePoleError,
+    generalization_starts,
+    run_population,
+    run_trial,
+)
+
+__all__ = ["BACKENDS", "DoublePoleTask"]
+
+#: The ways to run trials: whole trials compiled (numba), or the numpy network.
+BACKENDS: tuple[str, ...] = ("compiled", "numpy")
+
+
+class DoublePoleTask:
+    """Double pole balancing with velocities (``dpole``) or without (``dpole-nv``).
+
+    The initial structure is the minimal one: the output neuron reads every input and a
+    bias.  The output is a ``tanh`` neuron whose own weight stays 1, so that the force
+    ``10·tanh(s)`` is smooth and inside ±10 N (Igel's and Shark's networks).
+    """
+
+    outputs = 1
+    activation = "tanh"
+    initial_bias = True
+    optimise_outputs = False
+
+    def __init__(self, velocities: bool = True, *, backend: str = "compiled") -> None:
+        if type(velocities) is not bool:
+            raise DoublePoleError(f"double pole: expected a bool but got velocities={velocities!r}")
+        if backend not in BACKENDS:
+            raise DoublePoleError(
+                f"double pole: expected backend in {BACKENDS} but got backend={backend!r}"
+            )
+        self.velocities = velocities
+        self.backend = backend
+        self.name = "dpole" if velocities else "dpole-nv"
+        self.inputs: tuple[str, ...] = INPUTS if velocities else INPUTS_NV
+        #: The Markov fitness that solves (None: solving is the champion's test).
+        self.target: float | None = float(MARKOV_STEPS) if velocities else None
+        self.weight_scale = 2.0
+        self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
+
+    @property
+    def options(self) -> dict[str, object]:
+        """The options to rebuild this task with :func:`eantlang.tasks.registry.make_task`."""
+        return {} if self.backend == "compiled" else {"backend": self.backend}
+
+    def __repr__(self) -> str:
+        return f"DoublePoleTask(velocities={self.velocities!r}, backend={self.backend!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, DoublePoleTask)
+            and other.velocities == self.velocities
+            and other.backend == self.backend
+        )
+
+    __hash__ = object.__hash__
+
+    # -- running trials ------------------------------------------------------------------
+
+    def run(
+        self,
+        genomes: Sequence[Genome],
+        weights_list: Sequence[np.ndarray],
+        *,
+        starts: np.ndarray | None = None,
+        steps: int | None = None,
+        velocities: bool | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(balanced, damping)`` of every (genome, weight row) pair (genome 0's rows first),
+        from ``starts`` (pairs, 6) or s0, for at most ``steps`` actions (default the task's),
+        observed with or without velocities (default the task's)."""
+        velocities = self.velocities if velocities is None else velocities
+        steps = self.steps if steps is None else steps
+        ws = [np.atleast_2d(np.asarray(w, dtype=np.float64)) for w in weights_list]
+        n = sum(len(w) for w in ws)
+        if starts is None:
+            starts = np.tile(np.array(physics.START), (n, 1))
+        if self.backend == "compiled":
+            from .compiled import run_pairs
+
+            return run_pairs(genomes, ws, starts, velocities=velocities, steps=steps)
+        out_b, out_d = [], []
+        k = 0
+        for genome, w in zip(genomes, ws, strict=True):
+            b, d = run_population(
+                genome, w, velocities=velocities, steps=steps, start=starts[k : k + len(w)]
+            )
+            out_b.append(b)
+            out_d.append(d)
+            k += len(w)
+        return np.concatenate(out_b), np.concatenate(out_d)
+
+    def generalization(self, genome: Genome, *, early: bool = False) -> tuple[int, np.ndarray]:
+        """The generalisation test of ``genome`` (its own weights): 625 trials of 1,000
+        actions from the grid, observed as the task observes.  Returns the score (trials
+        balanced for all 1,000 actions) and each start's T (625,).  With ``early``, stops
+        as soon as the outcome against the target of 200 is decided (the remaining T are
+        -1 and the score is a bound that decides it)."""
+        starts = generalization_starts()
+        balanced = np.full(len(starts), -1, dtype=np.int64)
+        chunk = 125 if early else len(starts)
+        score = 0
+        for k in range(0, len(starts), chunk):
+            part = starts[k : k + chunk]
+            b, _ = self.run(
+                [genome],
+                [np.repeat(genome.weights[None, :], len(part), axis=0)],
+                starts=part,
+                steps=GENERALIZATION_STEPS,
+            )
+            balanced[k : k + chunk] = b
+            score += int(np.sum(b == GENERALIZATION_STEPS))
+            left = len(starts) - (k + chunk)
+            if early and (score >= GENERALIZATION_TARGET or score + left < GENERALIZATION_TARGET):
+                break
+        return score, balanced
+
+    def champion_test(self, genome: Genome, *, early: bool = True) -> dict[str, Any]:
+        """The tests of a champion (its own weights): ``test_balanced``, T of one trial of
+        100,000 actions from s0 observed as the task observes; ``generalization``, the score
+        of 625 (None when the first test failed and ``early``); ``solved``: both passed (the
+        criterion of the non-Markov task)."""
+        (t,), _ = self.run([genome], [genome.weights[None, :]], steps=TEST_STEPS)
+        passed = int(t) == TEST_STEPS
+        score: int | None = None
+        if passed or not early:
+            score, _ = self.generalization(genome, early=early)
+        return {
+            "test_balanced": int(t),
+            "generalization": score,
+            "solved": bool(passed and score is not None and score >= GENERALIZATION_TARGET),
+        }
+
+    # -- the protocol ----------------------------------------------------------------------
+
+    def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
+        """One trial per row of ``weights`` (P, len(genome)); see the module documentation
+        for fitness and solving."""
+        return self.evaluate_many([genome], [weights], [seed])[0]
+
+    def evaluate_many(
+        self,
+        genomes: Sequence[Genome],
+        weights_list: Sequence[np.ndarray],
+        seeds: Sequence[int],
+    ) -> list[Evaluation]:
+        """:meth:`evaluate` of several structures at once (one compiled call for all)."""
+        ws = [np.asarray(w, dtype=np.float64) for w in weights_list]
+        for genome, w in zip(genomes, ws, strict=True):
+            if w.ndim != 2 or w.shape[1] != len(genome):
+                raise DoublePoleError(
+                    f"{self.name}: expected weights of shape (P, {len(genome)}) but got {w.shape}"
+                )
+        balanced, damping = self.run(genomes, ws)
+        out = []
+        k = 0
+        for genome, w in zip(genomes, ws, strict=True):
+            b, d = balanced[k : k + len(w)], damping[k : k + len(w)]
+            k += len(w)
+            if self.velocities:
+                out.append(Evaluation(b.astype(np.float64), b == MARKOV_STEPS))
+                continue
+            solved = np.zeros(len(w), dtype=bool)
+            if len(w):
+                best = int(np.argmax(d))  # the first of the best; f is never NaN
+                test = self.champion_test(genome.with_weights(w[best]))
+                solved[best] = test["solved"]
+            out.append(Evaluation(d.copy(), solved))
+        return out
+
+    def report(self, best: Genome) -> dict[str, Any]:
+        """What ``summary.json`` records of the champion ``best``: its trial of 100,000
+        actions from s0 (``test_balanced``) and its generalisation score of 625, both
+        observed as the task observes."""
+        test = self.champion_test(best, early=False)
+        return {
+            "test_actions": TEST_STEPS,
+            "test_balanced": test["test_balanced"],
+            "generalization": test["generalization"],
+            "generalization_starts": len(generalization_starts()),
+        }
+
+    def artifacts(self, best: Genome, out: str | os.PathLike[str]) -> list[str]:
+        """Write ``dpole.png`` (the champion's cart position and pole angles over its trial
+        from s0) and ``champion.json`` (its tests) into ``out``; returns their names."""
+        from .plots import plot_trial
+
+        out = Path(out)
+        trial = run_trial(best, velocities=self.velocities, steps=TEST_STEPS, backend=self.backend)
+        tmp = out / ".dpole.png.tmp.png"
+        plot_trial(trial, tmp, title=f"EANT champion on {self.name}")
+        os.replace(tmp, out / "dpole.png")
+        data = self.report(best)
+        tmp_json = out / ".champion.json.tmp"
+        tmp_json.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+        os.replace(tmp_json, out / "champion.json")
+        return ["dpole.png", "champion.json"]
