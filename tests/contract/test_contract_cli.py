@@ -34,7 +34,6 @@ ERROR = re.compile(r"^(?P<file>.+):(?P<line>\d+):(?P<col>\d+): error\[(?P<code>[
 OPS = ("add-subnetwork", "add-forward", "add-recurrent", "add-bias", "remove-connection")
 
 
-
 def run(capsys, *argv: str) -> tuple[int, str, str]:
     status = main([str(a) for a in argv])
     out, err = capsys.readouterr()

@@ -80,6 +80,7 @@ class DoublePoleTask:
         self.target: float | None = float(MARKOV_STEPS) if velocities else None
         self.weight_scale = 2.0
         self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
+        self._reported: tuple[Genome, dict[str, Any]] | None = None
 
     @property
     def options(self) -> dict[str, object]:
@@ -215,13 +216,19 @@ class DoublePoleTask:
         """What ``summary.json`` records of the champion ``best``: its trial of 100,000
         actions from s0 (``test_balanced``) and its generalisation score of 625, both
         observed as the task observes."""
+        cached = self._reported
+        if cached is not None and cached[0] == best:
+            return dict(cached[1])
         test = self.champion_test(best, early=False)
-        return {
+        report = {
             "test_actions": TEST_STEPS,
             "test_balanced": test["test_balanced"],
             "generalization": test["generalization"],
             "generalization_starts": len(generalization_starts()),
         }
+        # results.py asks for it once more after artifacts(): computed once per champion.
+        self._reported = (best, report)
+        return dict(report)
 
     def artifacts(self, best: Genome, out: str | os.PathLike[str]) -> list[str]:
         """Write ``dpole.png`` (the champion's cart position and pole angles over its trial

@@ -1,0 +1,140 @@
+"""The tasks dpole and dpole-nv: registry, fitness and solving, the champion's tests, what
+counts as an evaluation, and the results of eant evolve (shared/spec/double-pole.md)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import eantlang
+from eantlang.evolution import EvolutionConfig, evolve
+from eantlang.tasks.dpole import DoublePoleError, DoublePoleTask, run_trial
+from eantlang.tasks.registry import TaskError, make_task
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+LINEAR = eantlang.load(EXAMPLES / "dpole_linear.eant")[0]
+NV = eantlang.load(EXAMPLES / "dpole_nv_champion.eant")[0]
+
+
+def test_registry():
+    task = make_task("dpole")
+    assert task.name == "dpole" and task.outputs == 1
+    assert task.inputs == ("x", "x_dot", "theta1", "theta1_dot", "theta2", "theta2_dot")
+    nv = make_task("dpole-nv")
+    assert nv.name == "dpole-nv" and nv.inputs == ("x", "theta1", "theta2")
+    assert make_task(nv.name, **nv.options) == nv
+    numpy_task = make_task("dpole", backend="numpy")
+    assert numpy_task.options == {"backend": "numpy"}
+    assert make_task("dpole", **numpy_task.options) == numpy_task
+    with pytest.raises(TaskError):
+        make_task("dpole", steps=3)
+    with pytest.raises(DoublePoleError):
+        make_task("dpole", backend="gpu")
+
+
+@pytest.mark.parametrize("backend", ["compiled", pytest.param("numpy", marks=pytest.mark.slow)])
+def test_markov_fitness_is_t_and_solved_at_100000(backend):
+    task = DoublePoleTask(True, backend=backend)
+    w = np.stack([LINEAR.weights, np.zeros(len(LINEAR)), LINEAR.weights])
+    ev = task.evaluate(LINEAR, w, seed=5)
+    assert ev.fitness.tolist() == [100_000.0, 22.0, 100_000.0]
+    assert ev.solved.tolist() == [True, False, True]
+
+
+def test_non_markov_fitness_is_the_damping_fitness_and_only_the_best_is_tested():
+    task = DoublePoleTask(False)
+    bad = NV.weights * 0.0
+    w = np.stack([bad, NV.weights, bad, NV.weights])
+    ev = task.evaluate(NV, w, seed=0)
+    trial = run_trial(NV, velocities=False)
+    assert ev.fitness[1] == pytest.approx(trial.fitness, rel=1e-12)
+    assert ev.fitness[0] == pytest.approx(
+        0.1 * run_trial(NV.with_weights(bad), velocities=False).balanced / 1000
+    )
+    # The first of the best is the batch's champion: it passes both tests; no other row is.
+    assert ev.solved.tolist() == [False, True, False, False]
+
+
+def test_champion_tests():
+    task = DoublePoleTask(False)
+    test = task.champion_test(NV, early=False)
+    assert test == {"test_balanced": 100_000, "generalization": 383, "solved": True}
+    score, balanced = task.generalization(NV)
+    assert score == 383 and balanced.shape == (625,) and int(np.sum(balanced == 1000)) == 383
+    early = task.champion_test(NV)
+    assert early["solved"] and early["generalization"] >= 200
+    weak = task.champion_test(NV.with_weights(NV.weights * 0))
+    assert weak == {"test_balanced": 22, "generalization": None, "solved": False}
+    report = task.report(NV)
+    assert report == {
+        "test_actions": 100_000,
+        "test_balanced": 100_000,
+        "generalization": 383,
+        "generalization_starts": 625,
+    }
+
+
+def test_the_markov_champion_generalises_with_velocities():
+    score, _ = DoublePoleTask(True).generalization(LINEAR)
+    assert score == 521
+
+
+class Counting:
+    """A task that counts the trials it is asked for (the champion tests are not trials)."""
+
+    def __init__(self, task):
+        self.task = task
+        self.trials = 0
+        for name in (
+            "name",
+            "inputs",
+            "outputs",
+            "activation",
+            "initial_bias",
+            "optimise_outputs",
+            "weight_scale",
+            "options",
+        ):
+            setattr(self, name, getattr(task, name))
+
+    def evaluate(self, genome, weights, seed):
+        self.trials += len(weights)
+        return self.task.evaluate(genome, weights, seed)
+
+
+@pytest.mark.parametrize(("name", "seed"), [("dpole", 1003), ("dpole-nv", 1001)])
+def test_evaluations_count_up_to_the_winner(name, seed):
+    counting = Counting(make_task(name))
+    result = evolve(counting, EvolutionConfig(budget=20_000), seed=seed)
+    assert result.solved
+    # Every trial of the generations before the winner's, and at most the winner's
+    # generation: the tests of champions (100,000 + 625 trials each) cost nothing.
+    last = max(6, 4 + int(3 * np.log(40))) * 6
+    assert counting.trials - last <= result.interactions <= counting.trials
+    if name == "dpole":
+        assert result.best_fitness == 100_000.0
+        assert run_trial(result.best).balanced == 100_000
+    else:
+        assert counting.task.champion_test(result.best)["solved"]
+
+
+@pytest.mark.parametrize(("name", "seed"), [("dpole", 1003), ("dpole-nv", 1001)])
+def test_evolve_writes_the_champions_tests(tmp_path, name, seed):
+    out = tmp_path / "run"
+    result = evolve(make_task(name), EvolutionConfig(budget=20_000), seed=seed, out=out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["solved"] and summary["interactions"] == result.interactions
+    champion = summary["champion"]
+    assert champion["test_actions"] == 100_000 and champion["generalization_starts"] == 625
+    assert (out / "dpole.png").stat().st_size > 0
+    assert json.loads((out / "champion.json").read_text()) == champion
+    best = eantlang.load(out / "best.eant")[0]
+    velocities = name == "dpole"
+    assert run_trial(best, velocities=velocities, steps=100_000).balanced == 100_000
+    assert champion["test_balanced"] == 100_000
+    if not velocities:
+        score, _ = DoublePoleTask(False).generalization(best)
+        assert champion["generalization"] == score >= 200
