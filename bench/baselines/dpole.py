@@ -1,0 +1,345 @@
+"""The double pole's baselines: CMA-ES on a fixed network (Igel 2003) and neat-python.
+
+Both run on the simulator of :mod:`eantlang.tasks.dpole` with the contract's counting
+(``shared/spec/double-pole.md``): every network evaluated is one evaluation, in the order of
+its population; with velocities a run is solved by the first trial that balances 100,000
+actions, without velocities by the first generation whose best network by f (the first of
+the best) passes the 100,000-action test and scores at least 200 of the 625 starts — the
+count is then the evaluations before that generation plus the champion's index + 1 (NEAT's
+pop × (gen − 1) + index).  The tests are not evaluations.
+
+- :func:`run_cmaes`: Igel's set-up, only the weights of a fixed fully connected network
+  searched by CMA-ES (Hansen's ``cma``, population ``4 + ⌊3 ln n⌋``), no structure search.
+  With velocities the network has no hidden neuron: one tanh neuron reading the six inputs
+  and a bias (7 weights), as Igel's.  Without velocities, a fully connected recurrent
+  network of two tanh neurons (the output and one hidden neuron), each reading the three
+  inputs, a bias and the previous outputs of both, the output also reading the hidden
+  neuron (13 weights).  Start x0 = 0; ``sigma0`` tuned on seeds ≥ 1000.
+- :func:`run_neat`: neat-python 2.0 (Stanley & Miikkulainen's NEAT) with the configurations
+  ``neat_dpole.cfg`` / ``neat_dpole_nv.cfg``; its networks (``neat.nn.RecurrentNetwork``
+  semantics: every node reads the previous step's values) are run by a compiled loop on
+  the same physics.  The output is neat's sigmoid, mapped by the contract's
+  F = 10·(2o − 1).  neat-python's own count (pop × generations) is converted to the
+  contract's: the evaluations before the solving genome plus its index + 1.
+"""
+
+from __future__ import annotations
+
+import random
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from eantlang.tasks.dpole import DoublePoleTask
+from eantlang.tasks.dpole.physics import START, advance, failed, force, observe
+
+__all__ = ["fixed_network", "run_cmaes", "run_neat"]
+
+NEAT_CONFIGS = {
+    "dpole": Path(__file__).with_name("neat_dpole.cfg"),
+    "dpole-nv": Path(__file__).with_name("neat_dpole_nv.cfg"),
+}
+#: CMA-ES' initial step size per task (tuned on seeds 1000..1019, see docs/dpole.md).
+CMAES_SIGMA0 = {"dpole": 2.0, "dpole-nv": 2.0}
+
+
+def fixed_network(velocities: bool):
+    """Igel's fixed network as an eantlang genome (weights 0, the output's own weight 1)."""
+    import eantlang
+
+    if velocities:
+        text = (
+            "genome igel {\n  inputs x x_dot theta1 theta1_dot theta2 theta2_dot\n  outputs 1\n"
+            "  activation tanh\n  N0/7 Ix=0 Ix_dot=0 Itheta1=0 Itheta1_dot=0 Itheta2=0 "
+            "Itheta2_dot=0 B=0\n}\n"
+        )
+    else:
+        text = (
+            "genome igel {\n  inputs x theta1 theta2\n  outputs 1\n  activation tanh\n"
+            "  N0/6 Ix=0 Itheta1=0 Itheta2=0 B=0 JR0=0 N1/6=0 Ix=0 Itheta1=0 Itheta2=0 B=0 "
+            "JR0=0 JR1=0\n}\n"
+        )
+    (genome,) = eantlang.loads(text)
+    return genome
+
+
+class _Count:
+    """Evaluations in order, and the first solving one."""
+
+    def __init__(self, budget: int) -> None:
+        self.budget = budget
+        self.used = 0
+        self.solved_at: int | None = None
+        self.best = -np.inf
+        self.winner: Any = None
+
+    @property
+    def done(self) -> bool:
+        return self.solved_at is not None or self.used >= self.budget
+
+
+def run_cmaes(task_name: str, seed: int, budget: int, *, sigma0: float | None = None) -> dict:
+    """One seeded run of CMA-ES on the fixed network; a dict of the run's facts."""
+    import cma
+
+    task = DoublePoleTask(task_name == "dpole")
+    genome = fixed_network(task.velocities)
+    free = np.ones(len(genome), dtype=bool)
+    free[list(genome.structure.outputs)] = False
+    template = genome.weights
+    n = int(free.sum())
+    sigma0 = CMAES_SIGMA0[task_name] if sigma0 is None else sigma0
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 7301]))
+    count = _Count(budget)
+    restarts = 0
+    while not count.done:
+        opts = {
+            "seed": np.nan,
+            "randn": lambda k, m: rng.standard_normal((k, m)),
+            "verbose": -9,
+            "verb_log": 0,
+            "verb_disp": 0,
+            "verb_filenameprefix": "",
+        }
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            es = cma.CMAEvolutionStrategy(np.zeros(n).tolist(), sigma0, opts)
+            while not count.done and not es.stop():
+                x = np.asarray(es.ask(), dtype=np.float64)
+                x = x[: count.budget - count.used]
+                w = np.tile(template, (len(x), 1))
+                w[:, free] = x
+                ev = task.evaluate(genome, w, 0)
+                hits = np.flatnonzero(ev.solved)
+                if hits.size:
+                    count.solved_at = count.used + int(hits[0]) + 1
+                    count.winner = genome.with_weights(w[hits[0]])
+                count.used += len(x)
+                count.best = max(count.best, float(np.max(ev.fitness)))
+                if count.done or len(x) < es.popsize:
+                    break
+                es.tell(list(x), list(-ev.fitness))
+        if not count.done:
+            restarts += 1
+    return _record("cmaes", task, seed, count, restarts=restarts, weights=n)
+
+
+def _record(method: str, task: DoublePoleTask, seed: int, count: _Count, **info) -> dict:
+    solved = count.solved_at is not None
+    out: dict[str, Any] = {
+        "method": method,
+        "seed": seed,
+        "solved": solved,
+        "evaluations": count.solved_at if solved else count.used,
+        "best_fitness": count.best,
+    }
+    if solved and isinstance(count.winner, dict):
+        out.update(count.winner)
+    elif solved:
+        report = task.report(count.winner)
+        out["generalization"] = report["generalization"]
+        out["test_balanced"] = report["test_balanced"]
+        out["genes"] = len(count.winner)
+    out.update(info)
+    return out
+
+
+# -- neat-python ---------------------------------------------------------------------------
+
+
+def _neat_arrays(genome, config) -> tuple:
+    """A neat genome's RecurrentNetwork as flat arrays for :func:`_neat_trials`."""
+    import neat
+
+    net = neat.nn.RecurrentNetwork.create(genome, config)
+    gc = config.genome_config
+    slot = {k: i for i, k in enumerate(gc.input_keys)}
+    for node, *_rest in net.node_evals:
+        slot.setdefault(node, len(slot))
+    for k in gc.output_keys:
+        slot.setdefault(k, len(slot))
+    for _node, _a, _g, _b, _r, links in net.node_evals:
+        for i, _w in links:
+            slot.setdefault(i, len(slot))
+    acts = {"sigmoid": 0, "tanh": 1, "identity": 2}
+    node, act, bias, resp, start, src, weight = [], [], [], [], [0], [], []
+    for key, _a, _g, b, r, links in net.node_evals:
+        node.append(slot[key])
+        act.append(acts[genome.nodes[key].activation])
+        bias.append(b)
+        resp.append(r)
+        for i, w in links:
+            src.append(slot[i])
+            weight.append(w)
+        start.append(len(src))
+    out_slot = slot[gc.output_keys[0]]
+    out_sigmoid = genome.nodes[gc.output_keys[0]].activation == "sigmoid"
+    i64, f64 = np.int64, np.float64
+    return (
+        len(slot),
+        np.array(node, i64),
+        np.array(act, i64),
+        np.array(bias, f64),
+        np.array(resp, f64),
+        np.array(start, i64),
+        np.array(src, i64),
+        np.array(weight, f64),
+        out_slot,
+        out_sigmoid,
+    )
+
+
+@njit(cache=True)
+def _neat_trials(
+    n_slots,
+    node,
+    act,
+    bias,
+    resp,
+    start,
+    src,
+    weight,
+    out_slot,
+    out_sigmoid,
+    starts,
+    velocities,
+    steps,
+):  # pragma: no cover - compiled
+    """T and the damping window sum of each start, neat's RecurrentNetwork semantics."""
+    n_in = 6 if velocities else 3
+    balanced = np.zeros(len(starts), dtype=np.int64)
+    sums = np.zeros(len(starts))
+    obs = np.empty(n_in)
+    s = np.empty(6)
+    ring = np.empty(100)
+    for b in range(len(starts)):
+        a = np.zeros(n_slots)
+        o = np.zeros(n_slots)
+        for i in range(6):
+            s[i] = starts[b, i]
+        t_bal = 0
+        for t in range(steps):
+            observe(s, velocities, obs)
+            for i in range(n_in):
+                a[i] = obs[i]
+                o[i] = obs[i]
+            for e in range(len(node)):
+                total = 0.0
+                for j in range(start[e], start[e + 1]):
+                    total += a[src[j]] * weight[j]
+                z = bias[e] + resp[e] * total
+                if act[e] == 0:
+                    z = max(-60.0, min(60.0, 5.0 * z))
+                    v = 1.0 / (1.0 + np.exp(-z))
+                elif act[e] == 1:
+                    z = max(-60.0, min(60.0, 2.5 * z))
+                    v = np.tanh(z)
+                else:
+                    v = z
+                o[node[e]] = v
+            y = o[out_slot]
+            a, o = o, a
+            advance(s, force(y, out_sigmoid))
+            if failed(s):
+                break
+            t_bal = t + 1
+            ring[t_bal % 100] = abs(s[0]) + abs(s[1]) + abs(s[2]) + abs(s[3])
+        balanced[b] = t_bal
+        if t_bal > 100:
+            total = 0.0
+            for i in range(t_bal - 99, t_bal + 1):
+                total += ring[i % 100]
+            sums[b] = total
+    return balanced, sums
+
+
+def _neat_eval(arrays, starts, velocities: bool, steps: int):
+    return _neat_trials(*arrays, np.ascontiguousarray(starts), velocities, steps)
+
+
+class _Stop(Exception):
+    pass
+
+
+def run_neat(task_name: str, seed: int, budget: int) -> dict:
+    """One seeded run of neat-python; a dict of the run's facts."""
+    import neat
+
+    from eantlang.tasks.dpole import damping_fitness, generalization_starts
+
+    velocities = task_name == "dpole"
+    task = DoublePoleTask(velocities)
+    config = neat.Config(
+        neat.DefaultGenome,
+        neat.DefaultReproduction,
+        neat.DefaultSpeciesSet,
+        neat.DefaultStagnation,
+        str(NEAT_CONFIGS[task_name]),
+    )
+    s0 = np.array([START])
+    grid = generalization_starts()
+    count = _Count(budget)
+
+    def test(arrays) -> tuple[bool, int | None, int]:
+        (t,), _ = _neat_eval(arrays, s0, False, 100_000)
+        if t < 100_000:
+            return False, None, int(t)
+        b, _ = _neat_eval(arrays, grid, False, 1000)
+        score = int(np.sum(b == 1000))
+        return score >= 200, score, int(t)
+
+    def evaluate(genomes, cfg) -> None:
+        best_f, best = -np.inf, None
+        for k, (_gid, g) in enumerate(genomes):
+            if count.used >= count.budget:
+                g.fitness = 0.0
+                continue
+            arrays = _neat_arrays(g, cfg)
+            (t,), (w,) = _neat_eval(arrays, s0, velocities, 100_000 if velocities else 1000)
+            count.used += 1
+            f = float(t) if velocities else damping_fitness(int(t), float(w))
+            g.fitness = f
+            count.best = max(count.best, f)
+            if velocities and t == 100_000 and count.solved_at is None:
+                count.solved_at = count.used
+                count.winner = _neat_facts(arrays, g, task, velocities, grid)
+            if f > best_f:
+                best_f, best = f, (k, g, arrays, count.used)
+        if count.solved_at is None and not velocities and best is not None:
+            ok, score, t = test(best[2])
+            if ok:
+                count.solved_at = best[3]
+                count.winner = {
+                    "generalization": score,
+                    "test_balanced": t,
+                    **_size(best[1]),
+                }
+        if count.done:
+            raise _Stop
+
+    random.seed(seed)
+    pop = neat.Population(config, seed=seed)
+    try:
+        pop.run(evaluate, 10**9)
+    except _Stop:
+        pass
+    except neat.CompleteExtinctionException:
+        pass
+    return _record("neat", task, seed, count, pop_size=config.pop_size)
+
+
+def _size(genome) -> dict[str, int]:
+    enabled = sum(1 for c in genome.connections.values() if c.enabled)
+    return {"nodes": len(genome.nodes), "connections": enabled}
+
+
+def _neat_facts(arrays, genome, task, velocities: bool, grid) -> dict[str, Any]:
+    b, _ = _neat_eval(arrays, grid, velocities, 1000)
+    return {
+        "generalization": int(np.sum(b == 1000)),
+        "test_balanced": 100_000,
+        **_size(genome),
+    }
