@@ -22,6 +22,7 @@ __all__ = [
     "PrintError",
     "Problem",
     "SelectionError",
+    "WeightsError",
 ]
 
 
@@ -128,6 +129,10 @@ class PrintError(EantError, ValueError):
 
 class InputError(EantError, ValueError):
     """Values fed to a network do not fit its inputs (count, names, shape)."""
+
+
+class WeightsError(EantError, ValueError):
+    """Weights given to a :class:`~eantlang.Network` do not fit its genome (shape, finiteness)."""
 
 
 class SelectionError(EantError, LookupError, ValueError):

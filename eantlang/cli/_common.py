@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
@@ -29,31 +31,44 @@ __all__ = [
     "atomic_write",
     "eant_files",
     "fail",
+    "integer",
     "nonnegative_int",
     "positive_int",
     "read_file",
     "read_genome",
     "read_genomes",
+    "read_selected",
     "select_genome",
 ]
 
 
-def _int_at_least(low: int, what: str):
+_INTEGER = re.compile(r"-?[0-9]{1,30}", re.ASCII)
+
+
+def integer(
+    low: int = 0, high: int | None = None, what: str = "an integer", *, bounds: str | None = None
+) -> Callable:
+    """An argparse type: a strictly spelt integer in ``[low, high]``; ``bounds`` words the
+    expectation in messages (default ``what >= low`` or ``what in low..high``)."""
+    if bounds is None:
+        bounds = f"{what} >= {low}" if high is None else f"{what} in {low}..{high:,}"
+
     def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = low - 1
-        if value < low:
-            raise argparse.ArgumentTypeError(f"expected {what} but got {text!r}")
+        if not _INTEGER.fullmatch(text):
+            raise argparse.ArgumentTypeError(f"expected {bounds} but got {text!r}")
+        value = int(text)
+        if value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"expected {bounds} but got {text!r}")
         return value
 
+    parse.__name__ = "integer"  # argparse names the type in some messages
     return parse
 
 
-#: argparse types: an integer >= 0 (seeds, counts) and an integer >= 1 (budgets, workers).
-nonnegative_int = _int_at_least(0, "an integer >= 0")
-positive_int = _int_at_least(1, "a positive integer")
+#: argparse types, strictly spelt (:func:`integer`): an integer >= 0
+#: (seeds, counts) and an integer >= 1 (budgets, workers).
+nonnegative_int = integer(0)
+positive_int = integer(1, bounds="a positive integer")
 
 
 class CliError(Exception):
@@ -132,6 +147,26 @@ def read_genome(path: str, name: str | None = None, *, valid: bool = True) -> Ge
         if found:
             report(found, text)
     return genome
+
+
+def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
+    """The valid genome ``name`` of ``path`` (or its only one) and all genomes of the file
+    (``eant mutate`` and ``eant cross`` number new neurons above every id of the file).
+
+    Problems of the genome are reported (:mod:`eantlang.cli._report`), status 1.
+    """
+    from ..diagnostics import diagnose
+    from ._report import report
+
+    text, genomes = read_genomes(path)
+    try:
+        genome = select(genomes, name, file=path)
+    except EantError as exc:
+        raise CliError(str(exc), USAGE) from None
+    found = diagnose(genome, text)
+    if found:
+        report(found, text)
+    return genome, genomes
 
 
 def select_genome(genomes: list[Genome], name: str | None, path: str) -> Genome:

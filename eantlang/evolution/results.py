@@ -5,13 +5,15 @@
   (``shared/spec/cli.md``), written last: its presence marks a complete set of results;
 - ``history.csv``: one row per exploration generation — interactions so far, best fitness,
   number of structures, their mean size (genes), the size of the best;
-- ``fitness.png``: the best fitness against interactions (matplotlib, Agg);
+- ``fitness.png``: the best fitness (in the task's unit) against interactions, with the
+  task's target as a dashed line (matplotlib, Agg);
 - ``best.svg``: the drawing of the best network (:func:`eantlang.draw.topology`); skipped
   with a warning when graphviz's ``dot`` is missing;
-- ``waveforms.png`` for the crawler: figure 9(c), the joint angles and touch sensor of the
-  best controller's trial.
+- the task's own files (:meth:`eantlang.tasks.base.Task.artifacts`): for the crawler,
+  ``waveforms.png``, figure 9(c), the joint angles and touch sensor of the best
+  controller's trial.
 
-Every file is written atomically (temporary file, then rename), and every one is a function
+Every file is written atomically (:mod:`eantlang.fileio`), and every one is a function
 of the run's settings alone: the same seed gives the same bytes (the wall time goes into
 no file).
 """
@@ -21,19 +23,20 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .checkpoint import atomic_write
+from ..fileio import atomic_path, atomic_write
 
 if TYPE_CHECKING:
     from ..tasks.base import Task
     from .engine import GenerationRecord, Result
 
-__all__ = ["plot_fitness", "write_history", "write_results"]
+__all__ = ["fitness_unit", "plot_fitness", "write_history", "write_results"]
 
 
 def write_history(path: str | os.PathLike[str], history: Sequence[GenerationRecord]) -> None:
@@ -48,10 +51,25 @@ def write_history(path: str | os.PathLike[str], history: Sequence[GenerationReco
     atomic_write(path, buf.getvalue())
 
 
+def fitness_unit(task: Task) -> str | None:
+    """The unit of ``task``'s fitness (its field ``fitness_unit``), for the y label."""
+    return task.fitness_unit
+
+
 def plot_fitness(
-    history: Sequence[GenerationRecord], path: str | os.PathLike[str], *, title: str = ""
+    history: Sequence[GenerationRecord],
+    path: str | os.PathLike[str],
+    *,
+    title: str = "",
+    target: float | None = None,
+    unit: str | None = None,
 ) -> None:
-    """Plot the best fitness against interactions into ``path`` (format from extension)."""
+    """Plot the best fitness against interactions into ``path`` (format from extension).
+
+    ``target``: the fitness that solves the task, drawn as a dashed line (a task's
+    ``fitness_target``, by default its ``target``); ``unit``: what the fitness measures, in the y
+    label (:func:`fitness_unit`).
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -61,14 +79,16 @@ def plot_fitness(
     y = [r.best_fitness for r in history]
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     try:
-        ax.step(x, y, where="post", marker="o", ms=3)
+        ax.step(x, y, where="post", marker="o", ms=3, label="best fitness")
+        if target is not None and math.isfinite(target):
+            ax.axhline(target, color="tab:red", ls="--", lw=1, label=f"target {target:.4g}")
+            ax.legend(loc="best")
         ax.set_xlabel("interactions (trials)")
-        ax.set_ylabel("best fitness")
+        ax.set_ylabel(f"best fitness ({unit})" if unit else "best fitness")
         ax.set_title(title or "EANT: best fitness")
         ax.grid(True, alpha=0.3)
-        tmp = Path(path).with_name(f".{Path(path).name}.tmp{Path(path).suffix}")
-        fig.savefig(tmp, dpi=100)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=100)
     finally:
         plt.close(fig)
 
@@ -82,7 +102,13 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
     skipped: list[str] = []
     atomic_write(out / "best.eant", dumps([result.best]))
     write_history(out / "history.csv", result.history)
-    plot_fitness(result.history, out / "fitness.png", title=f"EANT on {result.task}")
+    plot_fitness(
+        result.history,
+        out / "fitness.png",
+        title=f"EANT on {result.task}",
+        target=task.fitness_target,
+        unit=fitness_unit(task),
+    )
     try:
         from ..draw import topology
 
@@ -92,27 +118,13 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
         msg = f"best.svg skipped: cannot draw with graphviz ({type(exc).__name__})"
         skipped.append(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=2)
-    if result.task == "crawler":
-        _waveforms(out / "waveforms.png", result, task)
-    # Task hooks (tasks/base.py): result files of the task's own, and what it reports of
-    # the champion beside the run's results (the double pole's tests).
-    artifacts = getattr(task, "artifacts", None)
-    if callable(artifacts):
-        artifacts(result.best, out)
+    task.artifacts(result.best, out)
     summary = result.summary()
-    report = getattr(task, "report", None)
-    if callable(report):
-        summary["champion"] = report(result.best)
+    # What the task reports of the champion beside the run's results (Task.report: the
+    # double pole's 100,000-action test and generalisation score); nothing by default.
+    champion = task.report(result.best)
+    if champion:
+        summary["champion"] = champion
     # Last: its presence says that every result file is written (resume relies on it).
     atomic_write(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return skipped
-
-
-def _waveforms(path: Path, result: Result, task: Task) -> None:
-    from ..tasks import crawler
-
-    params = getattr(task, "params", crawler.CrawlerParams())
-    trial = crawler.run_trial(result.best, params)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    crawler.plot_waveforms(trial, tmp, title="Best controller")
-    os.replace(tmp, path)

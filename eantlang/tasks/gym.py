@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import EantError
 from ..model import Genome
-from .base import Evaluation
+from .base import Evaluation, Task
 
 __all__ = ["GymTask", "GymTaskError"]
 
@@ -35,7 +35,7 @@ class GymTaskError(EantError, ValueError):
     """The environment is unknown or its spaces do not fit the mapping."""
 
 
-class GymTask:
+class GymTask(Task):
     """A Gymnasium environment as a task of :mod:`eantlang.tasks.base`.
 
     ``target``: the return that solves the task (default: the environment's
@@ -44,6 +44,7 @@ class GymTask:
     """
 
     activation = "linear"
+    fitness_unit = "return per episode"
 
     def __init__(
         self, env_id: str, *, target: float | None = None, max_steps: int | None = None
@@ -137,7 +138,7 @@ class GymTask:
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
         """One episode per row of ``weights`` (P, len(genome)), the P environments stepped
         in lockstep; fitness is the return, solved where it reaches :attr:`target`."""
-        from ..interpreter import Network
+        from ..evaluation import Network
 
         w = np.asarray(weights, dtype=np.float64)
         if w.ndim != 2 or w.shape[1] != len(genome):

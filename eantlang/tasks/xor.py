@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Genome
-from .base import Evaluation
+from .base import Evaluation, Task
 
 __all__ = ["PATTERNS", "TARGETS", "XorTask"]
 
@@ -27,8 +27,9 @@ PATTERNS: np.ndarray = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]]
 TARGETS: np.ndarray = np.array([0.0, 1.0, 1.0, 0.0])
 
 
-class XorTask:
-    """XOR as a task of :mod:`eantlang.tasks.base`: deterministic (``seed`` is ignored)."""
+class XorTask(Task):
+    """XOR as a task of :mod:`eantlang.tasks.base`: deterministic (``seed`` is ignored);
+    no options."""
 
     name = "xor"
     inputs: tuple[str, ...] = ("a", "b")
@@ -48,11 +49,9 @@ class XorTask:
     initial_bias = True
     #: The fitness of a perfect network (solving needs only the right side of 0.5).
     target = 4.0
-
-    @property
-    def options(self) -> dict[str, object]:
-        """The task's options as given to :func:`eantlang.tasks.registry.make_task` (none)."""
-        return {}
+    #: No fitness solves XOR (the four answers' sides of 0.5 do): no target line in plots.
+    fitness_target = None
+    fitness_unit = "4 − sum of squared errors"
 
     def __repr__(self) -> str:
         return "XorTask()"
@@ -65,7 +64,7 @@ class XorTask:
     def outputs_of(self, genome: Genome, weights: np.ndarray) -> np.ndarray:
         """The network outputs, shape (P, 4): row p holds the outputs of weight vector p on
         the four patterns, each evaluated from a reset state."""
-        from ..interpreter import Network
+        from ..evaluation import Network
 
         w = _weights(genome, weights)
         columns = _columns(genome)

@@ -30,7 +30,7 @@ def test_mkdocs_build_strict(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     api = (site / "api.html").read_text(encoding="utf-8")
-    for module in ("eantlang.model", "eantlang.interpreter", "eantlang.tasks.crawler",
+    for module in ("eantlang.model", "eantlang.evaluation", "eantlang.tasks.crawler",
                    "eantlang.evolution.engine", "eantlang.operators.structural"):  # fmt: skip
         assert f'id="{module}"' in api, module
     assert "evolve" in api and "CrawlerParams" in api
@@ -39,6 +39,9 @@ def test_mkdocs_build_strict(tmp_path):
     assert '<a href="#eantlang.model"><code>eantlang.model</code></a>' in api
     for page in ("index", "tutorial", "results", "language", "cli", "evolution"):
         assert (site / f"{page}.html").is_file(), page
+    # Genome blocks are coloured by eantlang's Pygments lexer (docs/mkdocs_highlight.py).
+    language = (site / "language.html").read_text(encoding="utf-8")
+    assert '<span class="nf">N0</span>' in language and (site / "css" / "pygments.css").is_file()
 
 
 def test_every_nav_page_exists():

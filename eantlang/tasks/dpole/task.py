@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from ...model import Genome
-from ..base import Evaluation
+from ..base import Evaluation, Task
 from . import physics
 from .trial import (
     DAMPING_STEPS,
@@ -52,7 +52,7 @@ __all__ = ["BACKENDS", "DoublePoleTask"]
 BACKENDS: tuple[str, ...] = ("compiled", "numpy")
 
 
-class DoublePoleTask:
+class DoublePoleTask(Task):
     """Double pole balancing with velocities (``dpole``) or without (``dpole-nv``).
 
     The initial structure is the minimal one: the output neuron reads every input and a
@@ -62,6 +62,7 @@ class DoublePoleTask:
 
     outputs = 1
     activation = "tanh"
+    fitness_unit = "actions balanced"
     initial_bias = True
     optimise_outputs = False
 
@@ -78,6 +79,8 @@ class DoublePoleTask:
         self.inputs: tuple[str, ...] = INPUTS if velocities else INPUTS_NV
         #: The Markov fitness that solves (None: solving is the champion's test).
         self.target: float | None = float(MARKOV_STEPS) if velocities else None
+        if not velocities:
+            self.fitness_unit = "Gruau's damping fitness"
         self.weight_scale = 2.0
         self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
         self._reported: tuple[Genome, dict[str, Any]] | None = None
@@ -232,16 +235,13 @@ class DoublePoleTask:
 
     def artifacts(self, best: Genome, out: str | os.PathLike[str]) -> list[str]:
         """Write ``dpole.png`` (the champion's cart position and pole angles over its trial
-        from s0) and ``champion.json`` (its tests) into ``out``; returns their names."""
+        from s0) and ``champion.json`` (its tests, :meth:`report`) into ``out``."""
+        from ...fileio import atomic_path, atomic_write
         from .plots import plot_trial
 
         out = Path(out)
         trial = run_trial(best, velocities=self.velocities, steps=TEST_STEPS, backend=self.backend)
-        tmp = out / ".dpole.png.tmp.png"
-        plot_trial(trial, tmp, title=f"EANT champion on {self.name}")
-        os.replace(tmp, out / "dpole.png")
-        data = self.report(best)
-        tmp_json = out / ".champion.json.tmp"
-        tmp_json.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
-        os.replace(tmp_json, out / "champion.json")
+        with atomic_path(out / "dpole.png") as tmp:
+            plot_trial(trial, tmp, title=f"EANT champion on {self.name}")
+        atomic_write(out / "champion.json", json.dumps(self.report(best), indent=2) + "\n")
         return ["dpole.png", "champion.json"]
