@@ -36,7 +36,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .tasks.dpole import physics
-from .tasks.dpole.trial import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
+from .tasks.dpole.spec import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
 
 __all__ = ["ENV_ID", "DoublePoleEnv", "render_frame"]
 

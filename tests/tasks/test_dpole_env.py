@@ -29,7 +29,7 @@ def test_passes_the_gymnasium_checker_without_warnings(velocities):
 
 
 def episode(env, genome, start=None):
-    from eantlang.interpreter import Network
+    from eantlang.evaluation import Network
 
     net = Network(genome)
     obs, info = env.reset(seed=0, options=None if start is None else {"start": start})

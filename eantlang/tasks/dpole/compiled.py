@@ -20,7 +20,7 @@ from numba import njit
 from ...evaluation.kernel import KernelError, flat_weights, forward, pack
 from ...model import Genome
 from .physics import advance, failed, force, observe
-from .trial import (
+from .spec import (
     INPUTS,
     INPUTS_NV,
     WINDOW,

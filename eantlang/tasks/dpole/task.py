@@ -32,7 +32,7 @@ import numpy as np
 from ...model import Genome
 from ..base import Evaluation, Task
 from . import physics
-from .trial import (
+from .spec import (
     DAMPING_STEPS,
     GENERALIZATION_STEPS,
     GENERALIZATION_TARGET,
@@ -42,9 +42,8 @@ from .trial import (
     TEST_STEPS,
     DoublePoleError,
     generalization_starts,
-    run_population,
-    run_trial,
 )
+from .trial import run_population, run_trial
 
 __all__ = ["BACKENDS", "DoublePoleTask"]
 

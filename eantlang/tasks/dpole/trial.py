@@ -1,14 +1,13 @@
-"""Trials of the double pole: fitness functions, the generalisation grid, the runners.
+"""Trials of the double pole run by the numpy network, and the recorded :class:`Trial`.
 
 The contract ``shared/spec/double-pole.md`` ("Trials, fitness, evaluations"): a trial
 repeats observe, act, advance, check until the first failure or its maximum number of
 actions; ``T`` (balanced) counts the actions completed inside the limits before the first
 failure.  The Markov fitness is ``T``; the non-Markov one is Gruau's damping fitness
-(Gruau, Whitley & Pyeatt 1996) ``0.1·T/1000 + 0.9·f2`` with ``f2 = 0.75 / Σ`` of
-``|x| + |ẋ| + |θ1| + |θ̇1|`` over the last 100 balanced states (0 for ``T ≤ 100``).
+(:func:`eantlang.tasks.dpole.spec.damping_fitness`).
 
 Two ways to run the networks, one result: :func:`run_population` drives P weight vectors
-of one topology with the numpy :class:`~eantlang.interpreter.Network` (one Python step per
+of one topology with the numpy :class:`~eantlang.evaluation.Network` (one Python step per
 action, the physics of all rows in one compiled call), the fallback and the oracle of the
 compiled episode loops of :mod:`eantlang.tasks.dpole.compiled`; :func:`run_trial` records
 one trial's states for ``eant trial``, plots and animations.
@@ -23,126 +22,22 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ...errors import EantError
 from ...model import Genome
-from . import physics
 from .physics import advance, failed, force, observe
+from .spec import (
+    DAMPING_STEPS,
+    MARKOV_STEPS,
+    WINDOW,
+    DoublePoleError,
+    check_steps,
+    damping_fitness,
+    damping_of,
+    input_columns,
+    output_is_sigmoid,
+    start_rows,
+)
 
-__all__ = [
-    "GENERALIZATION_STEPS",
-    "INPUTS",
-    "INPUTS_NV",
-    "MARKOV_STEPS",
-    "TEST_STEPS",
-    "WINDOW",
-    "DoublePoleError",
-    "Trial",
-    "damping_fitness",
-    "generalization_starts",
-    "input_columns",
-    "output_is_sigmoid",
-    "run_population",
-    "run_trial",
-]
-
-#: Input names with velocities (Markov) and without (non-Markov), in observation order.
-INPUTS: tuple[str, ...] = ("x", "x_dot", "theta1", "theta1_dot", "theta2", "theta2_dot")
-INPUTS_NV: tuple[str, ...] = ("x", "theta1", "theta2")
-#: Actions of a Markov trial (its fitness, solved at this many), of a damping-fitness
-#: trial, of the champion's test without velocities and of each generalisation trial.
-MARKOV_STEPS = 100_000
-DAMPING_STEPS = 1_000
-TEST_STEPS = 100_000
-GENERALIZATION_STEPS = 1_000
-#: The damping fitness looks at the last this many balanced states.
-WINDOW = 100
-#: The generalisation test: the score of 625 needed to solve the non-Markov task.
-GENERALIZATION_TARGET = 200
-
-
-class DoublePoleError(EantError, ValueError):
-    """A genome that does not fit the double pole (its inputs, its outputs), or a bad
-    start state or number of actions."""
-
-
-def damping_fitness(balanced: int, window_sum: float) -> float:
-    """Gruau's damping fitness of a trial that balanced ``balanced`` actions, with
-    ``window_sum`` the sum of ``|x| + |ẋ| + |θ1| + |θ̇1|`` over its last 100 balanced
-    states (ignored for ``balanced ≤ 100``).  A sum of 0 (the system at rest) is infinite."""
-    f1 = balanced / 1000.0
-    if balanced <= WINDOW:
-        return 0.1 * f1
-    f2 = 0.75 / window_sum if window_sum > 0 else math.inf
-    return 0.1 * f1 + 0.9 * f2
-
-
-def generalization_starts() -> np.ndarray:
-    """The 625 starts of the generalisation test, shape (625, 6): x, ẋ, θ1, θ̇1 each take
-    ``v·span − span/2`` for v in 0.05, 0.25, 0.5, 0.75, 0.95 (x slowest, then ẋ, θ1, θ̇1);
-    θ2 = θ̇2 = 0.  Spans 4.32 m, 2.70 m/s, 0.12566304 rad, 0.30019504 rad/s (NEAT's)."""
-    levels = (0.05, 0.25, 0.5, 0.75, 0.95)
-    spans = (4.32, 2.70, 0.12566304, 0.30019504)
-    out = np.zeros((625, 6))
-    k = 0
-    for a in levels:
-        for b in levels:
-            for c in levels:
-                for d in levels:
-                    out[k, :4] = [
-                        v * span - span / 2 for v, span in zip((a, b, c, d), spans, strict=True)
-                    ]
-                    k += 1
-    return out
-
-
-def input_columns(genome: Genome, velocities: bool) -> np.ndarray:
-    """Which observation column feeds each of the genome's inputs (by name, any subset)."""
-    names = INPUTS if velocities else INPUTS_NV
-    unknown = [n for n in genome.inputs if n not in names]
-    if unknown:
-        task = "dpole" if velocities else "dpole-nv"
-        raise DoublePoleError(
-            f"{task}: the network reads input {unknown[0]!r}; the inputs are {', '.join(names)}"
-        )
-    return np.array([names.index(n) for n in genome.inputs], dtype=np.intp)
-
-
-def output_is_sigmoid(genome: Genome) -> bool:
-    """Check that ``genome`` has one output; True when that output neuron is a sigmoid
-    (its force is ``10·(2o − 1)``), False for any other activation (``10·clip(y)``)."""
-    outs = genome.structure.outputs
-    if len(outs) != 1:
-        raise DoublePoleError(
-            f"double pole: the network must have 1 output (the force) but has {len(outs)}"
-        )
-    return genome.activation_of(outs[0]) == "sigmoid"
-
-
-def start_rows(start: Sequence[float] | np.ndarray | None, rows: int) -> np.ndarray:
-    """``rows`` start states (rows, 6) from one start (4 or 6 values; θ2 = θ̇2 = 0 when 4),
-    one per row, or None (s0)."""
-    if start is None:
-        return np.tile(np.array(physics.START), (rows, 1))
-    s = np.asarray(start, dtype=np.float64)
-    if s.ndim == 1:
-        s = s[None, :]
-    if s.ndim != 2 or s.shape[1] not in (4, 6) or s.shape[0] not in (1, rows):
-        raise DoublePoleError(
-            f"double pole: a start is (x, x_dot, theta1, theta1_dot[, theta2, theta2_dot]), "
-            f"got shape {np.shape(start)}"
-        )
-    if not np.all(np.isfinite(s)):
-        raise DoublePoleError("double pole: the start state must be finite")
-    if s.shape[1] == 4:
-        s = np.concatenate([s, np.zeros((s.shape[0], 2))], axis=1)
-    return np.ascontiguousarray(np.broadcast_to(s, (rows, 6)), dtype=np.float64).copy()
-
-
-def _check_steps(steps: int) -> int:
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
-        raise DoublePoleError(f"double pole: expected steps >= 1 but got steps={steps!r}")
-    return int(steps)
-
+__all__ = ["Trial", "run_population", "run_trial", "window_sums"]
 
 # -- the compiled per-action bookkeeping of the numpy path ---------------------------------
 
@@ -195,13 +90,6 @@ def window_sums(balanced: np.ndarray, window: np.ndarray) -> np.ndarray:
     return out
 
 
-def damping_of(balanced: np.ndarray, sums: np.ndarray) -> np.ndarray:
-    """:func:`damping_fitness` of every row."""
-    return np.array(
-        [damping_fitness(int(t), float(s)) for t, s in zip(balanced, sums, strict=True)]
-    )
-
-
 def run_population(
     genome: Genome,
     weights: np.ndarray,
@@ -217,9 +105,9 @@ def run_population(
     ``start``: one state (4 or 6 values; θ2 = θ̇2 = 0 when 4) for every row, or one per
     row (P, 4|6); default s0.  Every row's recurrent state starts at 0.
     """
-    from ...interpreter import Network
+    from ...evaluation import Network
 
-    steps = _check_steps(steps)
+    steps = check_steps(steps)
     w = np.asarray(weights, dtype=np.float64)
     if w.ndim != 2 or w.shape[1] != len(genome):
         raise DoublePoleError(
@@ -288,7 +176,7 @@ def run_trial(
     """
     if steps is None:
         steps = MARKOV_STEPS if velocities else DAMPING_STEPS
-    steps = _check_steps(steps)
+    steps = check_steps(steps)
     if damping is None:
         damping = not velocities
     columns = input_columns(genome, velocities)
@@ -317,7 +205,7 @@ def run_trial(
 def _record_numpy(
     genome: Genome, s: np.ndarray, columns: np.ndarray, sigmoid: bool, velocities: bool, steps: int
 ) -> np.ndarray:
-    from ...interpreter import Network
+    from ...evaluation import Network
 
     # A population of one, the path of run_population: a trial gives bit for bit what the
     # same weights give inside a population.
