@@ -38,7 +38,7 @@ from gymnasium import spaces
 from .tasks.dpole import physics
 from .tasks.dpole.spec import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
 
-__all__ = ["ENV_ID", "DoublePoleEnv", "render_frame"]
+__all__ = ["ENV_ID", "DoublePoleEnv", "register", "render_frame"]
 
 #: The id the environment is registered under.
 ENV_ID = "eantlang/DoublePole-v0"
@@ -187,5 +187,10 @@ class DoublePoleEnv(gym.Env):
         return render_frame(self._state)
 
 
-if ENV_ID not in gym.registry:
-    gym.register(id=ENV_ID, entry_point="eantlang.envs_dpole:DoublePoleEnv")
+def register() -> None:
+    """Register ``eantlang/DoublePole-v0`` with Gymnasium (idempotent)."""
+    if ENV_ID not in gym.registry:
+        gym.register(id=ENV_ID, entry_point="eantlang.envs_dpole:DoublePoleEnv")
+
+
+register()

@@ -139,7 +139,7 @@ def _record(method: str, task: DoublePoleTask, seed: int, count: _Count, **info)
     if solved and isinstance(count.winner, dict):
         out.update(count.winner)
     elif solved:
-        report = task.report(count.winner)
+        report = task.test(count.winner)
         out["generalization"] = report["generalization"]
         out["test_balanced"] = report["test_balanced"]
         out["genes"] = len(count.winner)

@@ -119,12 +119,6 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
         skipped.append(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=2)
     task.artifacts(result.best, out)
-    summary = result.summary()
-    # What the task reports of the champion beside the run's results (Task.report: the
-    # double pole's 100,000-action test and generalisation score); nothing by default.
-    champion = task.report(result.best)
-    if champion:
-        summary["champion"] = champion
     # Last: its presence says that every result file is written (resume relies on it).
-    atomic_write(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    atomic_write(out / "summary.json", json.dumps(result.summary(), indent=2) + "\n")
     return skipped

@@ -28,9 +28,8 @@ field                         default       meaning
 
 and its methods: :meth:`Task.evaluate` (required), :meth:`Task.evaluate_many` (batched across
 structures; by default a loop over ``evaluate``), :meth:`Task.initial` (the initial
-structure; None for the engine's minimal network), :meth:`Task.artifacts` (the task's
-own result files, e.g. the crawler's waveforms) and :meth:`Task.report` (facts about the
-champion for ``summary.json``, e.g. the double pole's tests).
+structure; None for the engine's minimal network) and :meth:`Task.artifacts` (the task's
+own result files, e.g. the crawler's waveforms).
 
 A class of your own that does not derive from :class:`Task` still works: :func:`as_task`
 reads it through these defaults (the one place where a task's attributes are looked up by
@@ -144,12 +143,6 @@ class Task:
         names.  None by default; the crawler writes ``waveforms.png``."""
         return []
 
-    def report(self, best: Genome) -> dict[str, Any]:
-        """Facts about the best controller ``best`` that ``summary.json`` records under
-        ``"champion"`` (a function of ``best`` alone); empty by default, so nothing is
-        added.  The double pole reports its 100,000-action test and generalisation score."""
-        return {}
-
 
 class _Adapted(Task):
     """A task object that does not derive from :class:`Task`, seen through its defaults."""
@@ -193,10 +186,6 @@ class _Adapted(Task):
     def artifacts(self, best: Genome, out: str | Path) -> list[str]:
         write = getattr(self.inner, "artifacts", None)
         return [] if write is None else list(write(best, out))
-
-    def report(self, best: Genome) -> dict[str, Any]:
-        report = getattr(self.inner, "report", None)
-        return {} if report is None else dict(report(best))
 
 
 def as_task(task: object, *, where: str = "evolve") -> Task:

@@ -13,7 +13,8 @@ Options:
 - ``xor``: none;
 - ``dpole``, ``dpole-nv``: ``backend`` (``"compiled"``, the default, or ``"numpy"``) —
   double pole balancing with and without velocities, ``shared/spec/double-pole.md``;
-- ``gym:<id>``: ``target`` (the return that solves), ``max_steps`` (episode length cap).
+- ``gym:<id>``: ``target`` (the return that solves), ``max_steps`` (episode length cap),
+  ``episodes`` (episodes per trial, default 5).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ __all__ = ["TASKS", "TaskError", "make_task"]
 #: The task names (``gym:`` takes an environment id after the colon).
 TASKS: tuple[str, ...] = ("crawler", "xor", "dpole", "dpole-nv", "gym:<id>")
 
-_GYM_OPTIONS = ("target", "max_steps")
+_GYM_OPTIONS = ("target", "max_steps", "episodes")
 
 
 class TaskError(EantError, ValueError):

@@ -68,13 +68,14 @@ def test_champion_tests():
     assert early["solved"] and early["generalization"] >= 200
     weak = task.champion_test(NV.with_weights(NV.weights * 0))
     assert weak == {"test_balanced": 22, "generalization": None, "solved": False}
-    report = task.report(NV)
-    assert report == {
+    assert task.test(NV, 0) == {
         "test_actions": 100_000,
         "test_balanced": 100_000,
         "generalization": 383,
         "generalization_starts": 625,
+        "passed": True,
     }
+    assert not task.test(NV.with_weights(NV.weights * 0))["passed"]
 
 
 def test_the_markov_champion_generalises_with_velocities():
@@ -127,10 +128,9 @@ def test_evolve_writes_the_champions_tests(tmp_path, name, seed):
     result = evolve(make_task(name), EvolutionConfig(budget=20_000), seed=seed, out=out)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["solved"] and summary["interactions"] == result.interactions
-    champion = summary["champion"]
+    champion = summary
     assert champion["test_actions"] == 100_000 and champion["generalization_starts"] == 625
     assert (out / "dpole.png").stat().st_size > 0
-    assert json.loads((out / "champion.json").read_text()) == champion
     best = eantlang.load(out / "best.eant")[0]
     velocities = name == "dpole"
     assert run_trial(best, velocities=velocities, steps=100_000).balanced == 100_000

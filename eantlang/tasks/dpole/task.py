@@ -21,7 +21,6 @@ network action by action (:func:`eantlang.tasks.dpole.trial.run_population`).
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -82,7 +81,7 @@ class DoublePoleTask(Task):
             self.fitness_unit = "Gruau's damping fitness"
         self.weight_scale = 2.0
         self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
-        self._reported: tuple[Genome, dict[str, Any]] | None = None
+        self._tested: tuple[Genome, dict[str, Any]] | None = None
 
     @property
     def options(self) -> dict[str, object]:
@@ -214,33 +213,36 @@ class DoublePoleTask(Task):
             out.append(Evaluation(d.copy(), solved))
         return out
 
-    def report(self, best: Genome) -> dict[str, Any]:
-        """What ``summary.json`` records of the champion ``best``: its trial of 100,000
-        actions from s0 (``test_balanced``) and its generalisation score of 625, both
-        observed as the task observes."""
-        cached = self._reported
+    def test(self, best: Genome, seed: int = 0) -> dict[str, Any]:
+        """The tests of a run's champion ``best``, which ``summary.json`` records (the
+        engine's held-out test hook; ``seed`` is not needed: the task is deterministic):
+        ``test_balanced``, T of its trial of ``test_actions`` = 100,000 actions from s0,
+        and ``generalization``, its score of the 625 starts, both observed as the task
+        observes; ``passed`` the task's solving criterion (T = 100,000 with velocities;
+        also a score of at least 200 without)."""
+        cached = self._tested
         if cached is not None and cached[0] == best:
             return dict(cached[1])
         test = self.champion_test(best, early=False)
-        report = {
+        passed = test["test_balanced"] == TEST_STEPS and (self.velocities or test["solved"])
+        out = {
             "test_actions": TEST_STEPS,
             "test_balanced": test["test_balanced"],
             "generalization": test["generalization"],
             "generalization_starts": len(generalization_starts()),
+            "passed": bool(passed),
         }
-        # results.py asks for it once more after artifacts(): computed once per champion.
-        self._reported = (best, report)
-        return dict(report)
+        # The engine asks once per run, artifacts() may ask again: computed once.
+        self._tested = (best, out)
+        return dict(out)
 
     def artifacts(self, best: Genome, out: str | os.PathLike[str]) -> list[str]:
-        """Write ``dpole.png`` (the champion's cart position and pole angles over its trial
-        from s0) and ``champion.json`` (its tests, :meth:`report`) into ``out``."""
-        from ...fileio import atomic_path, atomic_write
+        """Write ``dpole.png``: the champion's cart position and pole angles over its
+        trial from s0 (the first 1,000 actions)."""
+        from ...fileio import atomic_path
         from .plots import plot_trial
 
-        out = Path(out)
         trial = run_trial(best, velocities=self.velocities, steps=TEST_STEPS, backend=self.backend)
-        with atomic_path(out / "dpole.png") as tmp:
+        with atomic_path(Path(out) / "dpole.png") as tmp:
             plot_trial(trial, tmp, title=f"EANT champion on {self.name}")
-        atomic_write(out / "champion.json", json.dumps(self.report(best), indent=2) + "\n")
-        return ["dpole.png", "champion.json"]
+        return ["dpole.png"]
