@@ -302,16 +302,15 @@ def test_no_integer_sequence_beats_v_star(moves):
     assert replay(np.array(moves, dtype=float), P) <= optimal_velocity(P) + 1e-12
 
 
-def test_optimum_is_fast_and_cached():
-    import time
+def test_optimum_is_cached():
+    # Speed is measured in bench/, not here: this checks only that a second call with equal
+    # parameters reuses the dynamic programme instead of recomputing it.
+    from eantlang.tasks.crawler.optimum import _programme
 
-    params = CrawlerParams(steps=49)
-    start = time.perf_counter()
-    v = optimal_velocity(params)
-    assert time.perf_counter() - start < 1.0
-    start = time.perf_counter()
+    v = optimal_velocity(CrawlerParams(steps=49))
+    hits = _programme.cache_info().hits
     assert optimal_velocity(CrawlerParams(steps=49)) == v
-    assert time.perf_counter() - start < 0.01
+    assert _programme.cache_info().hits == hits + 1
 
 
 outputs = st.floats(allow_nan=True, allow_infinity=True)
