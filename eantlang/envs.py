@@ -224,6 +224,9 @@ def register_envs() -> None:
             entry_point="eantlang.envs:CrawlerEnv",
             max_episode_steps=CrawlerParams().steps,
         )
+    from .envs_dpole import register as register_dpole
+
+    register_dpole()
 
 
 register_envs()
