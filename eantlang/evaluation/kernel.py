@@ -1,43 +1,48 @@
 """The compiled kernel: linear genomes as flat arrays, evaluated by one compiled loop.
 
 Seed paper, section 2: a linear genome is a postfix program, evaluated by a stack machine.
-Here a genome becomes flat integer arrays, and one function compiled once by numba
-(``@njit(cache=True)``) evaluates any genome of a :class:`Packed` batch, one time step, one
-weight vector, one input vector:
+Here a genome becomes flat integer arrays (:func:`pack`), and one function compiled once by
+numba (``@njit(cache=True)``), :func:`forward`, evaluates any genome of a :class:`Packed`
+batch for one time step with one weight vector on one input vector.  The tasks' episode
+loops (the crawler's in :mod:`eantlang.tasks.crawler.compiled`) call it from their own
+compiled code, so a whole generation runs without Python per step.
 
-- per neuron, in an order where every neuron follows the values it reads this step
-  (deepest level first, as the numpy population plan): ``term`` (its first term), ``arity``
-  and ``act`` (activation code, :data:`ACTIVATION_CODES`);
-- per term (one input of a neuron, left to right): ``kind`` (:data:`INPUT`, :data:`BIAS`,
-  :data:`VALUE` — a child neuron or a forward jumper, both read the value computed this
-  step — or :data:`RECURRENT`), ``source`` (input column, neuron slot or recurrent slot)
-  and ``weight`` (the gene whose weight scales it: an index into the genome's weight row);
-- per output: the neuron slot and the gene of its weight; per recurrent source: the slot
-  whose value the next step reads;
-- per genome: offsets into those arrays, and its number of genes.
+The neurons come in an order where every neuron follows the values it reads this step
+(deepest level first, as the numpy plan).  For each, :attr:`Packed.code` holds its arity,
+its activation code (:data:`ACTIVATION_CODES`) and, per term (one input, left to right),
+a buffer slot and a weight index (the gene whose weight scales the term, in the genome's
+weight row).  The buffer of one step holds the inputs, the constant 1 (a bias gene's
+value), the neurons' values and the recurrent state, so a term of any kind — input,
+bias, child neuron, forward jumper (both read the value computed this step) or recurrent
+jumper — is one load and one product, with no branch on its kind.  The descriptive arrays
+of :class:`Packed` (``kind``, ``source``, ``weight``, ``arity``, ``act``) name the same
+terms for inspection.
 
-A neuron pops its ``arity`` terms and sums them from left to right (the stack machine's
-order: ``t0 + t1 + ...``), applies its activation and stores ``o``; a term is its value
-times its weight; output k is ``o * w`` of output neuron k.  After a step, each recurrent
-source's ``o`` moves into ``state``, which the recurrent jumpers of the next step read
-(0 before the first step).
+A neuron sums its terms from left to right (the stack machine's order: ``t0 + t1 +
+...``), applies its activation and stores ``o``; a term is its value times its weight;
+output k is ``o * w`` of output neuron k.  After a step each recurrent source's ``o``
+moves into ``state``, which the recurrent jumpers of the next step read (0 before the
+first step).
 
 Agreement with the numpy population path (:class:`eantlang.Network` with a weight
-population, which the crawler uses): the same terms, products and left-to-right sums, so
-genomes whose neurons are ``linear`` or ``relu`` give the same bits, NaN and infinities
-included (IEEE arithmetic in both; the kernel is compiled without fast-math).  ``sigmoid``,
-``tanh`` and ``gauss`` call ``exp``/``tanh`` of the C library, where numpy uses its own
-vectorised functions (SVML on AVX-512 machines): on this machine they differ in the last
-bit for about 5% (``exp``) and 19% (``tanh``) of random arguments, at most 1 ulp (relative
-2.2e-16 and 4.2e-16); an error of that size passes through the rest of the network as any
-rounding does.  The one-row path of ``Network`` (generated Python, ``math.exp``) uses the
-C library too but sums terms of neurons of more than 64 inputs in chunks and computes
-``sigmoid`` of a negative sum as ``e^s / (1 + e^s)``: it may differ from both in the last
-bit.
+population, which the crawler's numpy backend uses): the same terms, products and
+left-to-right sums, so genomes whose neurons are ``linear`` or ``relu`` give the same bits,
+NaN and infinities included (IEEE arithmetic in both; no fast-math).  ``sigmoid``, ``tanh``
+and ``gauss`` call ``exp``/``tanh`` of the C library, where numpy uses its own vectorised
+functions (SVML on AVX-512 machines): on this machine they differ in the last bit for about
+5% (``exp``) and 19% (``tanh``) of random arguments, by at most 1 ulp (relative 2.2e-16 and
+4.2e-16; ``sin``/``cos``, which the crawler's physics uses, agree everywhere measured); an
+error of that size passes through the rest of the network as any rounding does (the tests
+bound the outputs to 1e-12 on random genomes and chains of 3,000 ``tanh`` neurons).  The
+one-row path of ``Network`` (generated Python, ``math.exp``) uses the C library too but
+computes ``sigmoid`` of a negative sum as ``e^s / (1 + e^s)``: it may differ from both in
+the last bit.
 
-Only this module and the tasks' compiled episode loops import numba (the numpy backend never
-does); numba caches the machine code next to the sources, so only the first call after an
-install compiles.
+Only this module and the tasks' compiled loops import numba (the numpy backend never does).
+numba caches the machine code in ``__pycache__`` beside the sources, so only the first call
+after an install compiles (a few seconds; then about 0.2 s to load).  The cache of a
+compiled caller is keyed by its own source file: after editing this module, touch the
+callers (or delete their ``*.nbi``/``*.nbc`` files) so they are compiled again.
 """
 
 from __future__ import annotations
@@ -57,6 +62,7 @@ from ..validate import validate
 __all__ = [
     "ACTIVATION_CODES",
     "BIAS",
+    "HEADER",
     "INPUT",
     "RECURRENT",
     "VALUE",
@@ -83,52 +89,82 @@ class KernelError(EantError, ValueError):
     """Genomes or weights that do not fit the kernel's inputs or shapes."""
 
 
-class Packed(NamedTuple):
-    """Genomes as flat arrays (see the module documentation); passed as one argument to the
-    compiled functions.  Indices of genome ``g``'s neurons are ``neuron_off[g]:
-    neuron_off[g + 1]`` (and likewise for terms, outputs and recurrent sources); ``source``
-    of a :data:`VALUE` term and ``out_slot``/``rec_slot`` are slots local to the genome
-    (0 = its first neuron in evaluation order); ``term`` and ``weight`` are global and
-    local indices, respectively."""
+#: Ints per genome in the header of :attr:`Packed.code`.
+HEADER = 8
+_CODE = np.int32
 
-    neuron_off: np.ndarray
-    term_off: np.ndarray
-    out_off: np.ndarray
-    rec_off: np.ndarray
-    genes: np.ndarray
-    term: np.ndarray
-    arity: np.ndarray
-    act: np.ndarray
-    kind: np.ndarray
-    source: np.ndarray
-    weight: np.ndarray
-    out_slot: np.ndarray
-    out_weight: np.ndarray
-    rec_slot: np.ndarray
-    #: The most neurons, outputs and recurrent sources of any genome (buffer sizes).
-    max_neurons: int
-    max_outputs: int
-    max_recurrent: int
+
+class _Piece(NamedTuple):
+    """One genome: its header (pointers relative to its body), body and descriptive arrays."""
+
+    header: np.ndarray
+    body: np.ndarray
+    n_recurrent: int
+    arity: list[int]
+    act: list[int]
+    kind: list[int]
+    source: list[int]
+    weight: list[int]
+
+
+class Packed:
+    """Genomes as flat arrays, made by :func:`pack`.
+
+    ``code`` is what :func:`forward` reads: one int32 array, a header of :data:`HEADER`
+    ints per genome (inputs, neurons, outputs, recurrent sources, where its neuron records,
+    outputs and recurrent sources start, its number of genes), then each genome's records:
+    per neuron ``arity, activation code`` and ``arity`` pairs ``(buffer slot, weight
+    index)``; per output ``(slot, weight index)``; per recurrent source its slot.  A slot
+    indexes the buffer of one step: the inputs, the constant 1, the neurons' values (in
+    evaluation order), the recurrent state.  ``genes``, ``n_inputs``, ``n_outputs``: per
+    genome; ``max_outputs``, ``max_recurrent``, ``max_buffer``: the sizes of the buffers
+    a caller allocates.
+
+    The same genomes for inspection, concatenated (computed on first use): ``arity`` and
+    ``act`` per neuron in evaluation order (genome g's at ``neuron_off[g]:neuron_off[g +
+    1]``); ``kind``, ``source`` (input column, neuron in evaluation order, or recurrent
+    source) and ``weight`` (gene index) per term (``term_off[g]:term_off[g + 1]``).
+    """
+
+    def __init__(self, pieces: list[_Piece]) -> None:
+        n = len(pieces)
+        headers = (
+            pieces[0].header.reshape(1, HEADER).copy()
+            if n == 1
+            else np.array([p.header for p in pieces], _CODE).reshape(n, HEADER)
+        )
+        sizes = [len(p.body) for p in pieces]
+        if HEADER * n + sum(sizes) >= 2**31:
+            raise KernelError("kernel: the genomes are too large to pack at once")
+        at = HEADER * n + np.cumsum([0, *sizes[:-1]]) if n else np.empty(0, np.int64)
+        headers[:, 4:7] += np.asarray(at, _CODE)[:, None]
+        self.code: np.ndarray = np.concatenate([headers.reshape(-1), *(p.body for p in pieces)])
+        self.genes: np.ndarray = headers[:, 7].astype(np.int64)
+        self.n_inputs: np.ndarray = headers[:, 0].astype(np.int64)
+        self.n_outputs: np.ndarray = headers[:, 2].astype(np.int64)
+        self.max_outputs = int(headers[:, 2].max(initial=0))
+        self.max_recurrent = int(headers[:, 3].max(initial=0))
+        self.max_buffer = int((headers[:, 0] + 1 + headers[:, 1] + headers[:, 3]).max(initial=0))
+        self._pieces = pieces
 
     @property
     def n_genomes(self) -> int:
         """The number of genomes packed."""
         return len(self.genes)
 
+    def _cat(self, field: str) -> np.ndarray:
+        return np.array([v for p in self._pieces for v in getattr(p, field)], np.int64)
 
-class _Piece(NamedTuple):
-    """One genome's arrays with local indices (``term`` relative to its first term)."""
+    def _offsets(self, field: str) -> np.ndarray:
+        return np.cumsum([0, *(len(getattr(p, field)) for p in self._pieces)])
 
-    genes: int
-    term: np.ndarray
-    arity: np.ndarray
-    act: np.ndarray
-    kind: np.ndarray
-    source: np.ndarray
-    weight: np.ndarray
-    out_slot: np.ndarray
-    out_weight: np.ndarray
-    rec_slot: np.ndarray
+    neuron_off = property(lambda self: self._offsets("arity"), doc="Neuron offsets per genome.")
+    term_off = property(lambda self: self._offsets("kind"), doc="Term offsets per genome.")
+    arity = property(lambda self: self._cat("arity"), doc="Inputs of each neuron.")
+    act = property(lambda self: self._cat("act"), doc="Activation code of each neuron.")
+    kind = property(lambda self: self._cat("kind"), doc="Kind of each term.")
+    source = property(lambda self: self._cat("source"), doc="Source of each term.")
+    weight = property(lambda self: self._cat("weight"), doc="Weight index of each term.")
 
 
 def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
@@ -142,60 +178,79 @@ def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
     # computed before it.
     order = sorted(neurons, key=lambda i: -depth[i])  # type: ignore[operator]
     slot = {i: k for k, i in enumerate(order)}
+    n_in = len(columns)
+    values = n_in + 1  # buffer slots: inputs, the constant 1, the values, the state
+    state = values + len(order)
     rec: dict[int, int] = {}
-    term, arity, act = [], [], []
+    arity, act = [], []
     kind, source, weight = [], [], []
+    body: list[int] = []  # neuron records: arity, act, then (slot, weight) per term
     for i in order:
-        term.append(len(kind))
-        arity.append(genes[i].arity)
-        act.append(ACTIVATION_CODES[genome.activation_of(i)])
-        for c in s.children[i]:
+        children = s.children[i]
+        a = ACTIVATION_CODES[genome.activation_of(i)]
+        arity.append(len(children))
+        act.append(a)
+        body += (len(children), a)
+        for c in children:
             g = genes[c]
             t = type(g)
             if t is Input:
-                kind.append(INPUT)
-                source.append(columns[g.name])
+                k, src, at = INPUT, columns[g.name], columns[g.name]
             elif t is Bias:
-                kind.append(BIAS)
-                source.append(0)
+                k, src, at = BIAS, 0, n_in
             elif t is Neuron:
-                kind.append(VALUE)
-                source.append(slot[c])
+                k, src = VALUE, slot[c]
+                at = values + src
             elif t is ForwardJumper:
-                kind.append(VALUE)
-                source.append(slot[s.neurons[g.source]])
+                k, src = VALUE, slot[s.neurons[g.source]]
+                at = values + src
             else:
-                kind.append(RECURRENT)
-                source.append(rec.setdefault(slot[s.neurons[g.source]], len(rec)))
+                k, src = RECURRENT, rec.setdefault(slot[s.neurons[g.source]], len(rec))
+                at = state + src
+            kind.append(k)
+            source.append(src)
             weight.append(c)
-    rec_slot = sorted(rec, key=rec.__getitem__)
-    a = np.array
+            body += (at, c)
+    n_records = len(body)
+    for i in s.outputs:
+        body += (values + slot[i], i)
+    n_outputs = len(body)
+    body += (values + r for r in sorted(rec, key=rec.__getitem__))
+    header = [n_in, len(order), len(s.outputs), len(rec), 0, n_records, n_outputs, len(genes)]
     return _Piece(
-        len(genes),
-        a(term, _INT),
-        a(arity, _INT),
-        a(act, _INT),
-        a(kind, _INT),
-        a(source, _INT),
-        a(weight, _INT),
-        a([slot[i] for i in s.outputs], _INT),
-        a(list(s.outputs), _INT),
-        a(rec_slot, _INT),
-    )
+        np.array(header, _CODE), np.array(body, _CODE), len(rec), arity, act, kind, source,
+        weight,
+    )  # fmt: skip
 
 
-# Pieces of recently packed genomes, by identity (the engine packs the same genome objects
-# every ES generation of a phase).  The entry holds the genome, so its id stays its own.
-_CACHE: OrderedDict[tuple[int, tuple[str, ...] | None], tuple[Genome, _Piece]] = OrderedDict()
-_CACHE_SIZE = 512
+# The pieces of recently packed genomes, by topology: the engine packs the same structures
+# with new weights every ES generation (a genome's own weights are not in its piece).  At
+# most _CACHE_CODE ints of code in all (a piece costs about 10 bytes per gene).
+_CACHE: OrderedDict[tuple, _Piece] = OrderedDict()
+_CACHE_CODE = 4_000_000
+_cached_code = 0
+
+
+def _gene_key(g: object) -> object:
+    t = type(g)
+    if t is Neuron:
+        return (g.id, g.arity, g.activation)  # type: ignore[attr-defined]
+    if t is Input:
+        return g.name  # type: ignore[attr-defined]
+    if t is Bias:
+        return None
+    return (t is ForwardJumper, g.source)  # type: ignore[attr-defined]
 
 
 def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
-    key = (id(genome), inputs)
-    hit = _CACHE.get(key)
-    if hit is not None and hit[0] is genome:
+    global _cached_code
+    key = (inputs, genome.inputs, genome.activation, tuple(map(_gene_key, genome.genes)))
+    piece = _CACHE.get(key)
+    if piece is not None:
         _CACHE.move_to_end(key)
-        return hit[1]
+        if not all(math.isfinite(g.weight) for g in genome.genes):
+            validate(genome)  # the one problem a genome of a cached topology can have
+        return piece
     names = genome.inputs if inputs is None else inputs
     unknown = [n for n in genome.inputs if n not in names]
     if unknown:
@@ -205,9 +260,10 @@ def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
             f"{', '.join(names) or 'none'}"
         )
     piece = _piece(genome, {n: k for k, n in enumerate(names)})
-    _CACHE[key] = (genome, piece)
-    if len(_CACHE) > _CACHE_SIZE:
-        _CACHE.popitem(last=False)
+    _CACHE[key] = piece
+    _cached_code += len(piece.body)
+    while _cached_code > _CACHE_CODE and len(_CACHE) > 1:
+        _cached_code -= len(_CACHE.popitem(last=False)[1].body)
     return piece
 
 
@@ -220,75 +276,45 @@ def pack(genomes: Sequence[Genome], inputs: Sequence[str] | None = None) -> Pack
     read any of them; None: each genome is fed its own ``genome.inputs`` in order.
     """
     names = None if inputs is None else tuple(inputs)
-    pieces = [_cached_piece(g, names) for g in genomes]
-
-    def offsets(sizes: list[int]) -> np.ndarray:
-        out = np.zeros(len(sizes) + 1, _INT)
-        np.cumsum(sizes, out=out[1:])
-        return out
-
-    def cat(field: str) -> np.ndarray:
-        parts = [getattr(p, field) for p in pieces]
-        return np.concatenate(parts) if parts else np.empty(0, _INT)
-
-    neuron_off = offsets([len(p.arity) for p in pieces])
-    term_off = offsets([len(p.kind) for p in pieces])
-    out_off = offsets([len(p.out_slot) for p in pieces])
-    rec_off = offsets([len(p.rec_slot) for p in pieces])
-    term = cat("term")
-    term += np.repeat(term_off[:-1], np.diff(neuron_off))
-    return Packed(
-        neuron_off,
-        term_off,
-        out_off,
-        rec_off,
-        np.array([p.genes for p in pieces], _INT),
-        term,
-        cat("arity"),
-        cat("act"),
-        cat("kind"),
-        cat("source"),
-        cat("weight"),
-        cat("out_slot"),
-        cat("out_weight"),
-        cat("rec_slot"),
-        max((len(p.arity) for p in pieces), default=0),
-        max((len(p.out_slot) for p in pieces), default=0),
-        max((len(p.rec_slot) for p in pieces), default=0),
-    )
+    return Packed([_cached_piece(g, names) for g in genomes])
 
 
 # -- the compiled step -------------------------------------------------------------------
 
 
 @njit(cache=True, error_model="numpy")
-def forward(k, g, w, x, state, values, out):  # pragma: no cover - compiled
-    """One time step of genome ``g`` of the packed batch ``k``.
+def forward(code, g, w, x, state, buf, out):  # pragma: no cover - compiled
+    """One time step of genome ``g`` of a packed batch (``code``: :attr:`Packed.code`).
 
     ``w``: its weight row (one weight per gene, gene order); ``x``: the input vector;
     ``state``: its recurrent state (one value per recurrent source, 0 at the start), updated
-    in place; ``values``: scratch of at least ``k.max_neurons``; ``out``: receives the
+    in place; ``buf``: scratch of at least :attr:`Packed.max_buffer`; ``out``: receives the
     outputs (at least as many as the genome has).
     """
-    n0 = k.neuron_off[g]
-    r0 = k.rec_off[g]
-    for n in range(n0, k.neuron_off[g + 1]):
-        t = k.term[n]
-        total = 0.0
-        for j in range(t, t + k.arity[n]):
-            kind = k.kind[j]
-            src = k.source[j]
-            if kind == 0:
-                v = x[src] * w[k.weight[j]]
-            elif kind == 1:
-                v = w[k.weight[j]]
-            elif kind == 2:
-                v = values[src] * w[k.weight[j]]
-            else:
-                v = state[src] * w[k.weight[j]]
-            # The first term starts the sum (0.0 + -0.0 would lose the sign of zero).
-            total = v if j == t else total + v
-        a = k.act[n]
+    h = g * 8
+    n_in = code[h]
+    n_neurons = code[h + 1]
+    n_out = code[h + 2]
+    n_rec = code[h + 3]
+    p = code[h + 4]
+    op = code[h + 5]
+    rp = code[h + 6]
+    for i in range(n_in):
+        buf[i] = x[i]
+    buf[n_in] = 1.0
+    values = n_in + 1
+    base = values + n_neurons
+    for j in range(n_rec):
+        buf[base + j] = state[j]
+    for n in range(n_neurons):
+        arity = code[p]
+        a = code[p + 1]
+        p += 2
+        # Left to right, the first term starting the sum (0.0 + -0.0 would lose a sign).
+        total = buf[code[p]] * w[code[p + 1]]
+        for j in range(p + 2, p + 2 * arity, 2):
+            total += buf[code[j]] * w[code[j + 1]]
+        p += 2 * arity
         if a == 1:
             total = 1.0 / (1.0 + math.exp(-total))
         elif a == 2:
@@ -298,26 +324,25 @@ def forward(k, g, w, x, state, values, out):  # pragma: no cover - compiled
                 total = 0.0
         elif a == 4:
             total = math.exp(-(total * total))
-        values[n - n0] = total
-    o0 = k.out_off[g]
-    for j in range(o0, k.out_off[g + 1]):
-        out[j - o0] = values[k.out_slot[j]] * w[k.out_weight[j]]
-    for j in range(r0, k.rec_off[g + 1]):
-        state[j - r0] = values[k.rec_slot[j]]
+        buf[values + n] = total
+    for j in range(n_out):
+        out[j] = buf[code[op + 2 * j]] * w[code[op + 2 * j + 1]]
+    for j in range(n_rec):
+        state[j] = buf[code[rp + j]]
 
 
 @njit(cache=True, error_model="numpy")
-def _sequences(k, pair_genome, pair_offset, weights, xs, outs):  # pragma: no cover - compiled
-    """Pair b (genome ``pair_genome[b]``, weights ``weights[pair_offset[b]:]``) over the
-    time steps ``xs[:, b]`` from a fresh state; outputs into ``outs[:, b]``."""
-    values = np.empty(k.max_neurons)
-    state = np.empty(k.max_recurrent)
-    for b in range(len(pair_genome)):
-        g = pair_genome[b]
-        w = weights[pair_offset[b] : pair_offset[b] + k.genes[g]]
+def _sequences(code, genes, pairs, offsets, weights, xs, outs, n_buf, n_rec):  # pragma: no cover
+    """Pair b (genome ``pairs[b]``, weights ``weights[offsets[b]:]``) over the time steps
+    ``xs[:, b]`` from a fresh state; outputs into ``outs[:, b]``."""
+    buf = np.empty(n_buf)
+    state = np.empty(n_rec)
+    for b in range(len(pairs)):
+        g = pairs[b]
+        w = weights[offsets[b] : offsets[b] + genes[g]]
         state[:] = 0.0
         for t in range(xs.shape[0]):
-            forward(k, g, w, xs[t, b], state, values, outs[t, b])
+            forward(code, g, w, xs[t, b], state, buf, outs[t, b])
 
 
 # -- helpers -----------------------------------------------------------------------------
@@ -372,7 +397,10 @@ def run_sequences(
         x = np.broadcast_to(x[:, None, :], (x.shape[0], len(pair_genome), x.shape[1]))
     x = np.ascontiguousarray(x)
     outs = np.zeros((x.shape[0], len(pair_genome), packed.max_outputs))
-    _sequences(packed, pair_genome, pair_offset, flat, x, outs)
+    _sequences(
+        packed.code, packed.genes, pair_genome, pair_offset, flat, x, outs,
+        packed.max_buffer, packed.max_recurrent,
+    )  # fmt: skip
     return outs
 
 

@@ -10,17 +10,19 @@ task's own result file is figure 9(c), the waveforms of the best controller's tr
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ...evaluation.backends import DEFAULT_BACKEND, check_backend
 from ...fileio import atomic_path
 from ...model import Genome
 from ..base import Evaluation, Task
 from .optimum import optimal_velocity
 from .physics import DEFAULT_PARAMS, INPUTS, CrawlerError, CrawlerParams
-from .trial import run_population, run_trial
+from .trial import run_batch, run_population, run_trial
 
 __all__ = ["OPTIONS", "CrawlerTask"]
 
@@ -36,6 +38,10 @@ class CrawlerTask(Task):
     (contract, "Interactions and learned"); ``v_star`` is :func:`optimal_velocity` and
     ``target`` the fitness to reach.  Deterministic: ``seed`` is ignored.  Linear neurons,
     the default weight scale (2) and every weight evolved: the protocol's defaults.
+
+    ``backend``: ``"compiled"`` (default; :meth:`evaluate_many` then runs every structure's
+    trials in one compiled call) or ``"numpy"``.  It is no option of the task: a run's
+    files do not record it, and both give the same bits for the crawler's linear networks.
     """
 
     name = "crawler"
@@ -44,7 +50,13 @@ class CrawlerTask(Task):
     params: CrawlerParams
     fitness_unit = "average velocity, cm per step"
 
-    def __init__(self, params: CrawlerParams = DEFAULT_PARAMS, target_fraction: float = 0.8):
+    def __init__(
+        self,
+        params: CrawlerParams = DEFAULT_PARAMS,
+        target_fraction: float = 0.8,
+        backend: str = DEFAULT_BACKEND,
+    ):
+        self.backend = check_backend(backend, "CrawlerTask")
         if not isinstance(params, CrawlerParams):
             raise TypeError(f"CrawlerTask: expected CrawlerParams but got params={params!r}")
         if (
@@ -83,8 +95,26 @@ class CrawlerTask(Task):
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
         """One trial per row of ``weights`` (P, len(genome)); solved where the fitness
         reaches :attr:`target`."""
-        fitness = np.asarray(run_population(genome, weights, self.params))
+        fitness = np.asarray(run_population(genome, weights, self.params, backend=self.backend))
         return Evaluation(fitness, fitness >= self.target)
+
+    def evaluate_many(
+        self, genomes: Sequence[Genome], weights_list: Sequence[np.ndarray], seeds: Sequence[int]
+    ) -> list[Evaluation]:
+        """:meth:`evaluate` of each genome with its weights; on the compiled backend all
+        the trials in one compiled call."""
+        if self.backend != "compiled":
+            return super().evaluate_many(genomes, weights_list, seeds)
+        if not len(genomes) == len(weights_list) == len(seeds):
+            return super().evaluate_many(genomes, weights_list, seeds)  # its error
+        fitness = np.asarray(run_batch(genomes, weights_list, self.params))
+        out = []
+        start = 0
+        for w in weights_list:
+            f = fitness[start : start + len(w)]
+            start += len(w)
+            out.append(Evaluation(f, f >= self.target))
+        return out
 
     def artifacts(self, best: Genome, out: str | Path) -> list[str]:
         """Figure 9(c) for the best controller: ``waveforms.png``, the joint angles and the
@@ -93,5 +123,6 @@ class CrawlerTask(Task):
 
         name = "waveforms.png"
         with atomic_path(Path(out) / name) as tmp:
-            plot_waveforms(run_trial(best, self.params), tmp, title="Best controller")
+            trial = run_trial(best, self.params, backend=self.backend)
+            plot_waveforms(trial, tmp, title="Best controller")
         return [name]
