@@ -1,4 +1,4 @@
-"""The interpreter benchmark runs end to end (slow: it times real work)."""
+"""The evaluation benchmark (bench/interpret.py) runs end to end (slow: it times real work)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The interpreter on hand-computed cases: figure 5, each gene kind, each activation, errors."""
+"""The evaluation on hand-computed cases: figure 5, each gene kind, each activation, errors."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Property tests: every fast path of the interpreter agrees with the reference evaluator."""
+"""Property tests: every fast path of the evaluation agrees with the reference evaluator."""
 
 from __future__ import annotations
 
@@ -45,6 +45,25 @@ def test_batched_rows_agree_with_one_by_one(case, rows, data):
         alone = Network(g).run(batch[:, b, :])
         np.testing.assert_allclose(out[:, b, :], alone, **TOL)
         np.testing.assert_allclose(out[:, b, :], evaluate_reference(g, batch[:, b, :]), **TOL)
+
+
+@given(
+    genome_and_inputs(genomes(max_neurons=8, max_depth=4, max_arity=4, activations=False)),
+    st.integers(2, 5),
+    st.data(),
+)
+def test_a_batch_gives_each_row_the_bits_of_the_row_alone(case, rows, data):
+    # Linear networks use no libm function: sums and products only, so the left-to-right
+    # sums of every path (reference, one-row code, batch) must agree to the last bit.
+    g, _ = case
+    batch = np.stack(
+        [data.draw(input_sequences(g, min_steps=3, max_steps=3, bound=1e6)) for _ in range(rows)],
+        axis=1,
+    )
+    out = Network(g).run(batch)
+    for b in range(rows):
+        assert out[:, b, :].tolist() == Network(g).run(batch[:, b, :]).tolist()
+        assert out[:, b, :].tolist() == evaluate_reference(g, batch[:, b, :]).tolist()
 
 
 @given(genome_and_inputs(), st.integers(1, 4), st.data())
