@@ -56,7 +56,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import EantError
-from ..model import Bias, ForwardJumper, Genome, Input, Neuron
+from ..model import ACTIVATIONS, Bias, ForwardJumper, Genome, Input, Neuron
 from ..validate import validate
 
 __all__ = [
@@ -80,7 +80,7 @@ __all__ = [
 INPUT, BIAS, VALUE, RECURRENT = 0, 1, 2, 3
 
 #: Activation codes of the kernel, in the order of :data:`eantlang.model.ACTIVATIONS`.
-ACTIVATION_CODES: dict[str, int] = {"linear": 0, "sigmoid": 1, "tanh": 2, "relu": 3, "gauss": 4}
+ACTIVATION_CODES: dict[str, int] = {name: k for k, name in enumerate(ACTIVATIONS)}
 
 _INT = np.int64
 
