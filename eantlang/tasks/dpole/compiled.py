@@ -35,24 +35,35 @@ __all__ = ["record", "run_pairs"]
 
 @njit(cache=True, error_model="numpy")
 def _episodes(
-    k, pair_genome, pair_offset, weights, sigmoid, starts, velocities, steps, balanced, sums
+    code,
+    genes,
+    sizes,
+    pair_genome,
+    pair_offset,
+    weights,
+    sigmoid,
+    starts,
+    velocities,
+    steps,
+    balanced,
+    sums,
 ):  # pragma: no cover - compiled
-    values = np.empty(max(k.max_neurons, 1))
-    state = np.empty(max(k.max_recurrent, 1))
-    out = np.empty(max(k.max_outputs, 1))
+    values = np.empty(max(sizes[0], 1))
+    state = np.empty(max(sizes[1], 1))
+    out = np.empty(max(sizes[2], 1))
     obs = np.empty(6 if velocities else 3)
     s = np.empty(6)
     ring = np.empty(WINDOW)
     for b in range(len(pair_genome)):
         g = pair_genome[b]
-        w = weights[pair_offset[b] : pair_offset[b] + k.genes[g]]
+        w = weights[pair_offset[b] : pair_offset[b] + genes[g]]
         state[:] = 0.0
         for i in range(6):
             s[i] = starts[b, i]
         t_bal = 0
         for t in range(steps):
             observe(s, velocities, obs)
-            forward(k, g, w, obs, state, values, out)
+            forward(code, g, w, obs, state, values, out)
             advance(s, force(out[0], sigmoid[g]))
             if failed(s):
                 break
@@ -64,6 +75,11 @@ def _episodes(
             for i in range(t_bal - WINDOW + 1, t_bal + 1):
                 total += ring[i % WINDOW]
         sums[b] = total
+
+
+def _sizes(packed) -> np.ndarray:
+    """The kernel's buffer, recurrent state and output sizes for ``packed``."""
+    return np.array([packed.max_buffer, packed.max_recurrent, packed.max_outputs])
 
 
 def run_pairs(
@@ -94,7 +110,9 @@ def run_pairs(
     balanced = np.zeros(n, dtype=np.int64)
     sums = np.zeros(n)
     _episodes(
-        packed,
+        packed.code,
+        packed.genes,
+        _sizes(packed),
         pair_genome,
         pair_offset,
         flat,
@@ -109,16 +127,16 @@ def run_pairs(
 
 
 @njit(cache=True, error_model="numpy")
-def _recorded(k, weights, sigmoid, start, velocities, steps, states):  # pragma: no cover
-    values = np.empty(max(k.max_neurons, 1))
-    state = np.zeros(max(k.max_recurrent, 1))
-    out = np.empty(max(k.max_outputs, 1))
+def _recorded(code, sizes, weights, sigmoid, start, velocities, steps, states):  # pragma: no cover
+    values = np.empty(max(sizes[0], 1))
+    state = np.zeros(max(sizes[1], 1))
+    out = np.empty(max(sizes[2], 1))
     obs = np.empty(6 if velocities else 3)
     s = start.copy()
     states[0] = s
     for t in range(steps):
         observe(s, velocities, obs)
-        forward(k, 0, weights, obs, state, values, out)
+        forward(code, 0, weights, obs, state, values, out)
         advance(s, force(out[0], sigmoid))
         states[t + 1] = s
         if failed(s):
@@ -136,7 +154,8 @@ def record(genome: Genome, start: np.ndarray, *, velocities: bool, steps: int) -
     packed = pack([genome], names)
     states = np.empty((steps + 1, 6))
     n = _recorded(
-        packed,
+        packed.code,
+        _sizes(packed),
         np.ascontiguousarray(genome.weights),
         sigmoid,
         np.ascontiguousarray(start, dtype=np.float64),
