@@ -24,7 +24,16 @@ from pathlib import Path
 
 from ..errors import EantError
 from ..printer import dumps
-from ._common import OK, USAGE, CliError, integer, nonnegative_int, positive_int, read_genome
+from ._common import (
+    OK,
+    USAGE,
+    CliError,
+    add_backend_option,
+    integer,
+    nonnegative_int,
+    positive_int,
+    read_genome,
+)
 from ._options import add_crawler_options, crawler_params, number
 
 _DEFAULT_BUDGET = 10_000
@@ -75,6 +84,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="replace the run in DIR if it is finished (an unfinished run is never replaced)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_backend_option(p)
     p.add_argument(
         "--from",
         dest="from_file",
@@ -294,6 +304,28 @@ def _dump_resume(args: argparse.Namespace) -> int:
     return OK
 
 
+def _recorded_task(settings: dict):
+    """The task recorded in a run directory's settings (None when it cannot be rebuilt:
+    then :func:`~eantlang.evolution.resume` reports why)."""
+    from ..errors import ConfigurationError
+    from ..tasks.registry import make_task
+
+    try:
+        return make_task(settings["task"], **settings["task_options"])
+    except ConfigurationError:
+        raise
+    except (EantError, KeyError, TypeError):
+        return None
+
+
+def _with_backend(task, backend: str):
+    """The task evaluating on ``backend``, for tasks that have more than one (the choice of
+    backend is no setting of the run: it is recorded nowhere)."""
+    if task is not None and hasattr(task, "backend"):
+        task.backend = backend
+    return task
+
+
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
@@ -308,6 +340,7 @@ def run(args: argparse.Namespace) -> int:
         from ..evolution.checkpoint import read_checkpoint, read_settings
 
         settings = read_settings(out)
+        task = _with_backend(_recorded_task(settings), args.backend)
         label, budget = settings["task"], int(settings["config"].get("budget", 0) or 1)
         done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
         start = 0 if done is None else done["interactions"]
@@ -317,7 +350,7 @@ def run(args: argparse.Namespace) -> int:
         from ..tasks.registry import make_task
 
         spec = _spec(args)
-        task = make_task(spec.task, **spec.task_options)
+        task = _with_backend(make_task(spec.task, **spec.task_options), args.backend)
         seed = 0 if spec.seed is None else spec.seed
         workers = 1 if spec.workers is None else spec.workers
         try:
@@ -357,7 +390,7 @@ def run(args: argparse.Namespace) -> int:
             quiet = args.quiet or finished
             with progress_bar(budget, label=label, quiet=quiet, start=start) as update:
                 if args.resume is not None:
-                    result = resume(out, executor=executor, callback=update)
+                    result = resume(out, task=task, executor=executor, callback=update)
                 else:
                     result = evolve(
                         task,

@@ -23,10 +23,6 @@ PAGE = ROOT / "docs" / "architecture.md"
 KNOWN: list[tuple[str, str]] = [
     ("eantlang.evolution.engine", "eantlang"),  # __version__ from the facade
     ("eantlang.evolution.results", "eantlang.evolution.engine"),  # engine <-> results
-    # the model's str() and SVG: removed by the rendering hook (next commit)
-    ("eantlang.model", "eantlang.printer"),
-    ("eantlang.model", "eantlang.validate"),
-    ("eantlang.model", "eantlang.draw"),
 ]
 
 
@@ -92,7 +88,11 @@ def imports() -> set[tuple[str, str]]:
 
 
 def layer_of(module: str, table: dict[str, int]) -> int | None:
-    prefixes = [p for p in table if module == p or module.startswith(p + ".")]
+    """The layer of the longest prefix of ``module`` in the table; the facade ``eantlang``
+    stands for itself only."""
+    prefixes = [
+        p for p in table if module == p or (p != "eantlang" and module.startswith(p + "."))
+    ]
     return table[max(prefixes, key=len)] if prefixes else None
 
 
