@@ -1,17 +1,32 @@
 """Benchmark of the EANT engine: trials to learn the crawler and XOR over many seeded runs.
 
-    .venv/bin/python bench/evolve.py                      # 50 runs each, crawler and XOR, es
-    .venv/bin/python bench/evolve.py --strategy both      # es and cmaes side by side
-    .venv/bin/python bench/evolve.py --task crawler --runs 20 --set lam=12 --set p_m=0.1
+    .venv/bin/python bench/evolve.py --seeds 0-49                 # crawler and XOR, es
+    .venv/bin/python bench/evolve.py --seeds 500-549 --strategy both
+    .venv/bin/python bench/evolve.py --seeds 1000-1019 --task crawler --set p_m=0.1
+    .venv/bin/python bench/evolve.py --seeds 1000-1049 --preset thesis
+    .venv/bin/python bench/evolve.py --seeds 1000-1049 --task crawler --ablation
 
 Prints, per task and strategy: runs solved, mean / median / p90 / max trials to learn
 (interactions until the target, or the whole budget for an unsolved run), mean size of the
 best network (genes) and its mean number of hidden neurons (the thesis: 1.52 for XOR), wall
-time — and the ratio of the mean to the published figures (seed paper:
-EANT 3,520 and GA-IS 10,000 crawler interactions; thesis §5.4.1: EANT 1,234 and NEAT 4,755
-XOR evaluations).  Runs are spread over ``--workers`` processes, one run per job; each
-run is seeded ``--first-seed + i``, so the figures are reproducible.  Tune on other seeds
-(``--first-seed 1000``) than those you report (the default 0..runs-1).
+time, the ratio of the mean to the published figures (seed paper: EANT 3,520 and GA-IS
+10,000 crawler interactions; thesis §5.4.1: EANT 1,234 and NEAT 4,755 XOR evaluations) —
+and issue 15's targets with pass or fail (:data:`TARGETS`: crawler ES mean ≤ 600, p90 ≤
+1,200, max ≤ 3,520, every run solved; crawler CMA-ES mean ≤ 800; XOR ES mean ≤ 800, every
+run solved).
+
+``--seeds A-B`` (or ``--first-seed`` and ``--runs``) gives the seeds; each run is seeded
+with its seed, so the figures are reproducible.  Tune on seeds >= 1000 only; report on
+0–49 and, separately, on 500–549.  ``--preset NAME`` starts from
+:data:`eantlang.evolution.config.PRESETS` (``thesis``: the thesis' algorithm as written),
+``--set FIELD=VALUE`` (a JSON value) changes a field over it.
+
+``--ablation``: the configuration (``--preset``/``--set``, by default the default) and,
+one row each, that configuration with one of its departures from the thesis undone — every
+field where it differs from the ``thesis`` preset, set to the thesis' value (fields the
+strategy does not read are left out) — and the thesis preset itself; the last column is the
+change of the mean against the first row.  Runs are spread over ``--workers`` processes,
+one run per job.
 """
 
 from __future__ import annotations
@@ -28,6 +43,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from eantlang.evolution import EvolutionConfig, evolve
+from eantlang.evolution.config import PRESETS
 from eantlang.model import Neuron
 from eantlang.tasks.registry import make_task
 
@@ -36,12 +52,45 @@ PUBLISHED = {
     "xor": (("EANT (thesis)", 1234), ("NEAT", 4755)),
 }
 
+#: Issue 15's targets, per (task, strategy): figure -> the most it may be ("solved": the
+#: fraction of runs solved it must reach).
+TARGETS: dict[tuple[str, str], dict[str, float]] = {
+    ("crawler", "es"): {"mean": 600, "p90": 1200, "max": 3520, "solved": 1.0},
+    ("crawler", "cmaes"): {"mean": 800},
+    ("xor", "es"): {"mean": 800, "solved": 1.0},
+}
+
+#: Fields that only one strategy reads (an ablation row changing them is left out for the
+#: other).
+ONLY = {
+    "cmaes_runs": "cmaes",
+    "cmaes_popsize": "cmaes",
+    "cmaes_sigma0": "cmaes",
+    "mu": "es",
+    "lam": "es",
+    "recombination": "es",
+    "sigma0": "es",
+    "eps0": "es",
+}
+
 
 def _parse_value(text: str):
     try:
         return json.loads(text)
     except json.JSONDecodeError:
         return text
+
+
+def _seed_range(text: str) -> list[int]:
+    first, sep, last = text.partition("-")
+    try:
+        a = int(first)
+        b = int(last) if sep else a
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seeds A-B but got {text!r}") from None
+    if a < 0 or b < a:
+        raise argparse.ArgumentTypeError(f"expected seeds A-B with 0 <= A <= B but got {text!r}")
+    return list(range(a, b + 1))
 
 
 def one_run(
@@ -71,19 +120,69 @@ def bench(task_name, config, seeds, workers):
     return solved, trials, sizes, hidden, wall
 
 
+def figures(solved: np.ndarray, trials: np.ndarray) -> dict[str, float]:
+    """The issue's figures of a set of runs."""
+    return {
+        "solved": float(solved.mean()),
+        "mean": float(trials.mean()),
+        "median": float(np.median(trials)),
+        "p90": float(np.quantile(trials, 0.9)),
+        "max": float(trials.max()),
+    }
+
+
+def verdict(task_name: str, strategy: str, fig: dict[str, float]) -> str:
+    """The targets of (task, strategy) with pass or fail, e.g. ``mean<=600 PASS``."""
+    parts = []
+    for name, bound in TARGETS.get((task_name, strategy), {}).items():
+        if name == "solved":
+            ok = fig[name] >= bound
+            parts.append(f"solved {'all' if bound == 1 else f'>={bound:.0%}'} "
+                         f"{'PASS' if ok else 'FAIL'}")
+        else:
+            ok = fig[name] <= bound
+            parts.append(f"{name}<={bound:,.0f} {'PASS' if ok else 'FAIL'}")
+    return ", ".join(parts) if parts else "no targets"
+
+
+def departures(config: EvolutionConfig, strategy: str) -> list[tuple[str, object, object]]:
+    """Fields where ``config`` differs from the thesis preset and the strategy reads them:
+    (field, config's value, the thesis' value)."""
+    thesis = EvolutionConfig.preset("thesis", strategy=strategy).to_dict()
+    ours = config.to_dict()
+    return [
+        (k, ours[k], thesis[k])
+        for k in PRESETS["thesis"]
+        if ours[k] != thesis[k] and ONLY.get(k, strategy) == strategy
+    ]
+
+
+def _label(value) -> str:
+    if isinstance(value, (dict, tuple, list)):
+        return "thesis"  # operation_weights: the thesis' three operations
+    return json.dumps(value) if not isinstance(value, str) else value
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", choices=("crawler", "xor", "both"), default="both")
     p.add_argument("--strategy", choices=("es", "cmaes", "both"), default="es")
-    p.add_argument("--runs", type=int, default=50)
-    p.add_argument("--first-seed", type=int, default=0)
+    p.add_argument("--seeds", type=_seed_range, metavar="A-B", help="the seeds A..B")
+    p.add_argument("--runs", type=int, default=50, help="without --seeds: this many seeds")
+    p.add_argument("--first-seed", type=int, default=0, help="without --seeds: the first")
     p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    p.add_argument("--preset", choices=tuple(PRESETS), default="default")
     p.add_argument(
         "--set",
         action="append",
         default=[],
         metavar="FIELD=VALUE",
         help="override an EvolutionConfig field (JSON value)",
+    )
+    p.add_argument(
+        "--ablation",
+        action="store_true",
+        help="also the configuration with each departure from the thesis undone, one a row",
     )
     p.add_argument("--quiet-runs", action="store_true", help="do not list unsolved seeds")
     args = p.parse_args(argv)
@@ -93,28 +192,49 @@ def main(argv=None) -> int:
         overrides[key] = _parse_value(value)
     tasks = ("crawler", "xor") if args.task == "both" else (args.task,)
     strategies = ("es", "cmaes") if args.strategy == "both" else (args.strategy,)
-    seeds = list(range(args.first_seed, args.first_seed + args.runs))
-    print(f"seeds {seeds[0]}..{seeds[-1]}, {args.workers} worker(s), overrides {overrides}")
-    header = (
-        f"{'task':8} {'strategy':8} {'solved':>7} {'mean':>7} {'median':>7} {'p90':>7} "
-        f"{'max':>7} {'size':>5} {'hidden':>6} {'wall s':>7}  ratios of the mean"
+    seeds = args.seeds or list(range(args.first_seed, args.first_seed + args.runs))
+    print(
+        f"seeds {seeds[0]}..{seeds[-1]} ({len(seeds)} runs), {args.workers} worker(s), "
+        f"preset {args.preset}, overrides {overrides}"
     )
-    print(header)
+    header = (
+        f"{'task':8} {'strategy':8} {'config':34} {'solved':>7} {'mean':>7} {'median':>7} "
+        f"{'p90':>7} {'max':>7} {'size':>5} {'hidden':>6} {'wall s':>7}  "
+    )
+    print(header + ("Δmean" if args.ablation else "targets; ratios of the mean"))
     for task_name in tasks:
         for strategy in strategies:
-            config = EvolutionConfig(strategy=strategy, **overrides)
-            solved, trials, sizes, hidden, wall = bench(task_name, config, seeds, args.workers)
-            mean = trials.mean()
-            ratios = ", ".join(f"{mean / v:.2f}× {k} ({v})" for k, v in PUBLISHED[task_name])
-            print(
-                f"{task_name:8} {strategy:8} {solved.sum():>3}/{len(solved):<3} {mean:7.0f} "
-                f"{np.median(trials):7.0f} {np.quantile(trials, 0.9):7.0f} {trials.max():7.0f} "
-                f"{sizes.mean():5.1f} {hidden.mean():6.2f} {wall:7.1f}  {ratios}",
-                flush=True,
-            )
-            if not args.quiet_runs and not solved.all():
-                bad = [s for s, ok in zip(seeds, solved, strict=True) if not ok]
-                print(f"  unsolved seeds: {bad}")
+            base = EvolutionConfig.preset(args.preset, **{"strategy": strategy, **overrides})
+            rows = [(args.preset if not overrides else "given", base)]
+            if args.ablation:
+                for name, _, theirs in departures(base, strategy):
+                    rows.append((f"{name}={_label(theirs)}", base.replace(**{name: theirs})))
+                rows.append(("thesis", EvolutionConfig.preset("thesis", strategy=strategy)))
+            first_mean = None
+            for label, config in rows:
+                solved, trials, sizes, hidden, wall = bench(task_name, config, seeds, args.workers)
+                fig = figures(solved, trials)
+                line = (
+                    f"{task_name:8} {strategy:8} {label[:34]:34} "
+                    f"{solved.sum():>3}/{len(solved):<3} {fig['mean']:7.0f} "
+                    f"{fig['median']:7.0f} {fig['p90']:7.0f} {fig['max']:7.0f} "
+                    f"{sizes.mean():5.1f} {hidden.mean():6.2f} {wall:7.1f}  "
+                )
+                if args.ablation:
+                    if first_mean is None:
+                        first_mean = fig["mean"]
+                        line += f"(base) {verdict(task_name, strategy, fig)}"
+                    else:
+                        line += f"{fig['mean'] - first_mean:+.0f}"
+                else:
+                    ratios = ", ".join(
+                        f"{fig['mean'] / v:.2f}× {k} ({v})" for k, v in PUBLISHED[task_name]
+                    )
+                    line += f"{verdict(task_name, strategy, fig)}; {ratios}"
+                print(line, flush=True)
+                if not args.quiet_runs and not solved.all():
+                    bad = [s for s, ok in zip(seeds, solved, strict=True) if not ok]
+                    print(f"  unsolved seeds: {bad}")
     return 0
 
 

@@ -20,9 +20,18 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..errors import EantError
+from ..operators import OperatorError
+from ..operators.structural import THESIS_WEIGHTS, check_weights
 from ..tasks.base import DEFAULT_WEIGHT_SCALE
 
-__all__ = ["DEFAULT_WEIGHT_SCALE", "STRATEGIES", "ConfigError", "EvolutionConfig", "weight_scale"]
+__all__ = [
+    "DEFAULT_WEIGHT_SCALE",
+    "PRESETS",
+    "STRATEGIES",
+    "ConfigError",
+    "EvolutionConfig",
+    "weight_scale",
+]
 
 if TYPE_CHECKING:
     from ..tasks.base import Task
@@ -83,7 +92,31 @@ class EvolutionConfig:
       structures first, as long as the population stays within ``max_structures``).
     - ``max_structures``: the cap on the number of structures exploited per generation.
     - ``protection_age``: structures younger than this many exploration generations survive
-      selection regardless of their fitness (M).
+      selection regardless of their fitness (M): the non-protected structures are cut to
+      make room, never a protected one (:func:`eantlang.evolution.selection.survivors`).
+    - ``operation_weights``: the structural operations' weights (a mapping of the names of
+      :data:`eantlang.operators.OPERATIONS`, or ``"add-connection"`` for a forward or a
+      recurrent jumper, to weights >= 0; stored as a tuple of pairs); a chosen neuron gets
+      an operation that applies to it with probability proportional to its weight.  None
+      (default): the five operations, uniformly among those that apply (add-connection then
+      has 2/5); :data:`eantlang.operators.THESIS_WEIGHTS` is the thesis' three at 1/3.
+    - ``force_mutation``: when no neuron was chosen (probability ``(1 - p_m)^neurons``),
+      apply one mutation anyway (default True).  False is the thesis: such a child is a copy
+      of its parent's structure and weights — still a new structure of the population, with
+      its own id, age and exploitation phase (a second search from its parent's weights).
+    - ``restart_fraction``: the fraction of offspring whose weights, all but the output
+      neurons' own, are redrawn ``N(0, initial_weight_scale²)`` — a fresh basin for an old
+      structure (default 0: offspring keep their parent's weights).
+    - ``hidden_activation``: the activation of the neurons that add-subnetwork adds (one of
+      :data:`eantlang.model.ACTIVATIONS`); None (default): the genome's default activation
+      (the task's: linear for the crawler, sigmoid for XOR).
+
+    Several CMA-ES runs per structure (EANT2):
+
+    - ``cmaes_runs``: CMA-ES instances per structure and exploitation phase, side by side:
+      the first from the structure's weights, the others from them plus ``N(0,
+      cmaes_sigma0²)`` noise; every generation asks each for its population (the trials in
+      run order) and the structure keeps the best weights of all.  Default 1.
     """
 
     budget: int = 10_000
@@ -106,6 +139,11 @@ class EvolutionConfig:
     offspring: int = 1
     max_structures: int = 6
     protection_age: int = 1
+    operation_weights: Any = None
+    force_mutation: bool = True
+    restart_fraction: float = 0.0
+    hidden_activation: str | None = None
+    cmaes_runs: int = 1
 
     def __post_init__(self) -> None:
         _int(self, "budget", 1)
@@ -142,12 +180,37 @@ class EvolutionConfig:
                 f"EvolutionConfig: expected bool but got initial_bias={self.initial_bias!r}"
             )
         _positive(self, "initial_weight_scale", none=True)
-        _positive(self, "subnetwork_weight_scale")
+        _positive(self, "subnetwork_weight_scale", zero=True)
         _probability(self, "p_m")
         _probability(self, "p_crossover")
         _int(self, "offspring", 1)
         _int(self, "max_structures", 1)
         _int(self, "protection_age", 0)
+        _operation_weights(self)
+        if type(self.force_mutation) is not bool:
+            raise ConfigError(
+                f"EvolutionConfig: expected bool but got force_mutation={self.force_mutation!r}"
+            )
+        _probability(self, "restart_fraction")
+        if self.hidden_activation is not None:
+            from ..model import ACTIVATIONS
+
+            if self.hidden_activation not in ACTIVATIONS:
+                raise ConfigError(
+                    f"EvolutionConfig: expected hidden_activation in {ACTIVATIONS} or None "
+                    f"but got hidden_activation={self.hidden_activation!r}"
+                )
+        _int(self, "cmaes_runs", 1)
+
+    @classmethod
+    def preset(cls, name: str, **changes: Any) -> EvolutionConfig:
+        """The configuration of the preset ``name`` of :data:`PRESETS` (``"default"``,
+        ``"thesis"``), with ``changes`` over it."""
+        if name not in PRESETS:
+            raise ConfigError(
+                f"EvolutionConfig: unknown preset {name!r}; expected one of {tuple(PRESETS)}"
+            )
+        return cls(**{**PRESETS[name], **changes})
 
     def for_task(self, task: Task) -> EvolutionConfig:
         """This configuration with the task's choices filled in for the fields left None
@@ -170,8 +233,16 @@ class EvolutionConfig:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        """The parameters as a JSON-able dict (field order kept)."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        """The parameters as a JSON-able dict (field order kept; ``operation_weights`` as a
+        dict)."""
+        data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if data["operation_weights"] is not None:
+            data["operation_weights"] = dict(data["operation_weights"])
+        return data
+
+    def operation_weights_dict(self) -> dict[str, float] | None:
+        """``operation_weights`` as a dict (None: the uniform choice)."""
+        return None if self.operation_weights is None else dict(self.operation_weights)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> EvolutionConfig:
@@ -221,13 +292,65 @@ def _int(cfg: EvolutionConfig, name: str, low: int) -> None:
         raise ConfigError(f"EvolutionConfig: expected an int >= {low} but got {name}={value!r}")
 
 
-def _positive(cfg: EvolutionConfig, name: str, *, none: bool = False) -> None:
+def _positive(cfg: EvolutionConfig, name: str, *, none: bool = False, zero: bool = False) -> None:
     value = getattr(cfg, name)
     if none and value is None:
         return
     ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if not ok or not math.isfinite(value) or value <= 0:
-        raise ConfigError(f"EvolutionConfig: expected a finite number > 0 but got {name}={value!r}")
+    if not ok or not math.isfinite(value) or value < 0 or (value == 0 and not zero):
+        raise ConfigError(
+            f"EvolutionConfig: expected a finite number {'>=' if zero else '>'} 0 but got "
+            f"{name}={value!r}"
+        )
+
+
+def _operation_weights(cfg: EvolutionConfig) -> None:
+    """Check ``operation_weights`` and store it as a tuple of (name, weight) pairs (so that
+    the configuration stays hashable and compares equal however it was given)."""
+    value = cfg.operation_weights
+    if value is None:
+        return
+
+    if isinstance(value, (tuple, list)) and all(
+        isinstance(p, (tuple, list)) and len(p) == 2 for p in value
+    ):
+        pairs = [tuple(p) for p in value]
+        if len({k for k, _ in pairs}) != len(pairs):
+            raise ConfigError(
+                f"EvolutionConfig: a name repeats in operation_weights={value!r}"
+            )
+        value = dict(pairs)
+    try:
+        check_weights("EvolutionConfig", value)
+    except OperatorError as exc:
+        raise ConfigError(str(exc).replace("weights=", "operation_weights=")) from None
+    normalised = tuple((str(k), float(w)) for k, w in value.items())
+    object.__setattr__(cfg, "operation_weights", normalised)
+
+
+#: Named configurations (:meth:`EvolutionConfig.preset`, ``eant evolve --preset``,
+#: ``bench/evolve.py --preset``): each a dict of fields over the defaults.
+#:
+#: ``"thesis"`` is Kassahun's algorithm as written (thesis §5.3.3–5.3.6; EANT2 for
+#: CMA-ES): the three structural operations at 1/3 each, ``p_m = 0.1`` (the thesis:
+#: "usually 0.05–0.1"; its upper end), no forced mutation, everything new starting at
+#: weight 0 (new jumpers already do; a new sub-network's input weights too), three CMA-ES
+#: runs per structure (EANT2's several runs; only used with ``strategy="cmaes"``), CMA-ES'
+#: own population ``4 + ⌊3 ln n⌋`` (the default).  The thesis gives no µ, λ, N or M: those,
+#: and every other field, keep the defaults.
+PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "thesis": {
+        "operation_weights": dict(THESIS_WEIGHTS),
+        "p_m": 0.1,
+        "force_mutation": False,
+        "subnetwork_weight_scale": 0.0,
+        "restart_fraction": 0.0,
+        "hidden_activation": None,
+        "cmaes_popsize": None,
+        "cmaes_runs": 3,
+    },
+}
 
 
 def _probability(cfg: EvolutionConfig, name: str) -> None:

@@ -28,8 +28,10 @@ from .parametric import (
 )
 from .structural import (
     INIT_SCALE,
+    OPERATION_GROUPS,
     OPERATION_TABLE,
     OPERATIONS,
+    THESIS_WEIGHTS,
     Operation,
     applicable_operations,
     apply_operation,
@@ -39,7 +41,9 @@ from .structural import (
 __all__ = [
     "INIT_SCALE",
     "OPERATIONS",
+    "OPERATION_GROUPS",
     "OPERATION_TABLE",
+    "THESIS_WEIGHTS",
     "IdSource",
     "LineageError",
     "Operation",

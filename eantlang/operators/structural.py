@@ -1,7 +1,9 @@
 """Structural mutation of linear genomes (thesis §5.3.4; seed paper section 2, figure 6).
 
 Each neuron is chosen with probability ``p_m``; a chosen neuron gets one of the operations
-of :data:`OPERATIONS`, with equal probability among those that can apply to it:
+of :data:`OPERATIONS`, with equal probability among those that can apply to it (or, given
+``weights``, with probability proportional to its weight among those that apply; see
+:func:`mutate_structure`):
 
 ``add-subnetwork``
     a new neuron with a fresh id, reading a random half of the genome's inputs with random
@@ -34,28 +36,34 @@ its own neuron), so a call costs time linear in the genome's length.
 from __future__ import annotations
 
 from bisect import bisect_right
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
-from ..model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
+from ..model import ACTIVATIONS, Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
 from ..validate import validate
 from .errors import OperatorError, StructureError
 from .ids import IdSource
 
 __all__ = [
     "OPERATIONS",
+    "OPERATION_GROUPS",
     "OPERATION_TABLE",
+    "THESIS_WEIGHTS",
     "Operation",
     "applicable_operations",
     "apply_operation",
+    "check_weights",
     "mutate_structure",
 ]
 
 #: Default standard deviation of the input weights of a new sub-network (small; the engine
 #: passes its own, :attr:`eantlang.evolution.EvolutionConfig.subnetwork_weight_scale`).
 INIT_SCALE = 0.1
+
+_T = TypeVar("_T")
 
 
 @dataclass(slots=True)
@@ -262,6 +270,20 @@ OPERATION_TABLE: dict[str, Operation] = {
 #: The structural mutations, by the names the CLI's ``--op`` takes.
 OPERATIONS: tuple[str, ...] = tuple(OPERATION_TABLE)
 
+#: Names that a weighted choice (``mutate_structure(weights=...)``) can give one weight for
+#: several operations: the thesis' "add connection" is a forward or a recurrent jumper.
+OPERATION_GROUPS: dict[str, tuple[str, ...]] = {
+    "add-connection": ("add-forward", "add-recurrent"),
+}
+
+#: The thesis' structural mutation (§5.3.4): add connection (a forward or recurrent jumper),
+#: add sub-network and remove connection, each with probability 1/3; no bias operation.
+THESIS_WEIGHTS: dict[str, float] = {
+    "add-connection": 1.0,
+    "add-subnetwork": 1.0,
+    "remove-connection": 1.0,
+}
+
 
 def _apply(genome: Genome, edits: dict[int, _Edit]) -> Genome:
     """The genome with every edit made, built from slices of the gene tuple in one pass."""
@@ -368,6 +390,55 @@ def apply_operation(
     return _apply(genome, {i: operation.plan(view, i, rng, ids, init_scale)})
 
 
+def check_weights(where: str, weights: object) -> list[tuple[float, tuple[Operation, ...]]]:
+    """The entries of a weighted choice of operations (``mutate_structure(weights=...)``):
+    (weight, its operations) for each weight > 0; :class:`OperatorError` (its message
+    starting with ``where``) for a bad mapping."""
+    if not isinstance(weights, Mapping) or not weights:
+        raise OperatorError(
+            f"{where}: expected a non-empty mapping of operation names to weights but got "
+            f"weights={weights!r:.80}"
+        )
+    entries = []
+    for name, w in weights.items():
+        if name in OPERATION_GROUPS:
+            members = OPERATION_GROUPS[name]
+        elif name in OPERATION_TABLE:
+            members = (name,)
+        else:
+            raise OperatorError(
+                f"{where}: unknown operation {name!r} in weights; expected some of "
+                + ", ".join((*OPERATIONS, *OPERATION_GROUPS))
+            )
+        ok = isinstance(w, (int, float)) and not isinstance(w, bool)
+        if not ok or not 0.0 <= w < float("inf"):
+            raise OperatorError(f"{where}: expected a finite weight >= 0 but got {name}={w!r}")
+        if w > 0:
+            entries.append((float(w), tuple(OPERATION_TABLE[m] for m in members)))
+    if not entries:
+        raise OperatorError(f"{where}: every weight is 0; give some operation a weight > 0")
+    return entries
+
+
+def _draw_weighted(options: list[tuple[float, _T]], rng: np.random.Generator) -> _T:
+    """The payload of one of ``options`` (weight, payload), with probability proportional
+    to its weight."""
+    total = sum(w for w, _ in options)
+    u = rng.random() * total
+    for w, ops in options:
+        u -= w
+        if u < 0:
+            return ops
+    return options[-1][1]
+
+
+def _with_activation(edit: _Edit, activation: str) -> _Edit:
+    """A new sub-network's edit with its neuron given ``activation``."""
+    head = edit.insert[0]
+    assert type(head) is Neuron
+    return _Edit(insert=(Neuron(head.id, head.arity, head.weight, activation), *edit.insert[1:]))
+
+
 def mutate_structure(
     genome: Genome,
     rng: np.random.Generator,
@@ -378,18 +449,41 @@ def mutate_structure(
     ops: Sequence[str] = OPERATIONS,
     at_least_one: bool = True,
     init_scale: float = INIT_SCALE,
+    weights: Mapping[str, float] | None = None,
+    activation: str | None = None,
 ) -> Genome:
     """The structural mutation of EANT: a new genome (thesis §5.3.4).
 
     Each neuron of ``genome`` is chosen with probability ``p_m``; a chosen neuron gets one
     operation, drawn uniformly among those of ``ops`` (or just ``op``) that apply to it.
     When ``at_least_one`` is true and nothing changed, one applicable (neuron, operation)
-    pair is drawn uniformly and applied; :class:`StructureError` when there is none.
+    pair is drawn uniformly and applied; :class:`StructureError` when there is none.  With
+    ``at_least_one`` false a call may change nothing: the genome comes back as it was.
+
+    ``weights`` (instead of ``op``/``ops``) maps operation names — those of
+    :data:`OPERATIONS` or of :data:`OPERATION_GROUPS` — to weights >= 0: a chosen neuron
+    gets one of the entries that apply to it (a group applies when one of its operations
+    does), with probability proportional to its weight, then, for a group, one of its
+    applicable operations uniformly; :data:`THESIS_WEIGHTS` is the thesis' choice.  The
+    forced mutation then draws a (neuron, entry) pair with probability proportional to the
+    entry's weight.  ``activation`` (one of :data:`eantlang.model.ACTIVATIONS`; None: the
+    genome's default) is the activation of the neuron that ``add-subnetwork`` adds.
     """
     where = "mutate_structure"
     _check_args(where, genome, rng, ids, init_scale)
     if isinstance(p_m, bool) or not isinstance(p_m, (int, float)) or not 0.0 <= p_m <= 1.0:
         raise OperatorError(f"{where}: expected a probability in [0, 1] but got p_m={p_m!r}")
+    if activation is not None and activation not in ACTIVATIONS:
+        raise OperatorError(
+            f"{where}: unknown activation {activation!r}; expected one of "
+            + ", ".join(ACTIVATIONS)
+        )
+    if weights is not None:
+        if op is not None or tuple(ops) != OPERATIONS:
+            raise OperatorError(f"{where}: give either weights or op/ops, not both")
+        entries = check_weights(where, weights)
+        view = _View(genome)
+        return _mutate_weighted(view, rng, ids, p_m, entries, at_least_one, init_scale, activation)
     if op is not None:
         names = (_check_op(where, op),)
     else:
@@ -407,7 +501,7 @@ def mutate_structure(
         avail = [o for o in operations if o.applicable(view, i)]
         if avail:
             o = avail[int(rng.integers(len(avail)))]
-            edits[i] = o.plan(view, i, rng, ids, init_scale)
+            edits[i] = _plan(o, view, i, rng, ids, init_scale, activation)
     if not edits and at_least_one:
         pairs = [(i, o) for i in view.neurons for o in operations if o.applicable(view, i)]
         if not pairs:
@@ -418,6 +512,62 @@ def mutate_structure(
                 + why
             )
         i, o = pairs[int(rng.integers(len(pairs)))]
-        edits[i] = o.plan(view, i, rng, ids, init_scale)
+        edits[i] = _plan(o, view, i, rng, ids, init_scale, activation)
     return _apply(genome, edits)
 
+
+def _plan(
+    o: Operation,
+    view: _View,
+    i: int,
+    rng: np.random.Generator,
+    ids: IdSource,
+    init_scale: float,
+    activation: str | None,
+) -> _Edit:
+    edit = o.plan(view, i, rng, ids, init_scale)
+    if activation is not None and o.name == "add-subnetwork":
+        edit = _with_activation(edit, activation)
+    return edit
+
+
+def _mutate_weighted(
+    view: _View,
+    rng: np.random.Generator,
+    ids: IdSource,
+    p_m: float,
+    entries: list[tuple[float, tuple[Operation, ...]]],
+    at_least_one: bool,
+    init_scale: float,
+    activation: str | None,
+) -> Genome:
+    """:func:`mutate_structure` with a weighted choice of operations."""
+    genome = view.genome
+
+    def options(i: int) -> list[tuple[float, list[Operation]]]:
+        out = []
+        for w, members in entries:
+            avail = [o for o in members if o.applicable(view, i)]
+            if avail:
+                out.append((w, avail))
+        return out
+
+    def plan(i: int, avail: list[Operation]) -> _Edit:
+        o = avail[int(rng.integers(len(avail)))] if len(avail) > 1 else avail[0]
+        return _plan(o, view, i, rng, ids, init_scale, activation)
+
+    chosen = np.flatnonzero(rng.random(len(view.neurons)) < p_m)
+    edits: dict[int, _Edit] = {}
+    for r in chosen:
+        i = view.neurons[r]
+        opts = options(i)
+        if opts:
+            edits[i] = plan(i, _draw_weighted(opts, rng))
+    if not edits and at_least_one:
+        pairs = [(w, (i, avail)) for i in view.neurons for w, avail in options(i)]
+        if not pairs:
+            what = f"genome {genome.name!r}" if genome.name else "the genome"
+            raise StructureError(f"no structural mutation of the weighted choice applies in {what}")
+        i, avail = _draw_weighted(pairs, rng)
+        edits[i] = plan(i, avail)
+    return _apply(genome, edits)
