@@ -109,7 +109,9 @@ def _valid(genome: Genome, where: str) -> Genome:
 
 def _digraph(genome: Genome, view: str) -> graphviz.Digraph:
     name = genome.name or "genome"
-    dot = graphviz.Digraph(name=f"{name}_{view}", comment=f"eantlang {view} view of {name}")
+    # The comment is one "//" line: a name made in code with line breaks must not end it.
+    one_line = " ".join(str(name).split())
+    dot = graphviz.Digraph(name=f"{name}_{view}", comment=f"eantlang {view} view of {one_line}")
     dot.attr("graph", fontname=_FONT, bgcolor="white")
     dot.attr("node", fontname=_FONT, fontsize="12")
     dot.attr("edge", fontname=_FONT, fontsize="9", color=LINK_COLOR)

@@ -73,7 +73,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     from ._report import ProblemsShown, print_error
 
     try:
-        return int(args.func(args))
+        status = int(args.func(args))
+        sys.stdout.flush()  # here, not at exit: a failed write is reported as one line
+        return status
     except ProblemsShown:
         return PROBLEMS
     except CliError as exc:
@@ -93,9 +95,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:
         # The reader went away (``eant fmt big.eant | head``): not an error of eant's.
         # Point stdout at /dev/null so that flushing it at exit does not fail again.
-        with contextlib.suppress(OSError, ValueError):
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _silence_stdout()
         return OK
+    except OSError as exc:
+        # Writing failed where no command expected it: standard output on a full disk
+        # (``> /dev/full``), a vanished directory. The user's environment: exit 2.
+        _silence_stdout()
+        # Without a file name the write was to an open stream: in practice standard output.
+        where = f"{exc.filename}: " if exc.filename else "standard output: "
+        return fail(CliError(f"{prefix}: error: {where}cannot write: {exc.strerror or exc}"))
     except Exception as exc:  # the contract: one line, never a traceback
         if os.environ.get("EANT_DEBUG"):
             raise
@@ -107,6 +115,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         # eantlang's own failure, never a problem of the user's input (exit 1).
         return USAGE
+
+
+def _silence_stdout() -> None:
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
 def _prefixed(exc: CliError, prefix: str) -> CliError:

@@ -11,12 +11,11 @@ import argparse
 import os
 import re
 import sys
-import tempfile
 from collections.abc import Callable
-from pathlib import Path
 from typing import NoReturn
 
 from ..errors import EantError, GenomeSyntaxError
+from ..fileio import atomic_write  # the one atomic writer: through symlinks, umask honoured
 from ..model import Genome
 from ..parser import loads, read_text, select
 
@@ -98,13 +97,27 @@ def eant_files(paths: list[str]) -> list[str]:
     out: list[str] = []
     for p in paths:
         if p != "-" and os.path.isdir(p):
-            found = sorted(str(f) for f in Path(p).rglob("*.eant") if f.is_file())
+            found = sorted(_walk(p))
             if not found:
                 raise CliError(f"{p}: no .eant files in this directory", USAGE)
             out.extend(found)
         else:
             out.append(p)
     return out
+
+
+def _walk(top: str) -> list[str]:
+    """The ``.eant`` files under ``top``; a directory that cannot be listed is an error (not
+    "no .eant files")."""
+
+    def refuse(exc: OSError) -> None:
+        where = exc.filename or top
+        raise CliError(f"{where}: cannot list this directory: {exc.strerror or exc}", USAGE)
+
+    found = []
+    for root, _dirs, files in os.walk(top, onerror=refuse):
+        found.extend(os.path.join(root, f) for f in files if f.endswith(".eant"))
+    return [f for f in found if os.path.isfile(f)]
 
 
 def read_genomes(path: str) -> tuple[str, list[Genome]]:
@@ -122,10 +135,17 @@ def read_genomes(path: str) -> tuple[str, list[Genome]]:
 def read_file(path: str) -> str:
     """The text of a file, or a one-line :class:`CliError` with status 2."""
     if path == "-":
-        try:
+        # The bytes, decoded strictly as a file is (sys.stdin may use surrogateescape).
+        if sys.stdin is None:
+            raise CliError("-: there is no standard input", USAGE)
+        data = sys.stdin.buffer.read() if hasattr(sys.stdin, "buffer") else None
+        if data is None:
             return sys.stdin.read()
-        except UnicodeDecodeError:
-            raise CliError("-: standard input is not UTF-8 text", USAGE) from None
+        try:
+            return data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            line = data[: exc.start].count(b"\n") + 1
+            raise CliError(f"-:{line}: not UTF-8 text (byte {exc.start})", USAGE) from None
     try:
         return read_text(path)
     except EantError as exc:
@@ -180,21 +200,3 @@ def select_genome(genomes: list[Genome], name: str | None, path: str) -> Genome:
         return select(genomes, name, file=path)
     except EantError as exc:
         raise CliError(str(exc), USAGE) from None
-
-
-def atomic_write(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never half a file)."""
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".eant-", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        if os.path.exists(path):
-            os.chmod(tmp, os.stat(path).st_mode & 0o7777)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

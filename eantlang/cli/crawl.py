@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 
 from ..errors import EantError
 from ..tasks.crawler import CrawlerError, CrawlerParams, optimal_velocity
@@ -52,12 +53,40 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help='print {"fitness", "theta1", "theta2", "touch", "x0"}, lists for t = 0..N',
     )
-    p.add_argument("--plot", metavar="PNG", help="draw the waveforms of figure 9(c) to this file")
-    p.add_argument("--animate", metavar="GIF", help="write an animation of the trial (GIF)")
+    p.add_argument(
+        "--plot",
+        metavar="PNG",
+        help="draw the waveforms of figure 9(c) to this file; the format follows its "
+        f"extension ({', '.join(PLOT_FORMATS)})",
+    )
+    p.add_argument("--animate", metavar="GIF", help="write an animation of the trial (.gif)")
     p.set_defaults(func=run)
 
 
+#: Extensions ``--plot`` takes (matplotlib's formats that need no extra software).
+PLOT_FORMATS = ("png", "svg", "pdf", "jpg", "jpeg", "webp", "tif", "tiff", "eps", "ps")
+
+
+def _check_extensions(args: argparse.Namespace) -> None:
+    # Before anything runs: matplotlib would silently write X.png for --plot X.
+    for flag, path, known in (
+        ("--plot", args.plot, PLOT_FORMATS),
+        ("--animate", args.animate, ("gif",)),
+    ):
+        if path is None:
+            continue
+        ext = os.path.splitext(path)[1].lower().lstrip(".")
+        if ext not in known:
+            raise CliError(
+                f"eant crawl: error: argument {flag}: {path!r} has "
+                f"{'no extension' if not ext else f'the unknown extension .{ext}'}; "
+                f"use {', '.join('.' + k for k in known)}",
+                USAGE,
+            )
+
+
 def run(args: argparse.Namespace) -> int:
+    _check_extensions(args)
     if args.optimum:
         extra = [
             opt

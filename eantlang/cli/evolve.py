@@ -246,6 +246,20 @@ def _default_out(task: str, seed: int, *, replace: bool = False) -> Path:
     return out
 
 
+def _check_out(name: str) -> None:
+    """``--out`` must name a directory, existing or to be made (not a file, not /dev/null,
+    not ``''``): checked before any work, exit 2."""
+    if name == "":
+        raise CliError("eant evolve: error: --out '': an empty name; give a directory", USAGE)
+    out = Path(name)
+    if out.exists() and not out.is_dir():
+        kind = "a file" if out.is_file() else "not a directory"
+        raise CliError(f"eant evolve: error: --out {out}: is {kind}; give a directory", USAGE)
+    parent = next((p for p in out.parents if p.exists()), Path("."))
+    if not parent.is_dir():
+        raise CliError(f"eant evolve: error: --out {out}: {parent} is not a directory", USAGE)
+
+
 def _check_resume_flags(args: argparse.Namespace) -> None:
     clash = [
         flag
@@ -308,7 +322,13 @@ def run(args: argparse.Namespace) -> int:
         from ..evolution.checkpoint import read_checkpoint, read_settings
 
         settings = read_settings(out)
-        label, budget = settings["task"], int(settings["config"].get("budget", 0) or 1)
+        try:  # the schema's checks before any use of a value (budget "abc", NaN, 1e400)
+            recorded = EvolutionConfig.from_dict(settings["config"])
+        except ConfigError as exc:
+            raise CliError(
+                f"eant evolve: error: {out / 'settings.json'}: corrupt settings: {exc}", USAGE
+            ) from None
+        label, budget = settings["task"], recorded.budget
         done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
@@ -341,6 +361,7 @@ def run(args: argparse.Namespace) -> int:
             )
             return OK
         if spec.out is not None:
+            _check_out(spec.out)
             out = Path(spec.out)
         else:
             out = _default_out(spec.task, seed, replace=args.force)
