@@ -28,7 +28,6 @@ from .model import (
     Input,
     Neuron,
     RecurrentJumper,
-    _label,  # a gene without its weight: N2/4, Ix, JF3
 )
 from .parser import loads
 from .validate import problems
@@ -340,7 +339,7 @@ def _help(problem: Problem, genome: Genome) -> str | None:
         have = len(s.children[i])
         if have and i == max(s.incomplete):
             return (
-                f"{_label(gene)} gets {have} input{'s' * (have != 1)} before the genome ends: "
+                f"{gene.signature} gets {have} input{'s' * (have != 1)} before the genome ends: "
                 f"write `{_respell(gene, have)}`, or add the missing "
                 f"input{'s' * (gene.arity - have > 1)}"
             )
@@ -389,7 +388,7 @@ def _orphan_help(genome: Genome, i: int) -> str:
         k += 1
     neuron = genes[culprit]
     return (
-        f"{_label(neuron)} is complete before this gene; if it should read "
+        f"{neuron.signature} is complete before this gene; if it should read "
         f"{'it' if k == 1 else f'these {k} genes'}, write `{_respell(neuron, neuron.arity + k)}`"
     )
 
@@ -436,7 +435,7 @@ def _outputs_culprit(genome: Genome) -> tuple[int | None, str | None]:
                     else ""
                 )
                 return p, (
-                    f"{_label(parent)} takes N{gene.id} (line {src.lines[c]}) as its "
+                    f"{parent.signature} takes N{gene.id} (line {src.lines[c]}) as its "
                     f"input {k} of {parent.arity}{fix}"
                 )
         return None, _outputs_listing(genome)
@@ -448,7 +447,7 @@ def _outputs_culprit(genome: Genome) -> tuple[int | None, str | None]:
             if not first_on_line(o):
                 neuron = genes[before]
                 return before, (
-                    f"{_label(neuron)} is complete before N{genes[o].id} on the same line, "
+                    f"{neuron.signature} is complete before N{genes[o].id} on the same line, "
                     f"which so starts output {k + 1}; if it is an input of "
                     f"N{neuron.id}, write `{_respell(neuron, neuron.arity + 1)}`"
                 )

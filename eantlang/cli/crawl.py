@@ -15,7 +15,7 @@ import os
 
 from ..errors import EantError
 from ..tasks.crawler import CrawlerError, CrawlerParams, optimal_velocity
-from ._common import OK, PROBLEMS, USAGE, CliError, read_genome
+from ._common import OK, PROBLEMS, USAGE, CliError, add_backend_option, read_genome
 from ._options import add_crawler_options, crawler_params
 
 __all__ = ["add_task_options", "register", "run", "task_params"]
@@ -60,6 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         f"extension ({', '.join(PLOT_FORMATS)})",
     )
     p.add_argument("--animate", metavar="GIF", help="write an animation of the trial (.gif)")
+    add_backend_option(p)
     p.set_defaults(func=run)
 
 
@@ -110,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
     from ..tasks.crawler import run_trial
 
     try:
-        trial = run_trial(genome, params)
+        trial = run_trial(genome, params, backend=args.backend)
     except CrawlerError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
     # Files first: when one cannot be written, stdout holds nothing half-done.

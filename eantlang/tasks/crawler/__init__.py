@@ -5,7 +5,7 @@ arm's tip (after Kimura & Kobayashi).  The controller sees the two joint angles 
 touch sensor and changes the angles; when the tip rests on the ground, moving the arm drags
 the body along.  The fitness of a trial is the body's average velocity (equation 3).
 
-The contract is ``shared/spec/crawler.md``; this package implements it in five modules:
+The contract is ``shared/spec/crawler.md``; this package implements it in six modules:
 
 - :mod:`~eantlang.tasks.crawler.physics`: :class:`CrawlerParams` (frozen, hashable,
   validated) and the pure, vectorised step over a batch of robots (:func:`arm_vector`,
@@ -13,8 +13,12 @@ The contract is ``shared/spec/crawler.md``; this package implements it in five m
   :func:`step`), and :func:`robot_points`, the one geometry the drawings and the Gymnasium
   renderer of :mod:`eantlang.envs` use;
 - :mod:`~eantlang.tasks.crawler.trial`: the trial runners :func:`run_policy` (any batched
-  policy function), :func:`run_trial` (one genome) and :func:`run_population` (one topology
-  with P weight vectors);
+  policy function), :func:`run_trial` (one genome), :func:`run_population` (one topology
+  with P weight vectors) and :func:`run_batch` (many topologies with their weight vectors
+  in one compiled call);
+- :mod:`~eantlang.tasks.crawler.compiled`: the physics and the trial loop compiled with
+  numba over the kernel of :mod:`eantlang.evaluation.kernel` (the default backend; the
+  numpy step of :mod:`~eantlang.tasks.crawler.physics` is the fallback and oracle);
 - :mod:`~eantlang.tasks.crawler.task`: :class:`CrawlerTask`, the task of
   :mod:`eantlang.tasks.base`;
 - :mod:`~eantlang.tasks.crawler.optimum`: :func:`optimal_velocity`, the optimum v* over the
@@ -46,7 +50,7 @@ from .physics import (
 )
 from .plots import animate, plot_waveforms
 from .task import CrawlerTask
-from .trial import Trial, run_policy, run_population, run_trial
+from .trial import Trial, run_batch, run_policy, run_population, run_trial
 
 __all__ = [
     "DEFAULT_PARAMS",
@@ -66,6 +70,7 @@ __all__ = [
     "optimal_velocity",
     "plot_waveforms",
     "robot_points",
+    "run_batch",
     "run_policy",
     "run_population",
     "run_trial",
