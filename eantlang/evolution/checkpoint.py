@@ -93,6 +93,8 @@ def _read_json(path: Path, fmt: str) -> dict[str, Any]:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise CheckpointError(f"{path}: corrupt (not JSON: {exc})") from None
+    except RecursionError:  # 10^5 nested brackets: no file eantlang writes nests that deep
+        raise CheckpointError(f"{path}: corrupt (JSON nested too deeply)") from None
     if not isinstance(data, dict) or data.get("format") != fmt:
         raise CheckpointError(f"{path}: not an eantlang {fmt[9:]} file (format is not {fmt!r})")
     if data.get("version") != FORMAT_VERSION:

@@ -201,3 +201,14 @@ def test_an_unlistable_directory_is_named(tmp_path, capsys, monkeypatch):
     assert main(["check", str(tmp_path / "d")]) == 2
     err = capsys.readouterr().err
     assert "cannot list this directory: Permission denied" in err and "no .eant" not in err
+
+
+def test_resume_with_a_deeply_nested_checkpoint(tmp_path):
+    assert (
+        eant("evolve", "xor", "--budget", "30", "--out", "n", "--quiet", cwd=tmp_path).returncode
+        == 0
+    )
+    (tmp_path / "n" / "summary.json").unlink()
+    (tmp_path / "n" / "checkpoint.json").write_text("[" * 100_000 + "]" * 100_000)
+    err = one_line(eant("evolve", "--resume", "n", "--quiet", cwd=tmp_path))
+    assert err == "eant evolve: error: n/checkpoint.json: corrupt (JSON nested too deeply)\n"
