@@ -66,6 +66,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="exploitation: self-adaptive (µ,λ)-ES (default) or CMA-ES (EANT2)",
     )
     p.add_argument(
+        "--preset",
+        choices=("default", "thesis"),
+        default=None,
+        help="start from a named configuration: thesis = the thesis' algorithm as written "
+        "(three structural operations at 1/3, p_m 0.1, no forced mutation, new structure at "
+        "weight 0, 3 CMA-ES runs per structure); the run file and the flags go over it",
+    )
+    p.add_argument(
         "--workers",
         type=integer(1, 1024, bounds="a number of workers in 1..1,024"),
         default=None,
@@ -184,6 +192,10 @@ def _spec(args: argparse.Namespace):
         options["steps"] = options.pop("max_steps")
     options.update({k: v for k, v in _flag_options(args).items() if v is not None})
     spec.task_options = _task_options(spec.task, options)
+    if args.preset is not None:
+        from ..evolution.config import PRESETS
+
+        spec.evolution = {**PRESETS[args.preset], **spec.evolution}
     if args.budget is not None:
         spec.evolution["budget"] = args.budget
     if args.strategy is not None:
@@ -278,6 +290,7 @@ def _check_resume_flags(args: argparse.Namespace) -> None:
             ("--seed", args.seed),
             ("--budget", args.budget),
             ("--strategy", args.strategy),
+            ("--preset", args.preset),
             ("--out", args.out),
             ("--delta-max", args.delta_max),
             ("--steps", args.steps),
