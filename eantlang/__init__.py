@@ -94,17 +94,7 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
 
-def _version() -> str:
-    # One source of truth: pyproject.toml's version, as installed.
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("eantlang")
-    except PackageNotFoundError:  # run from a source tree that was never installed
-        return "0+unknown"
-
-
-__version__ = _version()
+from ._version import __version__  # noqa: E402  (the one source: pyproject.toml)
 
 __all__ = [
     "ACTIVATIONS",

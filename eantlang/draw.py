@@ -25,12 +25,12 @@ from __future__ import annotations
 
 import html
 import os
-import tempfile
 from collections.abc import Callable
 
 import graphviz
 
 from .errors import EantError
+from .fileio import atomic_write
 from .graph import gene_label, to_networkx, to_tree
 from .model import Genome, Neuron
 from .validate import problems
@@ -403,21 +403,7 @@ def save(dot: graphviz.Digraph, path: str | os.PathLike[str]) -> str:
     """
     fmt = format_of(path)
     data = render(dot, fmt)
-    target = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(target))
-    fd, tmp = tempfile.mkstemp(prefix=".eant-", suffix=f".{fmt}", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        # mkstemp makes the file private; a drawing gets the usual permissions instead.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, data)
     return fmt
 
 

@@ -15,7 +15,10 @@ Counting is the contract's (``shared/spec/crawler.md``, "Interactions and learne
 trial of N steps is one interaction; a run stops at the first trial whose fitness reaches
 ``task.target`` (0.8 v* by default), and its ``trials`` is the position of that trial in the
 order of evaluation; an unsolved run reports its whole budget.  This module holds what they
-share: :class:`RunRecord` and :class:`TrialLog`, the counter every method feeds its batches to.
+share: :class:`RunRecord` and :class:`TrialLog`, the counter every method feeds its batches to
+(eantlang's own trial counter); CMA-ES and random search run through the engine's one
+evaluate-and-count loop (:func:`eantlang.evolution.exploitation.drive`) with the strategies
+of :mod:`eantlang.evolution.strategies`.
 """
 
 from __future__ import annotations
@@ -25,6 +28,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from eantlang.evolution.exploitation import free_weights
+from eantlang.evolution.trials import Trials
 
 __all__ = [
     "BudgetSpent",
@@ -87,34 +93,21 @@ class BudgetSpent(Exception):
     Methods driven by a foreign loop (neat-python) use it to leave that loop."""
 
 
-class TrialLog:
-    """Counts the trials of one run in evaluation order and notes the first solving one.
+class TrialLog(Trials):
+    """Counts the trials of one run in evaluation order and notes the first solving one:
+    eantlang's one trial counter (:class:`eantlang.evolution.trials.Trials`) with a budget,
+    stopping at the first solving trial, plus the :class:`RunRecord` of the run.
 
-    Feed it each evaluated batch with :meth:`add`; it truncates a batch to the budget left
-    (the trials past the budget are not counted, nor is anything the method learns from
-    them), tracks the best fitness and the curve, and says when to stop.
+    Feed it each evaluated batch with :meth:`add` (or let
+    :func:`eantlang.evolution.exploitation.drive` do it); it truncates a batch to the budget
+    left (the trials past the budget are not counted, nor is anything the method learns
+    from them), tracks the best fitness and the curve, and says when to stop.
     """
 
     def __init__(self, budget: int, target: float):
         if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
             raise ValueError(f"TrialLog: expected an int >= 1 but got budget={budget!r}")
-        self.budget = budget
-        self.target = float(target)
-        self.used = 0
-        self.solved_at: int | None = None
-        self.best_fitness = math.nan
-        self.best_index: int | None = None
-        self.curve: list[tuple[int, float]] = []
-
-    @property
-    def left(self) -> int:
-        """Trials still allowed."""
-        return self.budget - self.used
-
-    @property
-    def done(self) -> bool:
-        """True once a trial solved the task or the budget is spent."""
-        return self.solved_at is not None or self.used >= self.budget
+        super().__init__(budget, target)
 
     def add(
         self,
@@ -130,24 +123,7 @@ class TrialLog:
         its fitness reaches ``target``.  With ``raise_when_done``, raises
         :class:`BudgetSpent` once the run is done.
         """
-        f = np.asarray(fitness, dtype=np.float64).reshape(-1)[: max(self.left, 0)]
-        if solved is None:
-            hit = f >= self.target
-        else:
-            hit = np.asarray(solved, dtype=bool).reshape(-1)[: f.size]
-        hits = np.flatnonzero(hit)
-        if hits.size:
-            f = f[: hits[0] + 1]
-        if f.size:
-            finite = np.where(np.isfinite(f), f, -np.inf)
-            k = int(np.argmax(finite))
-            if np.isfinite(finite[k]) and not (finite[k] <= self.best_fitness):
-                self.best_fitness = float(finite[k])
-                self.best_index = self.used + k
-            self.used += f.size
-            if hits.size:
-                self.solved_at = self.used
-            self.curve.append((self.used, self.best_fitness))
+        f = super().add(fitness, solved)
         if raise_when_done and self.done:
             raise BudgetSpent
         return f
@@ -160,7 +136,7 @@ class TrialLog:
             method,
             seed,
             solved,
-            self.solved_at if solved else self.budget,
+            self.solved_at if solved else self.budget,  # type: ignore[arg-type]
             self.best_fitness,
             list(self.curve),
             {**info, "used": self.used},
@@ -183,7 +159,6 @@ def initial_structure(inputs: tuple[str, ...] = ("theta1", "theta2", "touch"), o
 
 def input_weight_mask(genome) -> np.ndarray:
     """True at the genes whose weights a fixed-structure baseline searches (all but the
-    output neurons' own weights, which stay 1.0)."""
-    mask = np.ones(len(genome), dtype=bool)
-    mask[list(genome.structure.outputs)] = False
-    return mask
+    output neurons' own weights, which stay 1.0): exploitation's own mask,
+    :func:`eantlang.evolution.exploitation.free_weights` with ``optimise_outputs=False``."""
+    return free_weights(genome, optimise_outputs=False)

@@ -13,15 +13,17 @@ step size ``sigma0`` = 1, the best of 0.5, 1, 2 and 4 on seeds 1000..1007
 (``python -m bench.baselines.tune --method cmaes``: means of 7,626, 4,863, 8,054 and 7,219
 trials to learn).  Sampling draws from the run's own ``numpy.random.Generator``
 through ``cma``'s ``randn`` option (``seed = nan``: ``cma`` does not touch ``np.random``).
+The strategy is the engine's :class:`eantlang.evolution.strategies.CMAES` (with cma's stop
+criteria on), driven by the engine's loop (:func:`eantlang.evolution.exploitation.drive`).
 """
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
-from eantlang.tasks.crawler import CrawlerTask, run_population
+from eantlang.evolution.exploitation import Problem, drive
+from eantlang.evolution.strategies import CMAES
+from eantlang.tasks.crawler import CrawlerTask
 
 from . import RunRecord, TrialLog, child_rng, initial_structure, input_weight_mask
 
@@ -34,42 +36,18 @@ def run(
     task: CrawlerTask, seed: int, budget: int, *, sigma0: float = 1.0, scale: float = 2.0
 ) -> RunRecord:
     """One seeded run of CMA-ES with ``budget`` trials on ``task``."""
-    import cma
-
     genome = initial_structure(task.inputs, task.outputs)
-    mask = input_weight_mask(genome)
-    template = np.array([g.weight for g in genome.genes])
-    n = int(mask.sum())
+    problem = Problem(task, genome, input_weight_mask(genome))
+    n = problem.x0.size
     rng = child_rng(seed, 72)
     log = TrialLog(budget, task.target)
-    best_w = template
+    best_w = problem.w0
     restarts = 0
     while not log.done:
-        opts = {
-            "seed": np.nan,
-            "randn": lambda k, m: rng.standard_normal((k, m)),
-            "verbose": -9,
-            "verb_log": 0,
-            "verb_disp": 0,
-            "verb_filenameprefix": "",
-        }
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            es = cma.CMAEvolutionStrategy(rng.normal(0.0, scale, n).tolist(), sigma0, opts)
-            while not log.done and not es.stop():
-                x = np.asarray(es.ask(), dtype=np.float64)
-                w = np.tile(template, (len(x), 1))
-                w[:, mask] = x
-                fitness = run_population(genome, w, task.params)
-                start = log.used
-                log.add(fitness)
-                if log.best_index is not None and log.best_index >= start:
-                    best_w = w[log.best_index - start]
-                if log.done:
-                    break
-                finite = fitness[np.isfinite(fitness)]
-                worst = float(finite.min()) - 1.0 if finite.size else 0.0
-                es.tell(list(x), list(-np.where(np.isfinite(fitness), fitness, worst)))
+        strategy = CMAES(rng.normal(0.0, scale, n), sigma0, rng, stopping=True)
+        found = drive(strategy, problem, log)
+        if found.best is not None:
+            best_w = problem.full(found.best[None, :])[0]
         if not log.done:
             restarts += 1
     return log.record(

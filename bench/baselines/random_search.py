@@ -5,14 +5,18 @@ the fixed minimal network (one linear neuron per joint reading θ1, θ2 and the 
 afresh from ``N(0, scale²)`` (``scale`` 2, the engine's initial weight scale), independently
 of every earlier trial.  It shows how much of the task is solved by luck in the space
 EANT starts from.  Trials are drawn and simulated in batches of ``batch`` (the counting is
-per trial, in draw order, so the batch size changes nothing but speed).
+per trial, in draw order, so the batch size changes nothing but speed).  The strategy is
+:class:`eantlang.evolution.strategies.RandomSearch`, driven by the engine's loop
+(:func:`eantlang.evolution.exploitation.drive`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from eantlang.tasks.crawler import CrawlerTask, run_population
+from eantlang.evolution.exploitation import Problem, drive
+from eantlang.evolution.strategies import RandomSearch
+from eantlang.tasks.crawler import CrawlerTask
 
 from . import RunRecord, TrialLog, child_rng, initial_structure, input_weight_mask
 
@@ -26,20 +30,12 @@ def run(
 ) -> RunRecord:
     """One seeded run of random search with ``budget`` trials on ``task``."""
     genome = initial_structure(task.inputs, task.outputs)
-    mask = input_weight_mask(genome)
-    template = np.array([g.weight for g in genome.genes])
+    problem = Problem(task, genome, input_weight_mask(genome))
     rng = child_rng(seed, 71)
     log = TrialLog(budget, task.target)
-    best_w = template
-    while not log.done:
-        rows = min(batch, log.left)
-        w = np.tile(template, (rows, 1))
-        w[:, mask] = rng.normal(0.0, scale, (rows, int(mask.sum())))
-        fitness = run_population(genome, w, task.params)
-        start = log.used
-        log.add(fitness)
-        if log.best_index is not None and log.best_index >= start:
-            best_w = w[log.best_index - start]
+    strategy = RandomSearch(np.zeros(problem.x0.size), scale, rng, popsize=batch)
+    found = drive(strategy, problem, log)
+    best_w = problem.w0 if found.best is None else problem.full(found.best[None, :])[0]
     return log.record(METHOD, seed, genome=_text(genome, best_w))
 
 

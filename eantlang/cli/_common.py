@@ -11,12 +11,12 @@ import argparse
 import os
 import re
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
 from ..errors import EantError, GenomeSyntaxError
+from ..fileio import atomic_write
 from ..model import Genome
 from ..parser import loads, read_text, select
 
@@ -180,21 +180,3 @@ def select_genome(genomes: list[Genome], name: str | None, path: str) -> Genome:
         return select(genomes, name, file=path)
     except EantError as exc:
         raise CliError(str(exc), USAGE) from None
-
-
-def atomic_write(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never half a file)."""
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".eant-", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        if os.path.exists(path):
-            os.chmod(tmp, os.stat(path).st_mode & 0o7777)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -1,19 +1,32 @@
 """The EANT evolution engine (Kassahun's thesis §5.3.5–5.3.6, seed paper section 2).
 
 - :mod:`~eantlang.evolution.config`: :class:`EvolutionConfig`, every parameter;
-- :mod:`~eantlang.evolution.exploitation`: the small time-scale, a (µ,λ)-ES or CMA-ES per
+- :mod:`~eantlang.evolution.strategies`: the exploitation strategies behind one ask/tell
+  interface, one module each (the self-adaptive ES, CMA-ES; random search for baselines);
+- :mod:`~eantlang.evolution.trials`: the one trial counter;
+- :mod:`~eantlang.evolution.exploitation`: the small time-scale — the free weights, the one
+  evaluate-and-count loop (:func:`~eantlang.evolution.exploitation.drive`), one phase of one
   structure;
 - :mod:`~eantlang.evolution.engine`: the meta-level loop, :func:`evolve` and :func:`resume`;
-- :mod:`~eantlang.evolution.checkpoint`: the run directory's versioned JSON format;
+- :mod:`~eantlang.evolution.records`: :class:`Species`, :class:`GenerationRecord`,
+  :class:`Result`;
+- :mod:`~eantlang.evolution.observers`: what observes the loop — the checkpoint, history and
+  results writers, a user's callback, the progress display;
+- :mod:`~eantlang.evolution.checkpoint`: the run's state and its versioned JSON format;
+- :mod:`~eantlang.evolution.rundir`: the run directory (creating, refusing, replacing,
+  reopening);
 - :mod:`~eantlang.evolution.results`, :mod:`~eantlang.evolution.progress`: output files and
-  the progress bar.
+  the progress display.
 """
 
 from __future__ import annotations
 
 from .checkpoint import CheckpointError
 from .config import STRATEGIES, ConfigError, EvolutionConfig
-from .engine import GenerationRecord, Result, RunError, Species, evolve, resume
+from .engine import evolve, resume
+from .observers import Observer
+from .records import GenerationRecord, Result, Species
+from .rundir import RunError
 
 __all__ = [
     "STRATEGIES",
@@ -21,6 +34,7 @@ __all__ = [
     "ConfigError",
     "EvolutionConfig",
     "GenerationRecord",
+    "Observer",
     "Result",
     "RunError",
     "Species",

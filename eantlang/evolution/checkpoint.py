@@ -18,6 +18,8 @@ rename):
      "history": [[generation, interactions, best_fitness, structures, mean_size,
      best_size], ...]}
 
+:class:`RunState` is what a run carries from one exploration generation to the next, and
+its :meth:`RunState.to_json`/:meth:`RunState.from_json` are the checkpoint's content.
 Genomes are eantlang text (:func:`eantlang.dumps`), which reads back exactly; numbers are
 JSON numbers (Python writes the shortest repr of a float, which also reads back exactly);
 NaN fitness is ``null``.  No pickle: a checkpoint is a plain document, safe to read.
@@ -33,14 +35,19 @@ import os
 from pathlib import Path
 from typing import Any
 
-from ..errors import EantError
+import numpy as np
+
+from ..errors import ConfigurationError, EantError
 from ..fileio import atomic_write
+from ..model import Genome
+from .records import HISTORY_FIELDS, GenerationRecord, Species, nan_to_none, none_to_nan
 
 __all__ = [
     "CHECKPOINT",
     "FORMAT_VERSION",
     "SETTINGS",
     "CheckpointError",
+    "RunState",
     "read_checkpoint",
     "read_settings",
     "write_checkpoint",
@@ -56,20 +63,6 @@ _CHECKPOINT_FORMAT = "eantlang-checkpoint"
 
 class CheckpointError(EantError, ValueError):
     """A run directory's settings or checkpoint are missing, corrupt or foreign."""
-
-
-def nan_to_none(x: float) -> float | None:
-    """JSON has no NaN: NaN becomes null."""
-    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
-
-
-def none_to_nan(x: Any) -> float:
-    """The inverse of :func:`nan_to_none` (checks the type)."""
-    if x is None:
-        return math.nan
-    if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise TypeError(f"expected a number or null but got {x!r}")
-    return float(x)
 
 
 def _dump(data: dict[str, Any]) -> str:
@@ -157,3 +150,112 @@ def read_checkpoint(
             f"{data.get('seed')!r}; the settings say task {task!r}, seed {seed!r})"
         )
     return data
+
+
+class RunState:
+    """Everything a run carries from one exploration generation to the next."""
+
+    def __init__(self, task: str, seed: int) -> None:
+        self.task = task
+        self.seed = seed
+        self.generation = 0
+        self.interactions = 0
+        self.population: list[Species] = []
+        self.rng: np.random.Generator = np.random.default_rng(0)
+        self.next_id = 0
+        self.next_species = 0
+        self.history: list[GenerationRecord] = []
+        self.best: Genome | None = None
+        self.best_fitness = math.nan
+        self.solved = False
+        self.finished = False
+
+    def to_json(self) -> dict[str, Any]:
+        """The content of ``checkpoint.json`` (without format and version)."""
+        from ..printer import dumps
+
+        return {
+            "task": self.task,
+            "seed": self.seed,
+            "generation": self.generation,
+            "interactions": self.interactions,
+            "finished": self.finished,
+            "solved": self.solved,
+            "next_id": self.next_id,
+            "next_species": self.next_species,
+            "rng": self.rng.bit_generator.state,
+            "population": [
+                {
+                    "id": sp.id,
+                    "born": sp.born,
+                    "fitness": nan_to_none(sp.fitness),
+                    "sigmas": [float(x) for x in sp.sigmas],
+                    "genome": dumps([sp.genome]),
+                }
+                for sp in self.population
+            ],
+            "best": None
+            if self.best is None
+            else {"fitness": nan_to_none(self.best_fitness), "genome": dumps([self.best])},
+            "history": [r.row() for r in self.history],
+        }
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any], where: str) -> RunState:
+        """The state of a checkpoint document (as :func:`read_checkpoint` returns it);
+        anything ill-formed raises :class:`CheckpointError` naming ``where``."""
+        from ..parser import loads
+        from ..validate import validate
+
+        def genome(text: Any) -> Genome:
+            if not isinstance(text, str):
+                raise TypeError("a genome is not text")
+            (g,) = loads(text)
+            validate(g)
+            return g
+
+        st = cls(data["task"], data["seed"])
+        try:
+            st.generation = data["generation"]
+            st.interactions = data["interactions"]
+            st.finished = data["finished"]
+            st.solved = data["solved"]
+            st.next_id = data["next_id"]
+            st.next_species = data["next_species"]
+            bg = np.random.PCG64()
+            bg.state = data["rng"]
+            st.rng = np.random.Generator(bg)
+            for item in data["population"]:
+                g = genome(item["genome"])
+                sigmas = np.array([none_to_nan(x) for x in item["sigmas"]], dtype=np.float64)
+                if sigmas.shape != (len(g),) or not np.all(sigmas > 0):
+                    raise ValueError("step sizes do not fit the genome")
+                if type(item["id"]) is not int or type(item["born"]) is not int:
+                    raise TypeError("id and born must be ints")
+                st.population.append(
+                    Species(item["id"], g, sigmas, none_to_nan(item["fitness"]), item["born"])
+                )
+            if data.get("best") is not None:
+                st.best = genome(data["best"]["genome"])
+                st.best_fitness = none_to_nan(data["best"]["fitness"])
+            for row in data["history"]:
+                if not isinstance(row, list) or len(row) != len(HISTORY_FIELDS):
+                    raise ValueError("a history row has the wrong length")
+                st.history.append(
+                    GenerationRecord(
+                        int(row[0]),
+                        int(row[1]),
+                        none_to_nan(row[2]),
+                        int(row[3]),
+                        float(row[4]),
+                        int(row[5]),
+                    )
+                )
+        except ConfigurationError:
+            raise  # a broken installation, not a corrupt checkpoint
+        except (KeyError, TypeError, ValueError, EantError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise CheckpointError(f"{where}: corrupt checkpoint ({first})") from None
+        if not st.population and not st.finished:
+            raise CheckpointError(f"{where}: corrupt checkpoint (empty population)")
+        return st

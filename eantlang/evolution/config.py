@@ -194,8 +194,11 @@ class EvolutionConfig:
         return 4 + int(3 * math.log(max(n, 1)))
 
     def batch_size(self, n: int) -> int:
-        """Trials per exploitation generation of a structure with ``n`` weights."""
-        return self.lam if self.strategy == "es" else self.cmaes_lambda(n)
+        """Trials per exploitation generation of a structure with ``n`` weights (the
+        strategy's :meth:`~eantlang.evolution.strategies.Strategy.batch_size`)."""
+        from .strategies import REGISTRY
+
+        return REGISTRY[self.strategy].batch_size(self, n)
 
 
 def weight_scale(task: Task) -> float:

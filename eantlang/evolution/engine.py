@@ -33,235 +33,29 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._version import __version__
 from ..errors import ConfigurationError, EantError
-from ..fileio import remove_stray_temporaries
 from ..model import Bias, Genome, Neuron
 from ..tasks.base import Task, as_task
-from .checkpoint import (
-    CHECKPOINT,
-    SETTINGS,
-    CheckpointError,
-    nan_to_none,
-    none_to_nan,
-    read_checkpoint,
-    read_settings,
-    write_checkpoint,
-    write_settings,
-)
+from . import rundir
+from .checkpoint import SETTINGS, CheckpointError, RunState, read_checkpoint, read_settings
 from .config import ConfigError, EvolutionConfig
 from .exploitation import Phase, exploit
+from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
+from .records import GenerationRecord, Result, Species
+from .rundir import RunError
+from .trials import Trials
 
-__all__ = [
-    "GenerationRecord",
-    "Result",
-    "RunError",
-    "Species",
-    "evolve",
-    "resume",
-]
+__all__ = ["evolve", "resume", "run_loop"]
 
-HISTORY_FIELDS = (
-    "generation",
-    "interactions",
-    "best_fitness",
-    "structures",
-    "mean_size",
-    "best_size",
-)
-
-
-class RunError(EantError, ValueError):
-    """A run cannot start: bad seed, a run directory that already holds a run, ..."""
-
-
-@dataclass(frozen=True, slots=True)
-class Species:
-    """One structure of the population: ``genome`` (with its best weights), the ES step
-    sizes ``sigmas`` (one per gene), ``fitness`` of those weights (NaN before its first
-    exploitation), ``born`` (the exploration generation of its first exploitation) and a
-    run-wide ``id`` from which its jobs' seeds derive.  Treated as immutable."""
-
-    id: int
-    genome: Genome
-    sigmas: np.ndarray
-    fitness: float
-    born: int
-
-
-@dataclass(frozen=True, slots=True)
-class GenerationRecord:
-    """One row of the history: after exploration generation ``generation``."""
-
-    generation: int
-    interactions: int
-    best_fitness: float
-    structures: int
-    mean_size: float
-    best_size: int
-
-    def row(self) -> list[Any]:
-        """The record as a list in :data:`HISTORY_FIELDS` order (NaN as None)."""
-        return [
-            self.generation,
-            self.interactions,
-            nan_to_none(self.best_fitness),
-            self.structures,
-            self.mean_size,
-            self.best_size,
-        ]
-
-
-@dataclass(frozen=True, slots=True)
-class Result:
-    """The outcome of a run.  ``interactions`` counts trials until the target was first
-    reached, or all trials used when it was not; ``best`` is the first controller that
-    reached the target, else the best one found; ``history`` has one record per
-    exploration generation.  ``wall_time`` (seconds spent by this call, so about 0 for a
-    run that had finished before :func:`resume`) is the one measurement: it is written
-    into no file, so that a seed always gives the same files."""
-
-    task: str
-    seed: int
-    solved: bool
-    interactions: int
-    best: Genome
-    best_fitness: float
-    generations: int
-    history: tuple[GenerationRecord, ...]
-    config: EvolutionConfig
-    wall_time: float
-
-    def summary(self) -> dict[str, Any]:
-        """The content of ``summary.json`` (results only: no wall time)."""
-        return {
-            "task": self.task,
-            "seed": self.seed,
-            "solved": self.solved,
-            "interactions": self.interactions,
-            "best_fitness": nan_to_none(self.best_fitness),
-            "strategy": self.config.strategy,
-            "budget": self.config.budget,
-            "generations": self.generations,
-            "best_size": len(self.best),
-            "best_neurons": sum(1 for g in self.best.genes if type(g) is Neuron),
-        }
-
-
-Callback = Callable[[GenerationRecord], Any]
-
-
-class _State:
-    """Everything a run carries from one exploration generation to the next."""
-
-    def __init__(self) -> None:
-        self.generation = 0
-        self.interactions = 0
-        self.population: list[Species] = []
-        self.rng: np.random.Generator = np.random.default_rng(0)
-        self.next_id = 0
-        self.next_species = 0
-        self.history: list[GenerationRecord] = []
-        self.best: Genome | None = None
-        self.best_fitness = math.nan
-        self.solved = False
-        self.finished = False
-
-    # -- checkpoint ------------------------------------------------------------------------
-
-    def to_json(self, task: str, seed: int) -> dict[str, Any]:
-        from ..printer import dumps
-
-        return {
-            "task": task,
-            "seed": seed,
-            "generation": self.generation,
-            "interactions": self.interactions,
-            "finished": self.finished,
-            "solved": self.solved,
-            "next_id": self.next_id,
-            "next_species": self.next_species,
-            "rng": self.rng.bit_generator.state,
-            "population": [
-                {
-                    "id": sp.id,
-                    "born": sp.born,
-                    "fitness": nan_to_none(sp.fitness),
-                    "sigmas": [float(x) for x in sp.sigmas],
-                    "genome": dumps([sp.genome]),
-                }
-                for sp in self.population
-            ],
-            "best": None
-            if self.best is None
-            else {"fitness": nan_to_none(self.best_fitness), "genome": dumps([self.best])},
-            "history": [r.row() for r in self.history],
-        }
-
-    @classmethod
-    def from_json(cls, data: dict[str, Any], where: str) -> _State:
-        from ..parser import loads
-        from ..validate import validate
-
-        def genome(text: Any) -> Genome:
-            if not isinstance(text, str):
-                raise TypeError("a genome is not text")
-            (g,) = loads(text)
-            validate(g)
-            return g
-
-        st = cls()
-        try:
-            st.generation = data["generation"]
-            st.interactions = data["interactions"]
-            st.finished = data["finished"]
-            st.solved = data["solved"]
-            st.next_id = data["next_id"]
-            st.next_species = data["next_species"]
-            bg = np.random.PCG64()
-            bg.state = data["rng"]
-            st.rng = np.random.Generator(bg)
-            for item in data["population"]:
-                g = genome(item["genome"])
-                sigmas = np.array([none_to_nan(x) for x in item["sigmas"]], dtype=np.float64)
-                if sigmas.shape != (len(g),) or not np.all(sigmas > 0):
-                    raise ValueError("step sizes do not fit the genome")
-                if type(item["id"]) is not int or type(item["born"]) is not int:
-                    raise TypeError("id and born must be ints")
-                st.population.append(
-                    Species(item["id"], g, sigmas, none_to_nan(item["fitness"]), item["born"])
-                )
-            if data.get("best") is not None:
-                st.best = genome(data["best"]["genome"])
-                st.best_fitness = none_to_nan(data["best"]["fitness"])
-            for row in data["history"]:
-                if not isinstance(row, list) or len(row) != len(HISTORY_FIELDS):
-                    raise ValueError("a history row has the wrong length")
-                st.history.append(
-                    GenerationRecord(
-                        int(row[0]),
-                        int(row[1]),
-                        none_to_nan(row[2]),
-                        int(row[3]),
-                        float(row[4]),
-                        int(row[5]),
-                    )
-                )
-        except ConfigurationError:
-            raise  # a broken installation, not a corrupt checkpoint
-        except (KeyError, TypeError, ValueError, EantError) as exc:
-            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise CheckpointError(f"{where}: corrupt checkpoint ({first})") from None
-        if not st.population and not st.finished:
-            raise CheckpointError(f"{where}: corrupt checkpoint (empty population)")
-        return st
+CallbackFunction = Callable[[GenerationRecord], Any]
 
 
 # -- the public API --------------------------------------------------------------------------
@@ -274,8 +68,10 @@ def evolve(
     seed: int = 0,
     executor: Executor | None = None,
     out: str | Path | None = None,
-    callback: Callback | None = None,
+    callback: CallbackFunction | None = None,
     force: bool = False,
+    observers: Sequence[Observer] = (),
+    version: str = __version__,
 ) -> Result:
     """Evolve a controller for ``task`` by EANT and return the :class:`Result`.
 
@@ -285,7 +81,9 @@ def evolve(
     With ``out``, the run directory gets ``settings.json`` first, ``checkpoint.json``
     after every exploration generation, and the results at the end (see
     :func:`resume`).  ``callback(record)`` is called after every generation (after the
-    checkpoint); an exception it raises stops the run, which can then be resumed.
+    checkpoint), and so are the ``observers`` (:class:`~.observers.Observer`); an
+    exception they raise stops the run, which can then be resumed.  ``version`` is the
+    eantlang version recorded in ``settings.json``.
 
     A directory that already holds a run is refused (:class:`RunError`): work is never
     lost.  With ``force``, a *finished* run there is replaced (its run files are deleted
@@ -299,37 +97,16 @@ def evolve(
     # The task's step sizes and initial weight scale, recorded in settings.json as used.
     config = config.for_task(task)
     if out is not None:
-        out = Path(out)
-        if (out / SETTINGS).exists():
-            if not force:
-                raise RunError(
-                    f"{out}: already holds a run; resume it with --resume {out}, replace it "
-                    "with --force if it is finished, or choose another output directory"
-                )
-            _replace_finished(out)
-        else:
-            # Left by a replaced run (settings.json is always written first, deleted first):
-            # a stale checkpoint would mislead resume, a stale summary a reader.
-            for name in (CHECKPOINT, "summary.json"):
-                (out / name).unlink(missing_ok=True)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise RunError(f"{out}: cannot create the run directory: {exc.strerror}") from None
-        from .. import __version__
-
-        write_settings(
-            out,
-            {
-                "task": task.name,
-                "task_options": task.options,
-                "seed": seed,
-                "config": config.to_dict(),
-                "eantlang": __version__,
-            },
-        )
+        settings = {
+            "task": task.name,
+            "task_options": task.options,
+            "seed": seed,
+            "config": config.to_dict(),
+            "eantlang": version,
+        }
+        out = rundir.create(out, settings, force=force)
     state = _initial(task, config, seed)
-    return _run(task, config, seed, state, executor, out, callback)
+    return run_loop(task, config, state, executor, _observers(task, out, callback, observers))
 
 
 def resume(
@@ -337,7 +114,8 @@ def resume(
     *,
     task: Task | None = None,
     executor: Executor | None = None,
-    callback: Callback | None = None,
+    callback: CallbackFunction | None = None,
+    observers: Sequence[Observer] = (),
 ) -> Result:
     """Continue the run recorded in the directory ``out`` to the result the uninterrupted
     run gives (from its last checkpoint, or from the start if it has none yet).
@@ -349,8 +127,7 @@ def resume(
     out = Path(out)
     settings = read_settings(out)
     where = out / SETTINGS
-    # Left by a write that SIGKILL interrupted: never part of the run's files.
-    remove_stray_temporaries(out)
+    out = rundir.reopen(out)
     if task is None:
         from ..tasks.registry import make_task
 
@@ -376,49 +153,21 @@ def resume(
     if data is None:
         state = _initial(task, config, seed)
     else:
-        state = _State.from_json(data, str(out / "checkpoint.json"))
-    return _run(task, config, seed, state, executor, out, callback)
+        state = RunState.from_json(data, str(out / "checkpoint.json"))
+    return run_loop(task, config, state, executor, _observers(task, out, callback, observers))
 
 
-#: The files of a run directory, as :func:`evolve` and :func:`resume` write them.
-RUN_FILES = (
-    SETTINGS,
-    CHECKPOINT,
-    "history.csv",
-    "best.eant",
-    "fitness.png",
-    "best.svg",
-    "waveforms.png",
-    "summary.json",
-)
-
-
-def _replace_finished(out: Path) -> None:
-    """Delete the run files of the finished run in ``out``; refuse an unfinished run."""
-    import json
-
-    path = out / CHECKPOINT
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        finished = isinstance(data, dict) and data.get("finished") is True
-    except FileNotFoundError:
-        finished = False
-    except (OSError, UnicodeDecodeError, ValueError):
-        raise RunError(
-            f"{out}: --force replaces only a finished run, and {CHECKPOINT} cannot be read; "
-            "delete the directory yourself if the run is of no use"
-        ) from None
-    if not finished:
-        raise RunError(
-            f"{out}: holds an unfinished run; continue it with --resume {out} (--force "
-            "replaces only a finished run), or delete the directory yourself"
-        )
-    try:
-        # settings.json first: from then on the directory holds no run.
-        for name in RUN_FILES:
-            (out / name).unlink(missing_ok=True)
-    except OSError as exc:
-        raise RunError(f"{out}: cannot replace the finished run: {exc.strerror}") from None
+def _observers(
+    task: Task,
+    out: Path | None,
+    callback: CallbackFunction | None,
+    extra: Sequence[Observer],
+) -> list[Observer]:
+    """The run's observers, in calling order: its files first, then the caller's."""
+    files: list[Observer] = []
+    if out is not None:
+        files = [CheckpointWriter(out), HistoryWriter(out), ResultsWriter(out, task)]
+    return files + list(extra) + ([] if callback is None else [Callback(callback)])
 
 
 def _check_seed(seed: object) -> None:
@@ -429,11 +178,11 @@ def _check_seed(seed: object) -> None:
 # -- the loop ----------------------------------------------------------------------------------
 
 
-def _initial(task: Task, config: EvolutionConfig, seed: int) -> _State:
+def _initial(task: Task, config: EvolutionConfig, seed: int) -> RunState:
     """The state before generation 0: copies of the initial structure, random weights."""
     from ..operators import IdSource, minimal
 
-    st = _State()
+    st = RunState(task.name, seed)
     st.rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
     ids = IdSource()
     scale = config.initial_weight_scale
@@ -486,34 +235,28 @@ def _with_bias(genome: Genome, rng: np.random.Generator, scale: float) -> Genome
     return genome.replace(genes=tuple(genes))
 
 
-def _run(
+def run_loop(
     task: Task,
     config: EvolutionConfig,
-    seed: int,
-    state: _State,
+    state: RunState,
     executor: Executor | None,
-    out: Path | None,
-    callback: Callback | None,
+    observers: Sequence[Observer],
 ) -> Result:
+    """Run exploration generations from ``state`` until the run is finished, telling every
+    observer; the :class:`Result`."""
     start = time.perf_counter()
-    # A run finished before this call whose results are all written (summary.json comes
-    # last) is only read back: nothing is recomputed or rewritten.
-    done = state.finished and out is not None and (out / "summary.json").exists()
+    for ob in observers:
+        ob.started(state)
     while not state.finished:
-        record = _generation(task, config, seed, state, executor)
-        if out is not None:
-            write_checkpoint(out, state.to_json(task.name, seed))
-            from .results import write_history
-
-            write_history(out / "history.csv", state.history)
-        if callback is not None:
-            callback(record)
+        record = _generation(task, config, state, executor)
+        for ob in observers:
+            ob.generation(state, record)
     best = state.best
     if best is None:  # a budget too small for a single trial cannot happen (budget >= 1)
         raise RunError("evolve: the run ended without evaluating any controller")
     result = Result(
         task=task.name,
-        seed=seed,
+        seed=state.seed,
         solved=state.solved,
         interactions=state.interactions,
         best=best.replace(name="best"),
@@ -523,10 +266,8 @@ def _run(
         config=config,
         wall_time=time.perf_counter() - start,
     )
-    if out is not None and not done:
-        from .results import write_results
-
-        write_results(out, result, task)
+    for ob in observers:
+        ob.finished(result)
     return result
 
 
@@ -546,58 +287,57 @@ def _key(sp: Species) -> tuple[float, int]:
     return (-sp.fitness if not math.isnan(sp.fitness) else math.inf, sp.id)
 
 
-def _generation(
-    task: Task, config: EvolutionConfig, seed: int, st: _State, executor: Executor | None
-) -> GenerationRecord:
-    gen = st.generation
+def _run_phases(
+    task: Task, config: EvolutionConfig, st: RunState, executor: Executor | None
+) -> tuple[list[Phase | None], list[tuple[int, ...]]]:
+    """The exploitation phases of every structure of generation ``st.generation`` (None for
+    a structure the budget leaves no trial), and their schedules."""
     pop = st.population
     sizes = [config.batch_size(len(sp.genome)) for sp in pop]
     rows = _schedule(sizes, config.exploitation_generations, config.budget - st.interactions)
     jobs = [
-        (task, sp.genome, sp.sigmas, config, (seed, 1, gen, sp.id), r)
+        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r)
         for sp, r in zip(pop, rows, strict=True)
     ]
-    phases: list[Phase | None]
     if executor is None:
-        phases = [exploit(*job) if job[-1] else None for job in jobs]
-    else:
-        futures = [executor.submit(exploit, *job) if job[-1] else None for job in jobs]
-        # Results are taken in submission order: completion order never matters.
-        phases = [f.result() if f is not None else None for f in futures]
+        return [exploit(*job) if job[-1] else None for job in jobs], rows
+    futures = [executor.submit(exploit, *job) if job[-1] else None for job in jobs]
+    # Results are taken in submission order: completion order never matters.
+    return [f.result() if f is not None else None for f in futures], rows
 
-    # The first solving trial in the counting order (ES generation, structure, row).
-    first: tuple[int, int, int] | None = None
-    for s, ph in enumerate(phases):
-        if ph is None:
-            continue
-        hits = np.flatnonzero(ph.trial_solved)
-        if hits.size:
-            t = int(hits[0])
-            cum = np.cumsum(ph.sizes)
-            g = int(np.searchsorted(cum, t, side="right"))
-            r = t - (int(cum[g - 1]) if g else 0)
-            if first is None or (g, s, r) < first:
-                first = (g, s, r)
-    if first is None:
-        st.interactions += sum(int(ph.trial_fitness.size) for ph in phases if ph is not None)
-    else:
-        g1, s1, r1 = first
-        counted_best = -math.inf
+
+def _count(phases: list[Phase | None], generations: int) -> tuple[Trials, tuple[int, int] | None]:
+    """The trials of a generation's phases in the counting order (ES generation, structure,
+    row), up to the first solving one; and that one as (structure, trial index in its
+    phase), or None."""
+    trials = Trials()
+    for g in range(generations):
         for s, ph in enumerate(phases):
-            if ph is None:
+            if ph is None or g >= len(ph.sizes):
                 continue
-            n = sum(rows[s][:g1])
-            if g1 < len(rows[s]):
-                n += rows[s][g1] if s < s1 else (r1 + 1 if s == s1 else 0)
-            st.interactions += n
-            f = ph.trial_fitness[:n]
-            if n and np.any(~np.isnan(f)):
-                counted_best = max(counted_best, float(np.nanmax(f)))
+            start = trials.used
+            trials.add(*ph.generation(g))
+            if trials.solved_at is not None:
+                return trials, (s, sum(ph.sizes[:g]) + trials.solved_at - 1 - start)
+    return trials, None
+
+
+def _generation(
+    task: Task, config: EvolutionConfig, st: RunState, executor: Executor | None
+) -> GenerationRecord:
+    gen = st.generation
+    pop = st.population
+    phases, _ = _run_phases(task, config, st, executor)
+    trials, solver = _count(phases, config.exploitation_generations)
+    st.interactions += trials.used
+    if solver is not None:
+        s1, t1 = solver
         ph = phases[s1]
-        t1 = sum(rows[s1][:g1]) + r1
+        assert ph is not None and ph.solved_weights is not None
+        counted_best = -math.inf if math.isnan(trials.best_fitness) else trials.best_fitness
         st.solved = True
-        st.best = pop[s1].genome.with_weights(ph.solved_weights)  # type: ignore[union-attr,arg-type]
-        solver_fitness = float(ph.trial_fitness[t1])  # type: ignore[union-attr]
+        st.best = pop[s1].genome.with_weights(ph.solved_weights)
+        solver_fitness = float(ph.trial_fitness[t1])
         prev = st.best_fitness
         st.best_fitness = solver_fitness
 
@@ -613,7 +353,7 @@ def _generation(
         new_pop.append(sp)
     pop = new_pop
     ranked = sorted(pop, key=_key)
-    if first is None:
+    if solver is None:
         top = ranked[0]
         if not math.isnan(top.fitness) and (
             st.best is None or math.isnan(st.best_fitness) or top.fitness > st.best_fitness
@@ -643,7 +383,9 @@ def _generation(
     return record
 
 
-def _explore(ranked: list[Species], config: EvolutionConfig, st: _State, gen: int) -> list[Species]:
+def _explore(
+    ranked: list[Species], config: EvolutionConfig, st: RunState, gen: int
+) -> list[Species]:
     """Structural selection and exploration: the population of generation ``gen + 1``."""
     from ..operators import IdSource, LineageError, StructureError, crossover, mutate_structure
 

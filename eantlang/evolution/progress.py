@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TextIO
 
-from .engine import GenerationRecord
+from .records import GenerationRecord
 
 __all__ = ["progress_bar", "progress_lines"]
 

@@ -34,14 +34,14 @@ from ..fileio import atomic_path, atomic_write
 
 if TYPE_CHECKING:
     from ..tasks.base import Task
-    from .engine import GenerationRecord, Result
+    from .records import GenerationRecord, Result
 
 __all__ = ["fitness_unit", "plot_fitness", "write_history", "write_results"]
 
 
 def write_history(path: str | os.PathLike[str], history: Sequence[GenerationRecord]) -> None:
-    """Write the history as CSV (header :data:`eantlang.evolution.engine.HISTORY_FIELDS`)."""
-    from .engine import HISTORY_FIELDS
+    """Write the history as CSV (header :data:`eantlang.evolution.records.HISTORY_FIELDS`)."""
+    from .records import HISTORY_FIELDS
 
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")

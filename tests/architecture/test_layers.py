@@ -21,8 +21,6 @@ PAGE = ROOT / "docs" / "architecture.md"
 # Edges of the upper layers that the evolution rework (issue 11, items 3-4) removes; until it
 # lands they are reported as expected failures here, by name, and left out of the checks.
 KNOWN: list[tuple[str, str]] = [
-    ("eantlang.evolution.engine", "eantlang"),  # __version__ from the facade
-    ("eantlang.evolution.results", "eantlang.evolution.engine"),  # engine <-> results
     # the model's str() and SVG: removed by the rendering hook (next commit)
     ("eantlang.model", "eantlang.printer"),
     ("eantlang.model", "eantlang.validate"),

@@ -1,0 +1,25 @@
+"""Exploitation strategies behind one ask/tell interface (:class:`Strategy`), one module
+each, as evosax keeps them:
+
+- :mod:`~eantlang.evolution.strategies.es`: the self-adaptive (µ,λ)-ES of EANT (thesis
+  §5.3.4), ``"es"``;
+- :mod:`~eantlang.evolution.strategies.cmaes`: CMA-ES of EANT2 (Siebel & Sommer §5.2),
+  ``"cmaes"``;
+- :mod:`~eantlang.evolution.strategies.random_search`: random search, a baseline (used by
+  ``bench/baselines``; not an engine strategy).
+
+:data:`REGISTRY` maps ``EvolutionConfig.strategy`` to the class; a new strategy is a new
+module here and one entry in it (and in ``eantlang.evolution.config.STRATEGIES``).
+"""
+
+from __future__ import annotations
+
+from .base import Strategy
+from .cmaes import CMAES
+from .es import SelfAdaptiveES
+from .random_search import RandomSearch
+
+__all__ = ["CMAES", "REGISTRY", "RandomSearch", "SelfAdaptiveES", "Strategy"]
+
+#: The engine's strategies by name (``EvolutionConfig.strategy``).
+REGISTRY: dict[str, type[Strategy]] = {cls.name: cls for cls in (SelfAdaptiveES, CMAES)}
