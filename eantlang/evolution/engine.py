@@ -42,13 +42,14 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import ConfigurationError, EantError
-from ..model import Bias, Genome, Neuron
+from ..model import Genome
 from ..tasks.base import Task, as_task
 from . import rundir
 from .checkpoint import SETTINGS, CheckpointError, RunState, read_checkpoint, read_settings
 from .config import ConfigError, EvolutionConfig
 from .exploitation import Phase, exploit
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
+from .population import check_initial, initial_state
 from .records import GenerationRecord, Result, Species
 from .rundir import RunError
 from .trials import Trials
@@ -72,6 +73,7 @@ def evolve(
     force: bool = False,
     observers: Sequence[Observer] = (),
     version: str = __version__,
+    initial: Genome | None = None,
 ) -> Result:
     """Evolve a controller for ``task`` by EANT and return the :class:`Result`.
 
@@ -88,12 +90,19 @@ def evolve(
     A directory that already holds a run is refused (:class:`RunError`): work is never
     lost.  With ``force``, a *finished* run there is replaced (its run files are deleted
     first; other files stay); an unfinished one is still refused — resume it, or delete it.
+
+    ``initial``: a genome to start from instead of the task's initial structure (the
+    population is it and structural mutations of it, its weights the starting point); its
+    inputs must be the task's (in the task's order) and its outputs as many.  Recorded in
+    ``settings.json`` (as text, key ``initial``) so that :func:`resume` starts from it too.
     """
     config = EvolutionConfig() if config is None else config
     if not isinstance(config, EvolutionConfig):
         raise TypeError(f"evolve: expected an EvolutionConfig but got config={config!r:.60}")
     _check_seed(seed)
     task = as_task(task)
+    if initial is not None:
+        check_initial(initial, task)
     # The task's step sizes and initial weight scale, recorded in settings.json as used.
     config = config.for_task(task)
     if out is not None:
@@ -104,8 +113,12 @@ def evolve(
             "config": config.to_dict(),
             "eantlang": version,
         }
+        if initial is not None:  # only then: the settings of other runs stay as they were
+            from ..printer import dumps
+
+            settings["initial"] = dumps(initial)
         out = rundir.create(out, settings, force=force)
-    state = _initial(task, config, seed)
+    state = initial_state(task, config, seed, initial)
     return run_loop(task, config, state, executor, _observers(task, out, callback, observers))
 
 
@@ -149,9 +162,21 @@ def resume(
         raise CheckpointError(f"{where}: corrupt settings: {exc}") from None
     seed = settings["seed"]
     _check_seed(seed)
+    initial = None
+    if "initial" in settings:
+        from ..parser import loads
+
+        try:
+            (initial,) = loads(settings["initial"], file=str(where))
+            check_initial(initial, task)
+        except ConfigurationError:
+            raise
+        except (TypeError, ValueError, EantError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
     data = read_checkpoint(out, task=task.name, seed=seed)
     if data is None:
-        state = _initial(task, config, seed)
+        state = initial_state(task, config, seed, initial)
     else:
         state = RunState.from_json(data, str(out / "checkpoint.json"))
     return run_loop(task, config, state, executor, _observers(task, out, callback, observers))
@@ -176,63 +201,6 @@ def _check_seed(seed: object) -> None:
 
 
 # -- the loop ----------------------------------------------------------------------------------
-
-
-def _initial(task: Task, config: EvolutionConfig, seed: int) -> RunState:
-    """The state before generation 0: copies of the initial structure, random weights."""
-    from ..operators import IdSource, minimal
-
-    st = RunState(task.name, seed)
-    st.rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
-    ids = IdSource()
-    scale = config.initial_weight_scale
-    g0 = task.initial(ids=ids, rng=st.rng)
-    if g0 is not None:
-        ids.observe(g0)
-    else:
-        g0 = minimal(
-            task.inputs,
-            task.outputs,
-            ids=ids,
-            activation=task.activation,
-            rng=st.rng,
-            weight_scale=scale,
-        )
-        bias = config.initial_bias
-        if bias is None:
-            bias = bool(task.initial_bias)
-        if bias:
-            g0 = _with_bias(g0, st.rng, scale)
-    outputs = set(g0.structure.outputs)
-    for k in range(config.initial_structures):
-        if k == 0:
-            g = g0
-        else:
-            w = st.rng.normal(0.0, scale, len(g0))
-            w[list(outputs)] = [g0.genes[i].weight for i in sorted(outputs)]
-            g = g0.with_weights(w)
-        st.population.append(
-            Species(k, g.replace(name=f"s{k}"), np.full(len(g), config.sigma0), math.nan, 0)
-        )
-    st.next_species = config.initial_structures
-    st.next_id = ids.next_id
-    return st
-
-
-def _with_bias(genome: Genome, rng: np.random.Generator, scale: float) -> Genome:
-    """``genome`` with one more input per output neuron: a bias gene (EANT2's bias)."""
-    s = genome.structure
-    ends = {s.end[i]: i for i in s.outputs}
-    genes = []
-    for i, gene in enumerate(genome.genes):
-        if i in ends:
-            genes.append(Bias(float(rng.normal(0.0, scale))))
-        if i in s.outputs:
-            gene = Neuron(gene.id, gene.arity + 1, gene.weight, gene.activation)
-        genes.append(gene)
-    if len(genome) in ends:
-        genes.append(Bias(float(rng.normal(0.0, scale))))
-    return genome.replace(genes=tuple(genes))
 
 
 def run_loop(
