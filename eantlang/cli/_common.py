@@ -180,3 +180,15 @@ def select_genome(genomes: list[Genome], name: str | None, path: str) -> Genome:
         return select(genomes, name, file=path)
     except EantError as exc:
         raise CliError(str(exc), USAGE) from None
+
+
+def add_backend_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--backend compiled|numpy`` (:mod:`eantlang.evaluation.backends`; named here so
+    that registering a command imports no evaluation code)."""
+    parser.add_argument(
+        "--backend",
+        choices=("compiled", "numpy"),
+        default="compiled",
+        help="evaluation backend: compiled (numba, the default) or numpy (the fallback and "
+        "oracle; tasks without a compiled path always use it)",
+    )

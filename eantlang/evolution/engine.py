@@ -31,6 +31,7 @@ same seed gives the same run bit for bit, in process, in a process pool or on Da
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -234,6 +235,13 @@ def run_loop(
         config=config,
         wall_time=time.perf_counter() - start,
     )
+    test = task.test(result.best, state.seed)
+    if test is not None:
+        # "Solved" by a task with a held-out test (gym: the mean return over fresh episodes,
+        # seeds disjoint from training) only when the champion also passes it.
+        test = dict(test)
+        passed = bool(test.pop("passed"))
+        result = dataclasses.replace(result, solved=result.solved and passed, test=test)
     for ob in observers:
         ob.finished(result)
     return result
@@ -262,7 +270,9 @@ def _run_phases(
     a structure the budget leaves no trial), and their schedules."""
     pop = st.population
     sizes = [config.batch_size(len(sp.genome)) for sp in pop]
-    rows = _schedule(sizes, config.exploitation_generations, config.budget - st.interactions)
+    # A trial of several episodes (gym: --episodes) counts one interaction per episode.
+    left = (config.budget - st.interactions) // task.episodes
+    rows = _schedule(sizes, config.exploitation_generations, left)
     jobs = [
         (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r)
         for sp, r in zip(pop, rows, strict=True)
@@ -297,7 +307,7 @@ def _generation(
     pop = st.population
     phases, _ = _run_phases(task, config, st, executor)
     trials, solver = _count(phases, config.exploitation_generations)
-    st.interactions += trials.used
+    st.interactions += task.episodes * trials.used
     if solver is not None:
         s1, t1 = solver
         ph = phases[s1]
@@ -343,7 +353,7 @@ def _generation(
     )
     st.history.append(record)
     st.generation = gen + 1
-    if st.solved or st.interactions >= config.budget:
+    if st.solved or config.budget - st.interactions < task.episodes:
         st.population = pop
         st.finished = True
         return record

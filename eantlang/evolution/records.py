@@ -110,6 +110,9 @@ class Result:
     history: tuple[GenerationRecord, ...]
     config: EvolutionConfig
     wall_time: float
+    #: The task's held-out test of ``best`` (:meth:`GymTask.test`: ``test_mean``,
+    #: ``test_episodes``...), None for tasks without one; ``solved`` then requires it.
+    test: dict[str, Any] | None = None
 
     def summary(self) -> dict[str, Any]:
         """The content of ``summary.json`` (results only: no wall time)."""
@@ -124,4 +127,5 @@ class Result:
             "generations": self.generations,
             "best_size": len(self.best),
             "best_neurons": sum(1 for g in self.best.genes if type(g) is Neuron),
+            **(self.test or {}),
         }

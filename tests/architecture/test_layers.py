@@ -21,10 +21,6 @@ PAGE = ROOT / "docs" / "architecture.md"
 # Edges of the upper layers that the evolution rework (issue 11, items 3-4) removes; until it
 # lands they are reported as expected failures here, by name, and left out of the checks.
 KNOWN: list[tuple[str, str]] = [
-    # the model's str() and SVG: removed by the rendering hook (next commit)
-    ("eantlang.model", "eantlang.printer"),
-    ("eantlang.model", "eantlang.validate"),
-    ("eantlang.model", "eantlang.draw"),
 ]
 
 
@@ -90,7 +86,11 @@ def imports() -> set[tuple[str, str]]:
 
 
 def layer_of(module: str, table: dict[str, int]) -> int | None:
-    prefixes = [p for p in table if module == p or module.startswith(p + ".")]
+    """The layer of the longest prefix of ``module`` in the table; the facade ``eantlang``
+    stands for itself only."""
+    prefixes = [
+        p for p in table if module == p or (p != "eantlang" and module.startswith(p + "."))
+    ]
     return table[max(prefixes, key=len)] if prefixes else None
 
 
