@@ -8,8 +8,10 @@ reaches the target.  When ``cma`` reports a stop condition (converged or stuck) 
 restarts from fresh random weights with the same settings, so the budget is always spent;
 the number of restarts is recorded.
 
-Settings: start point ``N(0, 2²)`` per weight (the engine's initial weight scale), initial
-step size ``sigma0`` = 1, the best of 0.5, 1, 2 and 4 on seeds 1000..1007
+Settings: start point ``N(0, 2²)`` per weight (2 is the crawler's weight scale,
+``CrawlerTask.weight_scale``; the engine's initial weights are ``N(0, 1²)``, half of it,
+``EvolutionConfig.initial_weight_scale``), initial step size ``sigma0`` = 1, the best of
+0.5, 1, 2 and 4 on seeds 1000..1007
 (``python -m bench.baselines.tune --method cmaes``: means of 7,626, 4,863, 8,054 and 7,219
 trials to learn).  Sampling draws from the run's own ``numpy.random.Generator``
 through ``cma``'s ``randn`` option (``seed = nan``: ``cma`` does not touch ``np.random``).

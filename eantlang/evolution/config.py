@@ -93,7 +93,7 @@ class EvolutionConfig:
     - ``max_structures``: the cap on the number of structures exploited per generation.
     - ``protection_age``: structures younger than this many exploration generations survive
       selection regardless of their fitness (M): the non-protected structures are cut to
-      make room, never a protected one (:func:`eantlang.evolution.selection.survivors`).
+      make room, never a protected one (:func:`eantlang.evolution.exploration.survivors`).
     - ``operation_weights``: the structural operations' weights (a mapping of the names of
       :data:`eantlang.operators.OPERATIONS`, or ``"add-connection"`` for a forward or a
       recurrent jumper, to weights >= 0; stored as a tuple of pairs); a chosen neuron gets

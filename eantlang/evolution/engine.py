@@ -8,11 +8,13 @@ structures (species) evolves on two time-scales:
    (:mod:`eantlang.evolution.exploitation`).  The structures' phases are independent jobs,
    run through any ``concurrent.futures.Executor``.
 2. *Structural selection*: the structures are ranked by fitness; the better half survives,
-   and so does every structure younger than ``protection_age`` exploration generations.
-3. *Exploration* (large time-scale): each survivor (best first, while the population is
-   below ``max_structures``) yields a structurally mutated offspring; with probability
-   ``p_crossover`` the offspring is first the crossover child of its parent and another
-   survivor.  Offspring start with their parent's weights (new genes have weight 0).
+   and so does every structure younger than ``protection_age`` exploration generations —
+   always: the worst non-protected survivors make room (:mod:`.exploration`).
+3. *Exploration* (large time-scale, :func:`.exploration.explore`): each survivor (best
+   first, while the population is below ``max_structures``) yields a structurally mutated
+   offspring; with probability ``p_crossover`` the offspring is first the crossover child
+   of its parent and another survivor.  Offspring start with their parent's weights (new
+   genes have weight 0), or, with probability ``restart_fraction``, fresh ones.
 
 The run stops when a trial reaches the task's target (its ``solved`` flag) or when the
 budget of interactions is spent.
@@ -49,6 +51,7 @@ from . import rundir
 from .checkpoint import SETTINGS, CheckpointError, RunState, read_checkpoint, read_settings
 from .config import ConfigError, EvolutionConfig
 from .exploitation import Phase, exploit
+from .exploration import explore
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
 from .population import check_initial, initial_state
 from .records import GenerationRecord, Result, Species
@@ -357,53 +360,5 @@ def _generation(
         st.population = pop
         st.finished = True
         return record
-    st.population = _explore(ranked, config, st, gen)
+    st.population = explore(ranked, config, st, gen)
     return record
-
-
-def _explore(
-    ranked: list[Species], config: EvolutionConfig, st: RunState, gen: int
-) -> list[Species]:
-    """Structural selection and exploration: the population of generation ``gen + 1``."""
-    from ..operators import IdSource, LineageError, StructureError, crossover, mutate_structure
-
-    half = math.ceil(len(ranked) / 2)
-    survivors = ranked[:half] + [
-        sp for sp in ranked[half:] if gen - sp.born < config.protection_age
-    ]
-    cap = config.max_structures
-    # Room for at least one offspring, so that exploration never stalls at the cap.
-    survivors = survivors[: max(cap - 1, 1)]
-    room = cap - len(survivors)
-    ids = IdSource(st.next_id)
-    rng = st.rng
-    children: list[Species] = []
-    for k in range(min(room, len(survivors) * config.offspring)):
-        parent = survivors[k % len(survivors)]
-        genome = parent.genome
-        if len(survivors) > 1 and rng.random() < config.p_crossover:
-            others = [sp for sp in survivors if sp is not parent]
-            other = others[int(rng.integers(len(others)))]
-            try:
-                genome = crossover(genome, other.genome, rng)
-            except LineageError:
-                genome = parent.genome
-        try:
-            child = mutate_structure(
-                genome, rng, ids, p_m=config.p_m, init_scale=config.subnetwork_weight_scale
-            )
-        except StructureError:
-            continue
-        sid = st.next_species
-        st.next_species += 1
-        children.append(
-            Species(
-                sid,
-                child.replace(name=f"s{sid}"),
-                np.full(len(child), config.sigma0),
-                math.nan,
-                gen + 1,
-            )
-        )
-    st.next_id = ids.next_id
-    return survivors + children

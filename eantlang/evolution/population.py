@@ -108,15 +108,15 @@ def _from_genome(st: RunState, ids: Any, config: EvolutionConfig, g0: Genome) ->
     """The population of a run started from ``g0``: ``g0`` itself, then structural mutations
     of it (new genes' weights as exploration gives them, the others ``g0``'s)."""
     from ..operators import StructureError, mutate_structure
+    from .exploration import mutation_options
 
+    options = mutation_options(config)
     ids.observe(g0)
     for k in range(config.initial_structures):
         g = g0
         if k > 0:
             try:
-                g = mutate_structure(
-                    g0, st.rng, ids, p_m=config.p_m, init_scale=config.subnetwork_weight_scale
-                )
+                g = mutate_structure(g0, st.rng, ids, p_m=config.p_m, **options)
             except StructureError:
                 g = g0
         st.population.append(

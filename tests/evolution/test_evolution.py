@@ -44,7 +44,7 @@ def test_config_defaults_are_complete_and_round_trip():
         ("recombination", "mean"),
         ("initial_bias", 1),
         ("max_structures", 0),
-        ("subnetwork_weight_scale", 0.0),
+        ("subnetwork_weight_scale", -1.0),  # 0 is the thesis: new structure at weight 0
         ("cmaes_sigma0", float("nan")),
         ("initial_weight_scale", "1"),
     ],

@@ -5,6 +5,8 @@ each, as evosax keeps them:
   §5.3.4), ``"es"``;
 - :mod:`~eantlang.evolution.strategies.cmaes`: CMA-ES of EANT2 (Siebel & Sommer §5.2),
   ``"cmaes"``;
+- :mod:`~eantlang.evolution.strategies.side_by_side`: several runs of a strategy as one
+  (EANT2's several CMA-ES runs per structure, ``EvolutionConfig.cmaes_runs``);
 - :mod:`~eantlang.evolution.strategies.random_search`: random search, a baseline (used by
   ``bench/baselines``; not an engine strategy).
 
@@ -18,8 +20,9 @@ from .base import Strategy
 from .cmaes import CMAES
 from .es import SelfAdaptiveES
 from .random_search import RandomSearch
+from .side_by_side import SideBySide
 
-__all__ = ["CMAES", "REGISTRY", "RandomSearch", "SelfAdaptiveES", "Strategy"]
+__all__ = ["CMAES", "REGISTRY", "RandomSearch", "SelfAdaptiveES", "SideBySide", "Strategy"]
 
 #: The engine's strategies by name (``EvolutionConfig.strategy``).
 REGISTRY: dict[str, type[Strategy]] = {cls.name: cls for cls in (SelfAdaptiveES, CMAES)}

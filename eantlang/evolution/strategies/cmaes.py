@@ -26,6 +26,7 @@ import numpy as np
 
 from ..trials import rank
 from .base import Config, Strategy
+from .side_by_side import SideBySide
 
 __all__ = ["CMAES"]
 
@@ -81,14 +82,28 @@ class CMAES(Strategy):
 
     @classmethod
     def batch_size(cls, config: Config, n: int) -> int:
-        return config.cmaes_lambda(n)
+        return config.cmaes_runs * config.cmaes_lambda(n)
 
     @classmethod
     def from_config(cls, config, x0, sigmas, rng, *, genes):
+        """One CMA-ES from ``x0``; with ``config.cmaes_runs`` k > 1 (EANT2's several runs
+        per structure), k side by side (:class:`~.side_by_side.SideBySide`): the first from
+        ``x0``, the others from ``x0 + N(0, cmaes_sigma0²)`` (drawn from ``rng`` first, in
+        run order)."""
         lam = config.cmaes_lambda(genes)
-        if np.asarray(x0).size < 2:
-            return _OnePoint(x0, config.cmaes_sigma0, rng, popsize=lam)
-        return cls(x0, config.cmaes_sigma0, rng, popsize=lam)
+        x0 = np.asarray(x0, dtype=np.float64)
+        starts = [x0]
+        starts += [
+            x0 + config.cmaes_sigma0 * rng.standard_normal(x0.size)
+            for _ in range(config.cmaes_runs - 1)
+        ]
+        if x0.size < 2:
+            runs: list[Strategy] = [
+                _OnePoint(x, config.cmaes_sigma0, rng, popsize=lam) for x in starts
+            ]
+        else:
+            runs = [cls(x, config.cmaes_sigma0, rng, popsize=lam) for x in starts]
+        return runs[0] if len(runs) == 1 else SideBySide(runs)
 
     def ask(self) -> np.ndarray:
         with warnings.catch_warnings():

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from eantlang.evolution.selection import offspring_room, survivors
+from eantlang.evolution.exploration import offspring_room, survivors
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,146 @@
+"""Structural selection and exploration, EANT's large time-scale (thesis §5.3.5–5.3.6).
+
+:func:`explore` makes the population of the next generation from the ranked one: the
+survivors (:func:`survivors`) and their structurally mutated offspring.
+
+Selection.  The structures ranked best first, the better half survives, and so does every structure
+younger than ``protection_age`` exploration generations (M) "regardless of its fitness".
+Survivors leave room for at least one offspring, so that exploration never stalls: they are
+at most ``max_structures - 1`` — cut from the worst *non-protected* survivors up, never a
+protected one and never the best structure.  When protected structures alone (with the best)
+fill the cap, they all survive and one offspring is still made: the population then exceeds
+``max_structures`` for one generation (until those structures come of age).
+
+(Before this rule the survivors were cut to ``max_structures - 1`` after the protected ones
+were added, which could drop a protected structure: 2 of 227 over seeds 600–609, issue 15.)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
+
+import numpy as np
+
+from ..model import Genome
+from .config import EvolutionConfig
+from .records import Species
+
+if TYPE_CHECKING:
+    from .checkpoint import RunState
+
+__all__ = ["explore", "mutation_options", "offspring_room", "restart_weights", "survivors"]
+
+
+class _Ranked(Protocol):
+    born: int
+
+
+S = TypeVar("S", bound=_Ranked)
+
+
+def survivors(
+    ranked: Sequence[S], generation: int, *, cap: int, protection_age: int
+) -> list[S]:
+    """The survivors of ``ranked`` (the population best first) after exploration
+    generation ``generation``, best first: the better half and every protected structure
+    (``generation - born < protection_age``), the worst non-protected ones (never the best)
+    cut while there are more than ``max(cap - 1, 1)``."""
+    half = math.ceil(len(ranked) / 2)
+    protected = [generation - sp.born < protection_age for sp in ranked]
+    keep = [k for k in range(len(ranked)) if k < half or protected[k]]
+    excess = len(keep) - max(cap - 1, 1)
+    if excess > 0:
+        dropped = set()
+        for k in reversed(keep[1:]):
+            if excess == 0:
+                break
+            if not protected[k]:
+                dropped.add(k)
+                excess -= 1
+        keep = [k for k in keep if k not in dropped]
+    return [ranked[k] for k in keep]
+
+
+def offspring_room(survivors: int, cap: int) -> int:
+    """Offspring places beside ``survivors`` structures under the cap: at least one."""
+    return max(cap - survivors, 1)
+
+
+def mutation_options(config: EvolutionConfig) -> dict[str, Any]:
+    """The keyword arguments of :func:`eantlang.operators.mutate_structure` that
+    ``config`` sets (the operations' weights, forced mutation, new neurons' activation and
+    input weights); ``p_m`` apart."""
+    options: dict[str, Any] = {"init_scale": config.subnetwork_weight_scale}
+    if config.operation_weights is not None:
+        options["weights"] = dict(config.operation_weights)
+    if not config.force_mutation:
+        options["at_least_one"] = False
+    if config.hidden_activation is not None:
+        options["activation"] = config.hidden_activation
+    return options
+
+
+def restart_weights(genome: Genome, rng: np.random.Generator, scale: float) -> Genome:
+    """``genome`` with every weight but the output neurons' own redrawn ``N(0, scale²)``:
+    the structure in a fresh basin."""
+    w = genome.weights.copy()
+    redraw = np.ones(w.size, dtype=bool)
+    redraw[list(genome.structure.outputs)] = False
+    w[redraw] = rng.normal(0.0, scale, int(redraw.sum()))
+    return genome.with_weights(w)
+
+
+def explore(
+    ranked: list[Species], config: EvolutionConfig, st: RunState, gen: int
+) -> list[Species]:
+    """The population of generation ``gen + 1``: the survivors of ``ranked`` (best first)
+    and their offspring.
+
+    Each survivor, best first, yields ``offspring`` children while there is room
+    (:func:`offspring_room`); with probability ``p_crossover`` a child is first the
+    crossover child of its parent and another survivor; then it is structurally mutated
+    (:func:`mutation_options`; a child that nothing changed, with ``force_mutation``
+    False, is a copy of its parent — a new structure all the same); with probability
+    ``restart_fraction`` its weights are redrawn (:func:`restart_weights`).  Every random
+    number comes from the run's exploration generator ``st.rng``, in that order (the
+    restart draw only when ``restart_fraction > 0``)."""
+    from ..operators import IdSource, LineageError, StructureError, crossover, mutate_structure
+
+    kept = survivors(ranked, gen, cap=config.max_structures, protection_age=config.protection_age)
+    room = offspring_room(len(kept), config.max_structures)
+    options = mutation_options(config)
+    ids = IdSource(st.next_id)
+    rng = st.rng
+    children: list[Species] = []
+    for k in range(min(room, len(kept) * config.offspring)):
+        parent = kept[k % len(kept)]
+        genome = parent.genome
+        if len(kept) > 1 and rng.random() < config.p_crossover:
+            others = [sp for sp in kept if sp is not parent]
+            other = others[int(rng.integers(len(others)))]
+            try:
+                genome = crossover(genome, other.genome, rng)
+            except LineageError:
+                genome = parent.genome
+        try:
+            child = mutate_structure(genome, rng, ids, p_m=config.p_m, **options)
+        except StructureError:
+            continue
+        if config.restart_fraction > 0 and rng.random() < config.restart_fraction:
+            assert config.initial_weight_scale is not None  # filled in by for_task
+            child = restart_weights(child, rng, config.initial_weight_scale)
+        sid = st.next_species
+        st.next_species += 1
+        children.append(
+            Species(
+                sid,
+                child.replace(name=f"s{sid}"),
+                np.full(len(child), config.sigma0),
+                math.nan,
+                gen + 1,
+            )
+        )
+    st.next_id = ids.next_id
+    return kept + children

@@ -1,0 +1,197 @@
+"""The search's mechanisms (issue 15): protection in a run, the thesis preset, forced
+mutation off, weight restarts, the activation of new neurons, several CMA-ES runs per
+structure.  Small budgets: each run takes well under a second."""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from eantlang.evolution import EvolutionConfig, evolve
+from eantlang.evolution.config import PRESETS, ConfigError
+from eantlang.evolution.exploitation import exploit
+from eantlang.evolution.exploration import explore, restart_weights
+from eantlang.evolution.observers import Observer
+from eantlang.evolution.population import initial_state
+from eantlang.evolution.strategies import SideBySide
+from eantlang.model import Neuron
+from eantlang.operators import THESIS_WEIGHTS
+from eantlang.tasks.registry import make_task
+
+
+class Populations(Observer):
+    """The population (id -> born) each generation starts from."""
+
+    def __init__(self) -> None:
+        self.pops: list[dict[int, int]] = []
+
+    def started(self, state):
+        self.pops.append({sp.id: sp.born for sp in state.population})
+
+    def generation(self, state, record):
+        self.pops.append({sp.id: sp.born for sp in state.population})
+
+
+@pytest.mark.parametrize("task", ["crawler", "xor"])
+def test_protected_structures_survive_in_a_run(task):
+    # A small cap and a long protection: protection has to push out older structures.
+    config = EvolutionConfig(budget=600, max_structures=4, protection_age=2, p_crossover=0.3)
+    seen = Populations()
+    for seed in (0, 1):
+        seen.pops.clear()
+        evolve(make_task(task), config, seed=seed, observers=[seen])
+        for gen, (before, after) in enumerate(zip(seen.pops, seen.pops[1:], strict=False)):
+            if gen == len(seen.pops) - 2:
+                break  # the last generation ends the run: no selection
+            young = {i for i, born in before.items() if gen - born < config.protection_age}
+            assert young <= set(after), (seed, gen)
+
+
+def test_thesis_preset():
+    c = EvolutionConfig.preset("thesis")
+    assert dict(c.operation_weights) == THESIS_WEIGHTS
+    assert (c.p_m, c.force_mutation, c.subnetwork_weight_scale, c.cmaes_runs) == (0.1, False, 0, 3)
+    assert c.mu == EvolutionConfig().mu and c.cmaes_popsize is None
+    assert EvolutionConfig.preset("thesis", strategy="cmaes").strategy == "cmaes"
+    assert EvolutionConfig.preset("default") == EvolutionConfig()
+    with pytest.raises(ConfigError, match="unknown preset"):
+        EvolutionConfig.preset("neat")
+    # settings.json's dict gives the same configuration back
+    assert EvolutionConfig.from_dict(c.to_dict()) == c
+    assert c.to_dict()["operation_weights"] == THESIS_WEIGHTS
+    hash(c)
+
+
+def test_the_cli_offers_every_preset():
+    import argparse
+
+    from eantlang.cli import evolve as cli_evolve
+
+    p = argparse.ArgumentParser()
+    cli_evolve.register(p.add_subparsers())
+    action = next(a for a in p._subparsers._group_actions[0].choices["evolve"]._actions
+                  if "--preset" in a.option_strings)
+    assert tuple(action.choices) == tuple(PRESETS)
+
+
+def test_new_fields_are_checked():
+    for bad in (
+        {"operation_weights": {"add-nothing": 1}},
+        {"operation_weights": {"add-bias": 0}},
+        {"operation_weights": [("add-bias", 1), ("add-bias", 2)]},
+        {"force_mutation": 1},
+        {"restart_fraction": 1.5},
+        {"hidden_activation": "cubic"},
+        {"cmaes_runs": 0},
+        {"subnetwork_weight_scale": -1.0},
+    ):
+        with pytest.raises(ConfigError):
+            EvolutionConfig(**bad)
+    pairs = EvolutionConfig(operation_weights=[("add-subnetwork", 2), ("add-connection", 1)])
+    assert pairs == EvolutionConfig(operation_weights={"add-subnetwork": 2.0, "add-connection": 1})
+
+
+def _state(task, config, seed=0):
+    config = config.for_task(task)
+    st = initial_state(task, config, seed)
+    ranked = [
+        type(sp)(sp.id, sp.genome, sp.sigmas, float(-k), sp.born)
+        for k, sp in enumerate(st.population)
+    ]
+    return config, st, ranked
+
+
+def test_without_forced_mutation_an_unchanged_child_is_its_parents_copy():
+    task = make_task("crawler")
+    config, st, ranked = _state(task, EvolutionConfig(p_m=0.0, force_mutation=False))
+    pop = explore(ranked, config, st, 0)
+    children = [sp for sp in pop if sp.born == 1]
+    assert children
+    for child in children:
+        parent = next(sp for sp in ranked if sp.genome.genes == child.genome.genes)
+        assert child.id != parent.id and np.array_equal(child.genome.weights, parent.genome.weights)
+
+
+def test_restart_redraws_all_but_the_output_weights():
+    task = make_task("crawler")
+    # Children are copies of their parents' structures (p_m 0, no forced mutation).
+    base = EvolutionConfig(restart_fraction=1.0, p_m=0.0, force_mutation=False, p_crossover=0.0)
+    config, st, ranked = _state(task, base)
+    pop = explore(ranked, config, st, 0)
+    outputs = list(ranked[0].genome.structure.outputs)
+    others = [i for i in range(len(ranked[0].genome)) if i not in outputs]
+    children = [sp for sp in pop if sp.born == 1]
+    assert children
+    for child in children:
+        w = child.genome.weights
+        assert np.array_equal(w[outputs], ranked[0].genome.weights[outputs])
+        assert all(np.all(w[others] != p.genome.weights[others]) for p in ranked)
+    r = restart_weights(ranked[0].genome, np.random.default_rng(0), 0.0)
+    assert np.count_nonzero(r.weights) == len(outputs)
+
+
+def test_hidden_activation_of_new_subnetworks():
+    config = EvolutionConfig(budget=600, hidden_activation="tanh", p_m=0.5)
+    seen = []
+
+    class Hidden(Observer):
+        def generation(self, state, record):
+            for sp in state.population:
+                g = sp.genome
+                seen.extend(
+                    g.genes[i].activation
+                    for i, x in enumerate(g.genes)
+                    if type(x) is Neuron and i not in g.structure.outputs
+                )
+
+    evolve(make_task("crawler"), config, seed=0, observers=[Hidden()])
+    assert seen and set(seen) == {"tanh"}
+
+
+def test_restarts_and_weighted_operations_are_deterministic():
+    config = EvolutionConfig.preset("thesis", budget=800, restart_fraction=0.3)
+    task = make_task("crawler")
+    a = evolve(task, config, seed=5)
+    b = evolve(task, config, seed=5)
+    assert (a.interactions, a.best_fitness, a.best) == (b.interactions, b.best_fitness, b.best)
+
+
+def test_several_cmaes_runs_per_structure():
+    task = make_task("crawler")
+    config = EvolutionConfig(strategy="cmaes", cmaes_runs=3).for_task(task)
+    st = initial_state(task, config, 0)
+    sp = st.population[0]
+    lam = config.cmaes_lambda(len(sp.genome))
+    assert config.batch_size(len(sp.genome)) == 3 * lam
+    schedule = (3 * lam, 3 * lam)
+    ph = exploit(task, sp.genome, sp.sigmas, config, (0, 1, 0, 0), schedule)
+    assert ph.sizes == schedule and ph.trial_fitness.size == 6 * lam
+    assert ph.fitness == np.nanmax(ph.trial_fitness)
+    again = exploit(task, sp.genome, sp.sigmas, config, (0, 1, 0, 0), schedule)
+    assert np.array_equal(ph.trial_fitness, again.trial_fitness)
+    # The runs start apart: the first run's first batch is not the others'.
+    one = exploit(task, sp.genome, sp.sigmas, config.replace(cmaes_runs=1), (0, 1, 0, 0), (lam,))
+    assert not np.array_equal(one.trial_fitness, ph.trial_fitness[:lam])  # other draws first
+    # Whole runs: the same in process and in a pool.
+    run = EvolutionConfig(strategy="cmaes", cmaes_runs=2, budget=300)
+    a = evolve(task, run, seed=2)
+    with ThreadPoolExecutor(2) as pool:
+        b = evolve(task, run, seed=2, executor=pool)
+    assert (a.interactions, a.best_fitness) == (b.interactions, b.best_fitness)
+    assert a.history == b.history
+
+
+def test_side_by_side_splits_asks_and_tells():
+    from eantlang.evolution.strategies.random_search import RandomSearch
+
+    rng = np.random.default_rng(0)
+    runs = [RandomSearch(np.zeros(2), 1.0, rng, popsize=k) for k in (2, 3)]
+    s = SideBySide(runs)
+    assert s.popsize == 5 and s.ask().shape == (5, 2)
+    s.tell(np.arange(5.0))
+    assert s.step_sizes(4) is None and not s.stopped()
+    assert [r["popsize"] for r in s.to_json()["runs"]] == [2, 3]
+    assert math.isfinite(float(np.sum(s.ask())))
