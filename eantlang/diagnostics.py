@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from .errors import GenomeSyntaxError, Problem
 from .hints import outputs_culprit, problem_help, suggested, syntax_help
 from .model import Genome
-from .parser import loads
+from .parser import SEPARATORS, loads
 from .validate import problems
 
 __all__ = [
@@ -35,10 +35,6 @@ __all__ = [
     "from_syntax_error",
     "word_end",
 ]
-
-#: What ends a word of the language (the grammar's white space, comments and braces).
-_SEPARATORS = frozenset(" \t\f\r\n#{}")
-
 
 @dataclass(frozen=True, slots=True)
 class Fix:
@@ -128,7 +124,7 @@ def word_end(text_lines: Sequence[str], line: int, col: int) -> int:
         return col + 1
     src = text_lines[line - 1]
     k = col - 1
-    while k < len(src) and src[k] not in _SEPARATORS:
+    while k < len(src) and src[k] not in SEPARATORS:
         k += 1
     return max(k + 1, col + 1)
 

@@ -15,6 +15,7 @@ from collections.abc import Iterable
 
 from .errors import Problem
 from .model import ACTIVATIONS, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
+from .parser import GENE_FORMS
 
 __all__ = ["FORMS", "outputs_culprit", "problem_help", "suggested", "syntax_help"]
 
@@ -212,13 +213,9 @@ _GENE = re.compile(
     r"(=-?([0-9]+(\.[0-9]+)?|\.[0-9]+)([eE][+-]?[0-9]+)?)?"
 )
 
-#: The form of each kind of gene (contract, "Genes"), by first letter.
-FORMS = {
-    "N": "a neuron is `N<id>/<arity>[:<activation>][=<weight>]`, e.g. `N2/4=0.2`",
-    "I": "an input gene is `I<name>[=<weight>]`, e.g. `Ix=0.1`",
-    "B": "a bias gene is `B[=<weight>]`, e.g. `B=0.3`",
-    "J": "a jumper is `JF<id>[=<weight>]` or `JR<id>[=<weight>]`, e.g. `JF3=0.3`",
-}
+#: The form of each kind of gene (contract, "Genes"), by first letter: the parser's
+#: :data:`~eantlang.parser.GENE_FORMS` with the code quoted (``a bias gene is `B[=<weight>]`...``).
+FORMS = {k: re.sub(r"\b([NIBJ][^\s,]*)", r"`\1`", v) for k, v in GENE_FORMS.items()}
 
 
 def _repairs(word: str) -> Iterable[str]:

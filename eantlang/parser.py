@@ -27,7 +27,18 @@ from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, Unex
 from .errors import ConfigurationError, FileError, GenomeSyntaxError, SelectionError
 from .model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper, SourceMap
 
-__all__ = ["grammar_text", "lark_parser", "load", "loads", "parse", "read_text", "select"]
+__all__ = [
+    "GENE_FORMS",
+    "SEPARATORS",
+    "decode_text",
+    "grammar_text",
+    "lark_parser",
+    "load",
+    "loads",
+    "parse",
+    "read_text",
+    "select",
+]
 
 
 def grammar_text() -> str:
@@ -121,6 +132,12 @@ def read_text(path: str | os.PathLike[str]) -> str:
         raise FileError(f"{name}: is a directory") from None
     except OSError as exc:
         raise FileError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    return decode_text(data, name)
+
+
+def decode_text(data: bytes, name: str) -> str:
+    """The bytes of the file ``name`` (``-`` for stdin) decoded strictly as UTF-8; else a
+    :class:`FileError` that gives the line and byte of the first undecodable byte."""
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -295,7 +312,7 @@ _ACCEPTS = {
 }
 
 #: What a gene that starts with this letter must look like (contract, "Genes").
-_FORMS = {
+GENE_FORMS = {
     "N": "a neuron is N<id>/<arity>[:<activation>][=<weight>], e.g. N2/4=0.2",
     "I": "an input gene is I<name>[=<weight>], e.g. Ix=0.1",
     "B": "a bias gene is B[=<weight>], e.g. B=0.3",
@@ -304,8 +321,8 @@ _FORMS = {
 
 _HEADERS = ("inputs", "outputs", "activation")
 
-# What separates words in the language; anything else belongs to the word being read.
-_SEPARATORS = frozenset(" \t\f\r\n#{}")
+#: What separates words in the language; anything else belongs to the word being read.
+SEPARATORS = frozenset(" \t\f\r\n#{}")
 
 
 def _lines(text: str) -> list[str]:
@@ -352,15 +369,15 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str | None) -> GenomeSy
     start = pos
     while (
         0 < start < len(text)
-        and text[pos] not in _SEPARATORS
-        and text[start - 1] not in _SEPARATORS
+        and text[pos] not in SEPARATORS
+        and text[start - 1] not in SEPARATORS
     ):
         start -= 1
     if start < pos:
         column -= pos - start
         pos = start
     stop = pos
-    while stop < len(text) and text[stop] not in _SEPARATORS:
+    while stop < len(text) and text[stop] not in SEPARATORS:
         stop += 1
     word = text[pos:stop]
     if not word:
@@ -389,8 +406,8 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str | None) -> GenomeSy
             line,
             column,
         )
-    if "GENE" in allowed and word[0] in _FORMS:
-        return error(f"invalid gene {word!r}: {_FORMS[word[0]]}", line, column)
+    if "GENE" in allowed and word[0] in GENE_FORMS:
+        return error(f"invalid gene {word!r}: {GENE_FORMS[word[0]]}", line, column)
     if word == "genome" and "GENOME" not in allowed:
         return error(
             "a genome block after a bare gene list; a file holds one bare gene list or only "
@@ -398,7 +415,7 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str | None) -> GenomeSy
             line,
             column,
         )
-    if allowed == {"GENOME"} and word[0] in _FORMS:
+    if allowed == {"GENOME"} and word[0] in GENE_FORMS:
         return error(
             f"gene {word!r} outside a genome block; after a block, only blocks may follow",
             line,

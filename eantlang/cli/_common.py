@@ -17,7 +17,7 @@ from typing import NoReturn
 from ..errors import EantError, GenomeSyntaxError
 from ..fileio import atomic_write  # the one atomic writer: through symlinks, umask honoured
 from ..model import Genome
-from ..parser import loads, read_text, select
+from ..parser import decode_text, loads, read_text, select
 
 OK, PROBLEMS, USAGE = 0, 1, 2
 
@@ -28,6 +28,7 @@ __all__ = [
     "CliError",
     "OneLineParser",
     "atomic_write",
+    "each_file",
     "eant_files",
     "fail",
     "integer",
@@ -106,6 +107,22 @@ def eant_files(paths: list[str]) -> list[str]:
     return out
 
 
+def each_file(args: list[str], visit: Callable[[str], int]) -> int:
+    """Call ``visit(path)`` for every file named (directories: their ``.eant`` files, see
+    :func:`eant_files`); the worst exit status.  A directory that cannot be used is reported
+    as one line and the others go on."""
+    status = OK
+    for arg in args:
+        try:
+            paths = eant_files([arg])
+        except CliError as exc:
+            status = max(status, fail(exc))
+            continue
+        for path in paths:
+            status = max(status, visit(path))
+    return status
+
+
 def _walk(top: str) -> list[str]:
     """The ``.eant`` files under ``top``; a directory that cannot be listed is an error (not
     "no .eant files")."""
@@ -134,20 +151,15 @@ def read_genomes(path: str) -> tuple[str, list[Genome]]:
 
 def read_file(path: str) -> str:
     """The text of a file, or a one-line :class:`CliError` with status 2."""
-    if path == "-":
+    try:
+        if path != "-":
+            return read_text(path)
         # The bytes, decoded strictly as a file is (sys.stdin may use surrogateescape).
         if sys.stdin is None:
             raise CliError("-: there is no standard input", USAGE)
-        data = sys.stdin.buffer.read() if hasattr(sys.stdin, "buffer") else None
-        if data is None:
+        if not hasattr(sys.stdin, "buffer"):
             return sys.stdin.read()
-        try:
-            return data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            line = data[: exc.start].count(b"\n") + 1
-            raise CliError(f"-:{line}: not UTF-8 text (byte {exc.start})", USAGE) from None
-    try:
-        return read_text(path)
+        return decode_text(sys.stdin.buffer.read(), "-")
     except EantError as exc:
         raise CliError(str(exc), USAGE) from None
 

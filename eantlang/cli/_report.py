@@ -82,12 +82,17 @@ def dump_json(diagnostics: Iterable[Diagnostic], stream: TextIO | None = None) -
     print(json.dumps([d.as_json() for d in diagnostics]), file=out)
 
 
-def from_error(exc: GenomeSyntaxError | GenomeValidationError) -> list[Diagnostic]:
-    """The diagnostics of an error raised by the library (no genome at hand: the text is
-    read back from the problem's file, when there is one, for the span and the excerpt)."""
+def from_error(
+    exc: GenomeSyntaxError | GenomeValidationError, text: str | None = None
+) -> list[Diagnostic]:
+    """The diagnostics of an error raised by the library, without a genome at hand: their
+    spans read from ``text`` (the text that raised it), else from the problem's file, when
+    there is one."""
     if isinstance(exc, GenomeSyntaxError):
-        return [from_syntax_error(exc, _text_of(exc.file))]
-    return [from_problem(p, None, _text_of(p.file)) for p in exc.problems]
+        return [from_syntax_error(exc, text if text is not None else _text_of(exc.file))]
+    return [
+        from_problem(p, None, text if text is not None else _text_of(p.file)) for p in exc.problems
+    ]
 
 
 def print_error(exc: GenomeSyntaxError | GenomeValidationError, fmt: str | None = None) -> None:

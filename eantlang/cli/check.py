@@ -11,7 +11,7 @@ import argparse
 
 from ..diagnostics import Diagnostic, check_text, diagnose
 from ..parser import select
-from ._common import OK, PROBLEMS, USAGE, CliError, eant_files, fail, read_file
+from ._common import OK, PROBLEMS, USAGE, CliError, each_file, fail, read_file
 from ._report import add_format_option, dump_json, print_diagnostics, resolve
 
 
@@ -39,19 +39,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Check every file named (directories: their ``.eant`` files); the exit status."""
-    status = OK
     how = resolve(getattr(args, "format", None))
     collected: list[Diagnostic] = []
-    for arg in args.files:
-        try:
-            paths = eant_files([arg])
-        except CliError as exc:
-            status = max(status, fail(exc))
-            continue
-        for path in paths:
-            st, found = _check(path, args.genome, args.verbose and how != "json", how)
-            collected.extend(found)
-            status = max(status, st)
+
+    def visit(path: str) -> int:
+        status, found = _check(path, args.genome, args.verbose and how != "json", how)
+        collected.extend(found)
+        return status
+
+    status = each_file(args.files, visit)
     if how == "json":
         dump_json(collected)
     return status

@@ -9,11 +9,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..diagnostics import Diagnostic, from_problem, from_syntax_error, word_end
+from ..diagnostics import Diagnostic, word_end
 from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
 from ..fmt import format_text
-from ._common import OK, PROBLEMS, USAGE, CliError, atomic_write, eant_files, fail, read_file
-from ._report import add_format_option, dump_json, print_diagnostics, resolve
+from ._common import OK, PROBLEMS, USAGE, CliError, atomic_write, each_file, fail, read_file
+from ._report import add_format_option, dump_json, from_error, print_diagnostics, resolve
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,17 +38,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Format every file named (directories: their ``.eant`` files); the exit status."""
-    status = OK
     how = resolve(getattr(args, "format", None))
     collected: list[Diagnostic] = []
-    for arg in args.files:
-        try:
-            paths = eant_files([arg])
-        except CliError as exc:
-            status = max(status, fail(exc))
-            continue
-        for path in paths:
-            status = max(status, _format(path, args.check, args.write, how, collected))
+    status = each_file(
+        args.files, lambda path: _format(path, args.check, args.write, how, collected)
+    )
     if how == "json":
         dump_json(collected, sys.stderr)
     return status
@@ -62,10 +56,7 @@ def _format(path: str, check: bool, write: bool, how: str, collected: list[Diagn
     except CliError as exc:
         return fail(exc)
     except (GenomeSyntaxError, GenomeValidationError) as exc:
-        if isinstance(exc, GenomeSyntaxError):
-            found = [from_syntax_error(exc, text)]
-        else:
-            found = [from_problem(p, None, text) for p in exc.problems]
+        found = from_error(exc, text)
         if how == "json":
             collected.extend(found)
         else:

@@ -126,47 +126,21 @@ def _signed(v: int) -> str:
 
 def _zero_step(genome: Genome) -> dict[int, float]:
     """Every neuron's ``o`` at the first time step with all inputs 0 (recurrent state 0):
-    the contract's evaluation rules, over the tree with an explicit stack."""
-    from ..evaluation import activation_function as act
+    the evaluation plan (:class:`eantlang.evaluation.plan.Plan`) summed with the inputs and
+    the previous step's outputs 0."""
+    from ..evaluation.activations import activation_function
+    from ..evaluation.plan import Plan
 
-    genes, s = genome.genes, genome.structure
+    plan = Plan(genome)
+    genes = genome.genes
     o: dict[int, float] = {}  # gene index -> o
-
-    def contribution(c: int) -> float | None:
-        g = genes[c]
-        kind = type(g)
-        if kind is Neuron:
-            return o[c] * g.weight if c in o else None
-        if kind is Input or kind is RecurrentJumper:
-            return 0.0
-        if kind is Bias:
-            return g.weight
-        src = s.neurons[g.source]
-        return o[src] * g.weight if src in o else None
-
-    pending = [i for i in reversed(range(len(genes))) if type(genes[i]) is Neuron]
-    stack = list(pending)
-    guard = 0
-    while stack:
-        guard += 1
-        if guard > 20 * len(genes) + 100:  # pragma: no cover - valid genomes never loop
-            break
-        i = stack[-1]
-        if i in o:
-            stack.pop()
-            continue
+    for i in plan.order:  # deepest first: every neuron read this step is computed before
         total = 0.0
-        missing = None
-        for c in s.children[i]:
-            v = contribution(c)
-            if v is None:
-                g = genes[c]
-                missing = c if type(g) is Neuron else s.neurons[g.source]
-                break
-            total += v
-        if missing is not None:
-            stack.append(missing)
-            continue
-        o[i] = act(genome.activation_of(i))(total)
-        stack.pop()
+        for kind, operand, c in plan.terms[i]:
+            if kind == "v":  # a neuron or a forward jumper to one
+                total += o[operand] * genes[c].weight
+            elif kind == "b":
+                total += genes[c].weight
+            # "x" and "r": an input and the previous step's output, both 0
+        o[i] = activation_function(plan.activation[i])(total)
     return {genes[i].id: v for i, v in o.items()}
