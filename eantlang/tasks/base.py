@@ -24,12 +24,14 @@ field                         default       meaning
 ``params``                    ``None``      the task's parameters (the crawler's
                                             :class:`~eantlang.tasks.crawler.CrawlerParams`)
 ``options``                   ``{}``        ``make_task(name, **options)`` rebuilds it
+``episodes``                  ``1``         interactions one trial costs (gym: episodes)
 ============================  ============  ==========================================
 
 and its methods: :meth:`Task.evaluate` (required), :meth:`Task.evaluate_many` (batched across
 structures; by default a loop over ``evaluate``), :meth:`Task.initial` (the initial
-structure; None for the engine's minimal network) and :meth:`Task.artifacts` (the task's
-own result files, e.g. the crawler's waveforms).
+structure; None for the engine's minimal network), :meth:`Task.test` (a held-out test of the
+champion; None by default) and :meth:`Task.artifacts` (the task's own result files, e.g.
+the crawler's waveforms).
 
 A class of your own that does not derive from :class:`Task` still works: :func:`as_task`
 reads it through these defaults (the one place where a task's attributes are looked up by
@@ -93,6 +95,8 @@ class Task:
     fitness_unit: str | None = None
     #: The task's parameters, when it has a parameter record (the crawler's).
     params: Any = None
+    #: Interactions (episodes) one trial costs: the engine counts ``episodes`` per row.
+    episodes: int = 1
 
     @property
     def fitness_target(self) -> float | None:
@@ -137,6 +141,12 @@ class Task:
         neuron of :attr:`activation` per output reading every input."""
         return None
 
+    def test(self, genome: Genome, seed: int) -> dict[str, Any] | None:
+        """A held-out test of a run's champion (gym: fresh episodes): a dict of JSON values
+        for ``summary.json`` with a key ``passed`` (a run counts as solved only if it
+        passes), or None (the default) for a task without one."""
+        return None
+
     def artifacts(self, best: Genome, out: str | Path) -> list[str]:
         """Write the task's own result files for the best controller ``best`` into the
         run directory ``out`` (atomically, a function of ``best`` alone); returns their
@@ -153,7 +163,7 @@ class _Adapted(Task):
         self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
         self.outputs = inner.outputs  # type: ignore[attr-defined]
         fields = ("activation", "initial_bias", "weight_scale", "optimise_outputs", "fitness_unit")
-        for field in fields:
+        for field in (*fields, "episodes"):
             if hasattr(inner, field):
                 setattr(self, field, getattr(inner, field))
         self.target = getattr(inner, "target", None)
@@ -182,6 +192,10 @@ class _Adapted(Task):
     def initial(self, ids: IdSource, rng: np.random.Generator) -> Genome | None:
         make = getattr(self.inner, "initial", None)
         return None if make is None else make(ids=ids, rng=rng)
+
+    def test(self, genome: Genome, seed: int) -> dict[str, Any] | None:
+        held_out = getattr(self.inner, "test", None)
+        return None if held_out is None else held_out(genome, seed)
 
     def artifacts(self, best: Genome, out: str | Path) -> list[str]:
         write = getattr(self.inner, "artifacts", None)
