@@ -5,8 +5,9 @@ the fixed minimal network (one linear neuron per joint reading θ1, θ2 and the 
 afresh from ``N(0, scale²)`` (``scale`` 2, the crawler's weight scale
 ``CrawlerTask.weight_scale``; the engine's initial weights are ``N(0, 1²)``, half of it,
 ``EvolutionConfig.initial_weight_scale``), independently of every earlier trial.  It shows
-how much of the task is solved by luck in the space EANT starts from.  Trials are drawn and simulated in batches of ``batch`` (the counting is
-per trial, in draw order, so the batch size changes nothing but speed).  The strategy is
+how much of the task is solved by luck in the space EANT starts from.  Trials are drawn and
+simulated in batches of ``batch`` (the counting is per trial, in draw order, so the batch
+size changes nothing but speed).  The strategy is
 :class:`eantlang.evolution.strategies.RandomSearch`, driven by the engine's loop
 (:func:`eantlang.evolution.exploitation.drive`).
 """
