@@ -139,7 +139,7 @@ class EvolutionConfig:
     offspring: int = 1
     max_structures: int = 6
     protection_age: int = 1
-    operation_weights: Any = None
+    operation_weights: tuple[tuple[str, float], ...] | dict[str, float] | None = None
     force_mutation: bool = True
     restart_fraction: float = 0.0
     hidden_activation: str | None = None

@@ -195,3 +195,23 @@ def test_side_by_side_splits_asks_and_tells():
     assert s.step_sizes(4) is None and not s.stopped()
     assert [r["popsize"] for r in s.to_json()["runs"]] == [2, 3]
     assert math.isfinite(float(np.sum(s.ask())))
+
+
+def test_preset_thesis_round_trips_through_the_run_file(tmp_path, capsys):
+    from eantlang.cli import main
+
+    assert main(["evolve", "xor", "--preset", "thesis", "--budget", "50", "--dump-config"]) == 0
+    toml = capsys.readouterr().out
+    assert 'operation_weights = {"add-connection" = 1.0' in toml
+    assert "force_mutation = false" in toml and "cmaes_runs = 3" in toml
+    (tmp_path / "run.toml").write_text(toml)
+    assert main(["evolve", "--config", str(tmp_path / "run.toml"), "--dump-config"]) == 0
+    assert capsys.readouterr().out == toml
+    # flags go over the preset; the run records the preset's fields
+    out = tmp_path / "r"
+    assert main(["evolve", "xor", "--preset", "thesis", "--budget", "60", "--out", str(out),
+                 "--quiet"]) == 0
+    import json
+
+    config = json.loads((out / "settings.json").read_text())["config"]
+    assert config["budget"] == 60 and config["operation_weights"] == THESIS_WEIGHTS
