@@ -10,8 +10,9 @@ taken under the same load (the machine is shared)::
 
 Measured (CPU time of this process, ``time.process_time``, best of a few repetitions):
 
-1. **Kernel**: trials/s of 1,000 crawler controllers in one compiled call
-   (:func:`eantlang.tasks.crawler.run_batch`), for random controllers of 10, 100
+1. **Kernel**: trials/s of 1,000 crawler controllers in one compiled call (the call
+   alone, and end to end through :func:`eantlang.tasks.crawler.run_batch`, which packs
+   the genomes, from its cache, and flattens the weights), for random controllers of 10, 100
    and 1,000 genes; against a hand-written numpy rollout of the 1,000 10-gene controllers
    (one linear layer, 3 inputs and a bias to 2 outputs, all 1,000 stepped together with the
    physics vectorised: the fastest numpy can do), a hand-written compiled loop of the same
@@ -20,8 +21,8 @@ Measured (CPU time of this process, ``time.process_time``, best of a few repetit
 2. **Engine**: trials/s of ``eant evolve crawler --target 1.0 --budget 20000`` (the target
    is unreachable, so the whole budget is spent) on the compiled and the numpy backend,
    and of neat-python (``bench/baselines/neat_crawler.py``) on the same physics and budget.
-3. **Per-gene cost** of the kernel from 10 to 10^5 genes (random controllers), which must
-   stay linear.
+3. **Per-gene cost** of the kernel (the compiled call) from 10 to 10^5 genes (random
+   controllers), which must stay linear.
 4. **Start-up**: CPU of ``eant --help`` and ``eant check examples/fig5.eant`` against
    ``python -c "import lark"``, and the first compiled call in a fresh process with numba's
    cache cold (compiling) and warm (loading the machine code).
@@ -208,6 +209,27 @@ def _compiled_loop():
 # -- 1. kernel ---------------------------------------------------------------------------
 
 
+def kernel_call(genomes: list[Genome], rows: list[np.ndarray]):
+    """The compiled call of :func:`run_batch` alone, its inputs prepared (packing and the
+    flat weights are measured with ``run_batch`` itself)."""
+    from eantlang.evaluation.kernel import flat_weights, pack
+    from eantlang.tasks.crawler import compiled
+
+    packed = pack(genomes, INPUTS)
+    pairs, offsets, flat = flat_weights(packed, rows)
+    sizes = np.array([packed.max_buffer, packed.max_recurrent, packed.max_outputs])
+    physics = compiled._physics(PARAMS)
+    rewards = np.empty((len(pairs), PARAMS.steps))
+    rec = np.empty((5, 0, 0))
+    args = (packed.code, packed.genes, pairs, offsets, flat, sizes, physics, PARAMS.steps)
+
+    def call() -> None:
+        compiled._trials(*args, rewards, False, rec)
+
+    call()
+    return call
+
+
 def measure_kernel(quick: bool) -> dict[str, Any]:
     rng = np.random.default_rng(13)
     count = 200 if quick else 1000
@@ -215,7 +237,8 @@ def measure_kernel(quick: bool) -> dict[str, Any]:
     rows = [g.weights[None, :] for g in linear]
     repeat = 3 if quick else 5
     run_batch(linear, rows)  # packs (then cached) and loads the machine code
-    t_kernel = best_of(repeat, lambda: run_batch(linear, rows))
+    t_kernel = best_of(repeat, kernel_call(linear, rows))
+    t_batch = best_of(repeat, lambda: run_batch(linear, rows))
     t_rollout = best_of(repeat, lambda: numpy_rollout(w))
     loop = _compiled_loop()
     p = PARAMS
@@ -232,7 +255,8 @@ def measure_kernel(quick: bool) -> dict[str, Any]:
         gs = linear if n == 10 else [random_controller(n, rng) for _ in range(count)]
         ws = [g.weights[None, :] for g in gs]
         run_batch(gs, ws)
-        tk = t_kernel if n == 10 else best_of(repeat, lambda gs=gs, ws=ws: run_batch(gs, ws))
+        tk = t_kernel if n == 10 else best_of(repeat, kernel_call(gs, ws))
+        tb = t_batch if n == 10 else best_of(repeat, lambda gs=gs, ws=ws: run_batch(gs, ws))
         tn = best_of(
             1 if n == 1000 else 2,
             lambda gs=gs, ws=ws: [
@@ -242,11 +266,13 @@ def measure_kernel(quick: bool) -> dict[str, Any]:
         )
         sizes[str(n)] = {
             "kernel_trials_per_s": count / tk,
+            "run_batch_trials_per_s": count / tb,
             "numpy_backend_trials_per_s": subset / tn,
         }
     return {
         "controllers": count,
         "kernel_trials_per_s": count / t_kernel,
+        "run_batch_trials_per_s": count / t_batch,
         "numpy_rollout_trials_per_s": count / t_rollout,
         "compiled_loop_trials_per_s": count / t_loop,
         "kernel_vs_rollout_max_difference": agree,
@@ -311,8 +337,7 @@ def measure_genes(quick: bool) -> dict[str, Any]:
         count = max(2, int(budget // n))
         gs = [random_controller(n, rng) for _ in range(count)]
         ws = [g.weights[None, :] for g in gs]
-        run_batch(gs, ws)
-        t = best_of(3, lambda gs=gs, ws=ws: run_batch(gs, ws))
+        t = best_of(3, kernel_call(gs, ws))
         out[str(n)] = {
             "controllers": count,
             "ns_per_gene_step": t / (count * n * PARAMS.steps) * 1e9,
@@ -453,19 +478,25 @@ def markdown(raw: dict[str, Any], r: dict[str, Any], m: dict[str, str]) -> str:
         "",
         "| what | trials/s | kernel / it |",
         "|---|---:|---:|",
-        f"| kernel, 10-gene linear controllers | {k['kernel_trials_per_s']:,.0f} | – |",
+        f"| kernel, 10-gene linear controllers (the compiled call) | "
+        f"{k['kernel_trials_per_s']:,.0f} | – |",
+        f"| the same through `run_batch` (packing from its cache, weights flattened) | "
+        f"{k['run_batch_trials_per_s']:,.0f} | "
+        f"{k['kernel_trials_per_s'] / k['run_batch_trials_per_s']:.2f}x |",
         f"| hand-written numpy rollout, the same controllers | "
         f"{k['numpy_rollout_trials_per_s']:,.0f} | {r['kernel_vs_numpy_rollout']:.2f}x |",
         f"| hand-written compiled loop, the same controllers | "
         f"{k['compiled_loop_trials_per_s']:,.0f} | {r['kernel_vs_compiled_loop']:.2f}x |",
         "",
-        "| genes | kernel trials/s | numpy backend trials/s | kernel / numpy backend |",
-        "|---:|---:|---:|---:|",
+        "| genes | kernel trials/s | `run_batch` trials/s | numpy backend trials/s "
+        "| kernel / numpy backend |",
+        "|---:|---:|---:|---:|---:|",
     ]
     for n, v in k["sizes"].items():
         lines.append(
             f"| {int(n):,} | {v['kernel_trials_per_s']:,.0f} | "
-            f"{v['numpy_backend_trials_per_s']:,.0f} | {r['kernel_vs_numpy_backend'][n]:.0f}x |"
+            f"{v['run_batch_trials_per_s']:,.0f} | {v['numpy_backend_trials_per_s']:,.0f} | "
+            f"{r['kernel_vs_numpy_backend'][n]:.0f}x |"
         )
     lines += [
         "",

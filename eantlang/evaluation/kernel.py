@@ -7,14 +7,15 @@ batch for one time step with one weight vector on one input vector.  The tasks' 
 loops (the crawler's in :mod:`eantlang.tasks.crawler.compiled`) call it from their own
 compiled code, so a whole generation runs without Python per step.
 
-The neurons come in an order where every neuron follows the values it reads this step
-(deepest level first, as the numpy plan).  For each, :attr:`Packed.code` holds its arity,
-its activation code (:data:`ACTIVATION_CODES`) and, per term (one input, left to right),
-a buffer slot and a weight index (the gene whose weight scales the term, in the genome's
-weight row).  The buffer of one step holds the inputs, the constant 1 (a bias gene's
-value), the neurons' values and the recurrent state, so a term of any kind — input,
-bias, child neuron, forward jumper (both read the value computed this step) or recurrent
-jumper — is one load and one product, with no branch on its kind.  The descriptive arrays
+The neurons come in an order where every neuron follows the values it reads this step (a
+depth-first post-order from the outputs: a value is read soon after it is computed).  For
+each, :attr:`Packed.code` holds its arity, its activation code (:data:`ACTIVATION_CODES`)
+and, per term (one input, left to right), a buffer slot and a weight index (the gene whose
+weight scales the term, in the genome's weight row).  The buffer of one step holds the
+inputs, the constant 1 (a bias gene's value), the neurons' values and the recurrent
+state, so a term of any kind — input, bias, child neuron, forward jumper (both read the
+value computed this step) or recurrent jumper — is one load and one product, with no
+branch on its kind.  The descriptive arrays
 of :class:`Packed` (``kind``, ``source``, ``weight``, ``arity``, ``act``) name the same
 terms for inspection.
 
@@ -99,12 +100,8 @@ class _Piece(NamedTuple):
 
     header: np.ndarray
     body: np.ndarray
-    n_recurrent: int
-    arity: list[int]
-    act: list[int]
-    kind: list[int]
-    source: list[int]
-    weight: list[int]
+    neurons: np.ndarray  # (2, neurons): arity, act
+    terms: np.ndarray  # (3, terms): kind, source, weight
 
 
 class Packed:
@@ -152,31 +149,64 @@ class Packed:
         """The number of genomes packed."""
         return len(self.genes)
 
-    def _cat(self, field: str) -> np.ndarray:
-        return np.array([v for p in self._pieces for v in getattr(p, field)], np.int64)
+    def _cat(self, field: str, row: int) -> np.ndarray:
+        parts = [getattr(p, field)[row] for p in self._pieces]
+        return np.concatenate(parts).astype(np.int64) if parts else np.empty(0, np.int64)
 
     def _offsets(self, field: str) -> np.ndarray:
-        return np.cumsum([0, *(len(getattr(p, field)) for p in self._pieces)])
+        return np.cumsum([0, *(getattr(p, field).shape[1] for p in self._pieces)])
 
-    neuron_off = property(lambda self: self._offsets("arity"), doc="Neuron offsets per genome.")
-    term_off = property(lambda self: self._offsets("kind"), doc="Term offsets per genome.")
-    arity = property(lambda self: self._cat("arity"), doc="Inputs of each neuron.")
-    act = property(lambda self: self._cat("act"), doc="Activation code of each neuron.")
-    kind = property(lambda self: self._cat("kind"), doc="Kind of each term.")
-    source = property(lambda self: self._cat("source"), doc="Source of each term.")
-    weight = property(lambda self: self._cat("weight"), doc="Weight index of each term.")
+    neuron_off = property(lambda self: self._offsets("neurons"), doc="Neuron offsets.")
+    term_off = property(lambda self: self._offsets("terms"), doc="Term offsets per genome.")
+    arity = property(lambda self: self._cat("neurons", 0), doc="Inputs of each neuron.")
+    act = property(lambda self: self._cat("neurons", 1), doc="Activation code of each neuron.")
+    kind = property(lambda self: self._cat("terms", 0), doc="Kind of each term.")
+    source = property(lambda self: self._cat("terms", 1), doc="Source of each term.")
+    weight = property(lambda self: self._cat("terms", 2), doc="Weight index of each term.")
+
+
+def _dependency_order(genome: Genome) -> list[int]:
+    """The neurons (gene indices) in an order where each follows every value it reads this
+    step (its child neurons and its forward jumpers' sources): a depth-first post-order
+    from the outputs, iterative.  A value is then read soon after it is computed, and a
+    neuron's terms are neighbours in the genome: the kernel's loads stay in the cache."""
+    genes = genome.genes
+    s = genome.structure
+
+    def deps(i: int) -> list[int]:
+        out = []
+        for c in s.children[i]:
+            t = type(genes[c])
+            if t is Neuron:
+                out.append(c)
+            elif t is ForwardJumper:
+                out.append(s.neurons[genes[c].source])  # type: ignore[union-attr]
+        return out
+
+    done: set[int] = set()
+    order: list[int] = []
+    for root in s.outputs:
+        stack = [(root, deps(root), 0)]
+        while stack:
+            node, ds, k = stack[-1]
+            while k < len(ds) and ds[k] in done:
+                k += 1
+            if k < len(ds):
+                stack[-1] = (node, ds, k + 1)
+                stack.append((ds[k], deps(ds[k]), 0))
+            else:
+                stack.pop()
+                if node not in done:
+                    done.add(node)
+                    order.append(node)
+    return order
 
 
 def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
     validate(genome)
     genes = genome.genes
     s = genome.structure
-    depth = s.depth
-    neurons = [i for i, g in enumerate(genes) if type(g) is Neuron]
-    # Deepest level first, gene order within a level: every value a neuron reads this step
-    # (children one level deeper, forward jumpers' sources deeper by the depth rule) is
-    # computed before it.
-    order = sorted(neurons, key=lambda i: -depth[i])  # type: ignore[operator]
+    order = _dependency_order(genome)
     slot = {i: k for k, i in enumerate(order)}
     n_in = len(columns)
     values = n_in + 1  # buffer slots: inputs, the constant 1, the values, the state
@@ -218,14 +248,16 @@ def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
     body += (values + r for r in sorted(rec, key=rec.__getitem__))
     header = [n_in, len(order), len(s.outputs), len(rec), 0, n_records, n_outputs, len(genes)]
     return _Piece(
-        np.array(header, _CODE), np.array(body, _CODE), len(rec), arity, act, kind, source,
-        weight,
-    )  # fmt: skip
+        np.array(header, _CODE),
+        np.array(body, _CODE),
+        np.array([arity, act], _CODE).reshape(2, -1),
+        np.array([kind, source, weight], _CODE).reshape(3, -1),
+    )
 
 
 # The pieces of recently packed genomes, by topology: the engine packs the same structures
 # with new weights every ES generation (a genome's own weights are not in its piece).  At
-# most _CACHE_CODE ints of code in all (a piece costs about 10 bytes per gene).
+# most _CACHE_CODE ints of code in all (a piece costs about 20 bytes per gene).
 _CACHE: OrderedDict[tuple, _Piece] = OrderedDict()
 _CACHE_CODE = 4_000_000
 _cached_code = 0

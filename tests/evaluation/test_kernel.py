@@ -140,7 +140,7 @@ def test_the_packed_arrays_describe_the_genome():
     assert list(packed.genes) == [11, 11]
     assert list(packed.n_inputs) == [2, 2] and packed.max_outputs == 1
     assert packed.max_recurrent == 1
-    # Deepest first: N3 (depth 2), then N1 and N2 (depth 1), then N0.
+    # Post-order from the output: N3, N1 (which reads it), N2 (reads N3 by JF3), N0.
     assert list(packed.arity[:4]) == [2, 2, 4, 2]
     assert list(packed.act[:4]) == [0, 0, 0, 0]
     kinds = list(packed.kind[: packed.term_off[1]])
