@@ -66,6 +66,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="exploitation: self-adaptive (µ,λ)-ES (default) or CMA-ES (EANT2)",
     )
     p.add_argument(
+        "--preset",
+        choices=("default", "thesis"),
+        default=None,
+        help="start from a named configuration: thesis = the thesis' algorithm as written "
+        "(three structural operations at 1/3, p_m 0.1, no forced mutation, new structure at "
+        "weight 0, 3 CMA-ES runs per structure); the run file and the flags go over it",
+    )
+    p.add_argument(
         "--workers",
         type=integer(1, 1024, bounds="a number of workers in 1..1,024"),
         default=None,
@@ -184,6 +192,10 @@ def _spec(args: argparse.Namespace):
         options["steps"] = options.pop("max_steps")
     options.update({k: v for k, v in _flag_options(args).items() if v is not None})
     spec.task_options = _task_options(spec.task, options)
+    if args.preset is not None:
+        from ..evolution.config import PRESETS
+
+        spec.evolution = {**PRESETS[args.preset], **spec.evolution}
     if args.budget is not None:
         spec.evolution["budget"] = args.budget
     if args.strategy is not None:
@@ -256,6 +268,20 @@ def _default_out(task: str, seed: int, *, replace: bool = False) -> Path:
     return out
 
 
+def _check_out(name: str) -> None:
+    """``--out`` must name a directory, existing or to be made (not a file, not /dev/null,
+    not ``''``): checked before any work, exit 2."""
+    if name == "":
+        raise CliError("eant evolve: error: --out '': an empty name; give a directory", USAGE)
+    out = Path(name)
+    if out.exists() and not out.is_dir():
+        kind = "a file" if out.is_file() else "not a directory"
+        raise CliError(f"eant evolve: error: --out {out}: is {kind}; give a directory", USAGE)
+    parent = next((p for p in out.parents if p.exists()), Path("."))
+    if not parent.is_dir():
+        raise CliError(f"eant evolve: error: --out {out}: {parent} is not a directory", USAGE)
+
+
 def _check_resume_flags(args: argparse.Namespace) -> None:
     clash = [
         flag
@@ -264,6 +290,7 @@ def _check_resume_flags(args: argparse.Namespace) -> None:
             ("--seed", args.seed),
             ("--budget", args.budget),
             ("--strategy", args.strategy),
+            ("--preset", args.preset),
             ("--out", args.out),
             ("--delta-max", args.delta_max),
             ("--steps", args.steps),
@@ -340,8 +367,14 @@ def run(args: argparse.Namespace) -> int:
         from ..evolution.checkpoint import read_checkpoint, read_settings
 
         settings = read_settings(out)
+        try:  # the schema's checks before any use of a value (budget "abc", NaN, 1e400)
+            recorded = EvolutionConfig.from_dict(settings["config"])
+        except ConfigError as exc:
+            raise CliError(
+                f"eant evolve: error: {out / 'settings.json'}: corrupt settings: {exc}", USAGE
+            ) from None
         task = _with_backend(_recorded_task(settings), args.backend)
-        label, budget = settings["task"], int(settings["config"].get("budget", 0) or 1)
+        label, budget = settings["task"], recorded.budget
         done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
@@ -374,6 +407,7 @@ def run(args: argparse.Namespace) -> int:
             )
             return OK
         if spec.out is not None:
+            _check_out(spec.out)
             out = Path(spec.out)
         else:
             out = _default_out(spec.task, seed, replace=args.force)

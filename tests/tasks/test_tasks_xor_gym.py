@@ -35,7 +35,7 @@ def test_xor_patterns_start_from_a_reset_state():
 
 
 def test_xor_starts_from_the_minimal_network_with_a_bias():
-    from eantlang.evolution.engine import _initial
+    from eantlang.evolution.population import initial_state as _initial
 
     task = XorTask()
     st = _initial(task, EvolutionConfig().for_task(task), 7)
