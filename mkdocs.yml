@@ -35,6 +35,7 @@ nav:
   - Drawing: drawing.md
   - Operators: operators.md
   - Crawling robot: crawler.md
+  - Double pole: dpole.md
   - Evolution: evolution.md
   - Testing: testing.md
   - Architecture: architecture.md

@@ -9,6 +9,7 @@ N = 50 steps is one interaction; learned when a trial reaches 0.8 v*), every met
     .venv/bin/python bench/compare.py --runs 50 --workers 2 --write-docs   # the results page
     .venv/bin/python bench/compare.py --runs 5 --json                      # a quick table
     .venv/bin/python bench/compare.py --quick                              # smoke test
+    .venv/bin/python bench/compare.py --task dpole-nv --runs 50            # double pole
 
 Per method: N seeded runs (seeds 0..N-1) with a budget of ``--budget`` trials; reported are
 the mean, median and 90th percentile of trials to learn — **an unsolved run counts its whole
@@ -707,6 +708,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 
 def main(argv: list[str] | None = None) -> int:
+    given = sys.argv[1:] if argv is None else argv
+    if any(a == "--task" or a.startswith("--task=") for a in given):
+        # The double pole (--task dpole|dpole-nv) has its own methods and table.
+        from bench.dpole import main as dpole_main
+
+        return dpole_main(given)
     args = parse_args(argv)
     if args.from_json:
         data = json.loads(Path(args.from_json).read_text())

@@ -3,7 +3,7 @@
 A run file sets every field of a run, in TOML (read with the standard library's
 :mod:`tomllib`)::
 
-    task = "crawler"          # crawler, xor or gym:<environment id>
+    task = "crawler"          # crawler, xor, dpole, dpole-nv or gym:<environment id>
     seed = 0
     workers = 1
     out = "runs/crawler-0"    # optional: runs/<task>-<seed> by default
@@ -107,8 +107,10 @@ def _pair(value: Any) -> list[float]:
 
 def _task_name(value: Any) -> str:
     value = _of_type((str,), "a task name")(value)
-    if value not in ("crawler", "xor") and not value.startswith("gym:"):
-        raise ValueError(f"expected crawler, xor or gym:<environment id> but got {value!r}")
+    if value not in ("crawler", "xor", "dpole", "dpole-nv") and not value.startswith("gym:"):
+        raise ValueError(
+            f"expected crawler, xor, dpole, dpole-nv or gym:<environment id> but got {value!r}"
+        )
     return value
 
 
@@ -116,7 +118,7 @@ _text = _of_type((str,), "a string")
 
 #: The top-level keys of a run file.
 TOP: tuple[Key, ...] = (
-    Key("task", _task_name, "crawler, xor or gym:<environment id>"),
+    Key("task", _task_name, "crawler, xor, dpole, dpole-nv or gym:<environment id>"),
     Key("seed", _int(0, MAX_SEED, "a seed"), "the run's seed"),
     Key("workers", _int(1, 1024, "a number of workers"), "worker processes"),
     Key("out", _text, "the run directory"),

@@ -36,12 +36,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="evolve a controller by EANT",
         description="Evolve a neural controller by EANT: structures are explored on a large "
         "time-scale, their weights exploited by an evolution strategy on a small one. TASK "
-        "is crawler, xor or gym:<environment id>. Writes DIR/best.eant, DIR/summary.json, "
-        "history.csv, fitness.png, best.svg (and waveforms.png for the crawler); checkpoints "
+        "is crawler, xor, dpole, dpole-nv or gym:<environment id>. Writes DIR/best.eant, "
+        "DIR/summary.json, history.csv, fitness.png, best.svg (and the task's own plots: "
+        "waveforms.png for the crawler, dpole.png for the double pole); checkpoints "
         "after every exploration generation so that --resume DIR continues an interrupted "
         "run to the same result.",
     )
-    p.add_argument("task", nargs="?", metavar="TASK", help="crawler, xor or gym:<id>")
+    p.add_argument(
+        "task", nargs="?", metavar="TASK", help="crawler, xor, dpole, dpole-nv or gym:<id>"
+    )
     p.add_argument("--seed", type=nonnegative_int, default=None, help="random seed (default 0)")
     p.add_argument(
         "--budget",
@@ -168,7 +171,9 @@ def _spec(args: argparse.Namespace):
     if args.from_file is not None:
         spec.from_file, spec.initial = args.from_file, None
     if spec.task is None:
-        raise CliError("eant evolve: error: give a TASK (crawler, xor, gym:<id>) or --resume")
+        raise CliError(
+            "eant evolve: error: give a TASK (crawler, xor, dpole, dpole-nv, gym:<id>) or --resume"
+        )
     options = dict(spec.task_options)
     if spec.task.startswith("gym:") and "max_steps" in options:
         options["steps"] = options.pop("max_steps")

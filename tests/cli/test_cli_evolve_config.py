@@ -169,7 +169,7 @@ def test_config_sets_every_field_and_flags_override(tmp_path, capsys):
         ('task = "crawler"\nsed = 3\n', "run.toml:2: sed: unknown key"),
         ('task = "crawler"\nseed = -3\n', "run.toml:2: seed: expected a seed"),
         ('task = "crawler"\nseed = "3"\n', "run.toml:2: seed: expected a seed"),
-        ('task = "chess"\n', "run.toml:1: task: expected crawler, xor or gym"),
+        ('task = "chess"\n', "run.toml:1: task: expected crawler, xor, dpole, dpole-nv or gym"),
         ('task = "crawler"\n\n[evolution]\nbudget = 0\n', "run.toml:4: evolution.budget: expected"),
         ('task = "crawler"\n[evolution]\nmu = 9\nlam = 3\n', "run.toml:2: [evolution]: a (µ,λ)"),
         ('task = "crawler"\n[evolution]\nbudgte = 5\n', "run.toml:3: evolution.budgte: unknown"),

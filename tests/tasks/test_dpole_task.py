@@ -138,3 +138,18 @@ def test_evolve_writes_the_champions_tests(tmp_path, name, seed):
     if not velocities:
         score, _ = DoublePoleTask(False).generalization(best)
         assert champion["generalization"] == score >= 200
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+def test_every_solving_champion_generalises(tmp_path, seed):
+    """The reported seeds' solving champions of dpole-nv, re-checked on the saved best.eant:
+    100,000 actions from s0 and at least 200 of the 625 starts."""
+    out = tmp_path / "run"
+    result = evolve(make_task("dpole-nv"), EvolutionConfig(budget=40_000), seed=seed, out=out)
+    assert result.solved
+    best = eantlang.load(out / "best.eant")[0]
+    assert run_trial(best, velocities=False, steps=100_000).balanced == 100_000
+    score, _ = DoublePoleTask(False).generalization(best)
+    assert score >= 200
+    assert json.loads((out / "summary.json").read_text())["generalization"] == score
