@@ -627,6 +627,20 @@ def write_docs(data: dict, docs: Path = DOCS) -> Path:
                 *_stats_table(rows, "crawler", v, False),
                 "",
             ]
+    for name in ("dpole", "dpole-nv"):
+        # The double pole's tables, measured by bench/dpole.py (docs/dpole.md explains them).
+        part = ROOT / "bench" / "results" / f"{name}.md"
+        if part.exists():
+            out += [
+                f"## Double pole balancing: `{name}`",
+                "",
+                part.read_text(encoding="utf-8").strip(),
+                "",
+                f"![Evaluations of each method on {name}](results/{name}_evaluations.png)",
+                "",
+                "Task, counting and set-ups: [Double pole](dpole.md).",
+                "",
+            ]
     out += [
         "## Time per method",
         "",

@@ -183,6 +183,10 @@ def main(argv: list[str] | None = None) -> int:
         "--runs-for", action="append", default=[], metavar="METHOD=N", help="fewer runs for one"
     )
     p.add_argument("--write-docs", action="store_true")
+    p.add_argument(
+        "--from-rows", nargs="+", metavar="JSONL", help="tabulate saved runs instead of running"
+    )
+    p.add_argument("--tag", default="", help="suffix of the rows file (parallel measurements)")
     args = p.parse_args(argv)
     budget = args.budget or (40_000 if args.task == "dpole" else 100_000)
     runs_for = {k: int(v) for k, _, v in (item.partition("=") for item in args.runs_for)}
@@ -192,15 +196,36 @@ def main(argv: list[str] | None = None) -> int:
         for s in range(args.seed0, args.seed0 + runs_for.get(m, args.runs))
     ]
     start = time.perf_counter()
-    if args.workers > 1:
+    rows: list[dict[str, Any]] = []
+    log = ROOT / "bench" / "results" / f"{args.task}{args.tag}.rows.jsonl"
+    if args.from_rows:
+        rows = [
+            json.loads(line) for f in args.from_rows for line in Path(f).read_text().splitlines()
+        ]
+        jobs = []
+    if jobs:
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.write_text("", encoding="utf-8")
+
+    def keep(row: dict[str, Any]) -> None:
+        # Each run as it completes: a long measurement interrupted keeps what it measured.
+        rows.append(row)
+        with log.open("a", encoding="utf-8") as fh:
+            fh.write(json.dumps(row) + "\n")
+
+    if args.workers > 1 and jobs:
         import multiprocessing
 
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(args.workers, mp_context=ctx) as pool:
-            rows = list(pool.map(run_one, *zip(*jobs, strict=True)))
+            for row in pool.map(run_one, *zip(*jobs, strict=True)):
+                keep(row)
     else:
-        rows = [run_one(*job) for job in jobs]
+        for job in jobs:
+            keep(run_one(*job))
     wall = time.perf_counter() - start
+    if args.from_rows:
+        wall = sum(r["wall_s"] for r in rows) / max(args.workers, 1)
     command = "bench/dpole.py " + " ".join(argv if argv is not None else sys.argv[1:])
     text = markdown(args.task, rows, wall, command)
     print(text)

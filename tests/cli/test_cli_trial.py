@@ -92,6 +92,19 @@ def test_other_tasks(capsys):
     assert json.loads(out)["solved"] is True
 
 
+def test_gym(capsys, tmp_path):
+    path = tmp_path / "cp.eant"
+    path.write_text(
+        "genome g {\n  inputs o0 o1 o2 o3\n  outputs 2\n  N0/2 Io2=1 Io3=1\n"
+        "  N1/2 Io2=-1 Io3=-1\n}\n"
+    )
+    status, out, _ = trial(capsys, "gym:CartPole-v1", str(path), "--seed", "3", "--json")
+    rec = json.loads(out)
+    assert status == 0 and set(rec) == {"fitness", "solved"} and rec["fitness"] >= 1
+    status, _, err = trial(capsys, "gym:CartPole-v1", str(path), "--start", "1,2")
+    assert status == 2 and "--start" in err
+
+
 @pytest.mark.parametrize(
     ("argv", "code", "needle"),
     [
