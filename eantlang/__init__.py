@@ -36,9 +36,23 @@ from .model import (
     SourceMap,
     Structure,
 )
+from .model import install_hook as _install_hook
 from .parser import load, loads, parse, select
 from .printer import dumps
 from .validate import problems, validate
+
+
+def _repr_svg(genome: Genome) -> str | None:
+    try:
+        from .draw import repr_svg
+    except ImportError:  # pragma: no cover - graphviz (the Python package) missing
+        return None
+    return repr_svg(genome)
+
+
+# The model imports nothing above it; the notebook drawing of a genome is installed here
+# (the printer and the validator install str(genome) and Genome.is_valid themselves).
+_install_hook("svg", _repr_svg)
 
 if TYPE_CHECKING:  # the lazy names, for type checkers and editors
     from .evaluation import Network, evaluate_reference
@@ -94,17 +108,7 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
 
-def _version() -> str:
-    # One source of truth: pyproject.toml's version, as installed.
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("eantlang")
-    except PackageNotFoundError:  # run from a source tree that was never installed
-        return "0+unknown"
-
-
-__version__ = _version()
+from ._version import __version__  # noqa: E402  (the one source: pyproject.toml)
 
 __all__ = [
     "ACTIVATIONS",

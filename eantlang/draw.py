@@ -25,13 +25,13 @@ from __future__ import annotations
 
 import html
 import os
-import tempfile
 from collections.abc import Callable
 
 import graphviz
 
 from .errors import EantError
-from .graph import gene_label, to_networkx, to_tree
+from .fileio import atomic_write
+from .graph import to_networkx, to_tree
 from .model import Genome, Neuron
 from .validate import problems
 
@@ -109,7 +109,9 @@ def _valid(genome: Genome, where: str) -> Genome:
 
 def _digraph(genome: Genome, view: str) -> graphviz.Digraph:
     name = genome.name or "genome"
-    dot = graphviz.Digraph(name=f"{name}_{view}", comment=f"eantlang {view} view of {name}")
+    # The comment is one "//" line: a name made in code with line breaks must not end it.
+    one_line = " ".join(str(name).split())
+    dot = graphviz.Digraph(name=f"{name}_{view}", comment=f"eantlang {view} view of {one_line}")
     dot.attr("graph", fontname=_FONT, bgcolor="white")
     dot.attr("node", fontname=_FONT, fontsize="12")
     dot.attr("edge", fontname=_FONT, fontsize="9", color=LINK_COLOR)
@@ -304,7 +306,7 @@ def linear(genome: Genome) -> graphviz.Digraph:
     rows: list[str] = []
     cells: list[str] = []
     for i, gene in enumerate(genes):
-        label = f"<B>{_esc(gene_label(gene))}</B>"
+        label = f"<B>{_esc(gene.label)}</B>"
         if type(gene) is Neuron and gene.activation is not None:
             label += f'<FONT POINT-SIZE="8">:{_esc(gene.activation)}</FONT>'
         cells.append(
@@ -403,21 +405,7 @@ def save(dot: graphviz.Digraph, path: str | os.PathLike[str]) -> str:
     """
     fmt = format_of(path)
     data = render(dot, fmt)
-    target = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(target))
-    fd, tmp = tempfile.mkstemp(prefix=".eant-", suffix=f".{fmt}", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        # mkstemp makes the file private; a drawing gets the usual permissions instead.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, data)
     return fmt
 
 

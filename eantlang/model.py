@@ -7,17 +7,36 @@ sub-genome made of itself and the sub-genomes of its ``arity`` inputs.  :class:`
 derives that structure once, with an explicit stack (no recursion, so a chain of 100,000
 neurons is fine), and the genome caches it.
 
-Genes and genomes are frozen, slotted dataclasses.  Source positions (for error messages)
-ride along in :class:`SourceMap`, which takes no part in equality.
+Genes and genomes are frozen, slotted dataclasses.  The genes are defined in
+:mod:`eantlang.genes` (each class spells itself) and re-exported here.  Source positions
+(for error messages) ride along in :class:`SourceMap`, which takes no part in equality.
+
+The model imports nothing above :mod:`eantlang.errors`: ``str(genome)``,
+:attr:`Genome.is_valid` and the notebook drawing call hooks that the printer, the
+validator and the facade install (:func:`install_hook`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any
 
 from .errors import EantError
+from .genes import (
+    ACTIVATIONS,
+    GENE_TYPES,
+    Bias,
+    ForwardJumper,
+    Gene,
+    Input,
+    Jumper,
+    Neuron,
+    RecurrentJumper,
+    _check_int,
+    _check_name,
+    name_text,
+)
 
 
 class ModelError(EantError, ValueError):
@@ -29,161 +48,26 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ACTIVATIONS",
+    "GENE_TYPES",
     "Bias",
     "ForwardJumper",
     "Gene",
     "Genome",
     "Input",
+    "Jumper",
     "ModelError",
     "Neuron",
     "RecurrentJumper",
     "SourceMap",
     "Structure",
+    "install_hook",
+    "name_text",
 ]
 
-#: The activation functions of the language, by name (the contract's list, in its order).
-ACTIVATIONS: tuple[str, ...] = ("linear", "sigmoid", "tanh", "relu", "gauss")
-
-
-def _check_int(owner: str, name: str, value: object) -> None:
-    if type(value) is not int:
-        raise TypeError(f"{owner}: expected int but got {name}={value!r}")
-
-
-def _check_weight(owner: str, gene: object, value: object) -> None:
-    if type(value) is not float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise TypeError(f"{owner}: expected a float but got weight={value!r}")
-        object.__setattr__(gene, "weight", float(value))  # type: ignore[arg-type]
-
-
-def _check_name(owner: str, name: str, value: object) -> None:
-    if not isinstance(value, str):
-        raise TypeError(f"{owner}: expected str but got {name}={value!r}")
-
-
-@dataclass(frozen=True, slots=True)
-class Neuron:
-    """A neuron ``N<id>/<arity>[:<activation>][=<weight>]``.
-
-    ``weight`` is the weight of the neuron's link to its parent (for an output neuron, the
-    factor of the network's output).  ``activation`` None means the genome's default.
-    """
-
-    id: int
-    arity: int
-    weight: float = 1.0
-    activation: str | None = None
-    kind: ClassVar[str] = "neuron"
-
-    def __post_init__(self) -> None:
-        _check_int("Neuron", "id", self.id)
-        _check_int("Neuron", "arity", self.arity)
-        _check_weight("Neuron", self, self.weight)
-        if self.activation is not None:
-            _check_name("Neuron", "activation", self.activation)
-
-    @property
-    def value(self) -> int:
-        """The gene's integer value, ``1 - arity``."""
-        return 1 - self.arity
-
-    def with_weight(self, weight: float) -> Neuron:
-        """The same neuron with another weight."""
-        return Neuron(self.id, self.arity, weight, self.activation)
-
-
-@dataclass(frozen=True, slots=True)
-class Input:
-    """An input gene ``I<name>[=<weight>]``: reads network input ``name``."""
-
-    name: str
-    weight: float = 1.0
-    kind: ClassVar[str] = "input"
-    value: ClassVar[int] = 1
-
-    def __post_init__(self) -> None:
-        _check_name("Input", "name", self.name)
-        _check_weight("Input", self, self.weight)
-
-    def with_weight(self, weight: float) -> Input:
-        """The same input gene with another weight."""
-        return Input(self.name, weight)
-
-
-@dataclass(frozen=True, slots=True)
-class Bias:
-    """A bias gene ``B[=<weight>]``: a constant input of value 1."""
-
-    weight: float = 1.0
-    kind: ClassVar[str] = "bias"
-    value: ClassVar[int] = 1
-
-    def __post_init__(self) -> None:
-        _check_weight("Bias", self, self.weight)
-
-    def with_weight(self, weight: float) -> Bias:
-        """The same bias gene with another weight."""
-        return Bias(weight)
-
-
-@dataclass(frozen=True, slots=True)
-class ForwardJumper:
-    """A forward jumper ``JF<id>[=<weight>]``: this step's output of neuron ``source``."""
-
-    source: int
-    weight: float = 1.0
-    kind: ClassVar[str] = "forward"
-    value: ClassVar[int] = 1
-
-    def __post_init__(self) -> None:
-        _check_int("ForwardJumper", "source", self.source)
-        _check_weight("ForwardJumper", self, self.weight)
-
-    def with_weight(self, weight: float) -> ForwardJumper:
-        """The same jumper with another weight."""
-        return ForwardJumper(self.source, weight)
-
-
-@dataclass(frozen=True, slots=True)
-class RecurrentJumper:
-    """A recurrent jumper ``JR<id>[=<weight>]``: the previous step's output of ``source``."""
-
-    source: int
-    weight: float = 1.0
-    kind: ClassVar[str] = "recurrent"
-    value: ClassVar[int] = 1
-
-    def __post_init__(self) -> None:
-        _check_int("RecurrentJumper", "source", self.source)
-        _check_weight("RecurrentJumper", self, self.weight)
-
-    def with_weight(self, weight: float) -> RecurrentJumper:
-        """The same jumper with another weight."""
-        return RecurrentJumper(self.source, weight)
-
-
-Gene = Neuron | Input | Bias | ForwardJumper | RecurrentJumper
-GENE_TYPES: tuple[type, ...] = (Neuron, Input, Bias, ForwardJumper, RecurrentJumper)
-Jumper = ForwardJumper | RecurrentJumper
 
 
 #: Rows of the notebook table of genes before it is cut short.
 _HTML_ROWS = 500
-
-
-def _label(gene: Gene) -> str:
-    """The gene's kind and connection, without its weight: ``N2/4:tanh``, ``Ix``, ``JF3``."""
-    kind = type(gene)
-    if kind is Neuron:
-        return f"N{gene.id}/{gene.arity}" + (f":{gene.activation}" if gene.activation else "")
-    if kind is Input:
-        return f"I{gene.name}"
-    if kind is ForwardJumper:
-        return f"JF{gene.source}"
-    if kind is RecurrentJumper:
-        return f"JR{gene.source}"
-    return "B"
 
 
 @dataclass(frozen=True, slots=True)
@@ -364,17 +248,12 @@ class Genome:
         return self.genes[index]
 
     def __str__(self) -> str:
-        from .printer import dumps
-
-        return dumps([self])
+        """The canonical text of the genome (the printer's ``dumps``)."""
+        return _HOOKS["text"](self)
 
     def _repr_svg_(self) -> str | None:
         """A drawing of the network for Jupyter (None when graphviz cannot render)."""
-        try:
-            from .draw import repr_svg
-        except ImportError:  # pragma: no cover - drawing module not installed
-            return None
-        return repr_svg(self)
+        return _HOOKS["svg"](self)
 
     def _repr_pretty_(self, printer: object, cycle: bool) -> None:
         """IPython's text view (also the fallback without graphviz): the canonical text."""
@@ -410,7 +289,7 @@ class Genome:
             depth = s.depth[i]
             cols = (
                 str(i),
-                f"<code>{html.escape(_label(gene))}</code>",
+                f"<code>{html.escape(gene.signature)}</code>",
                 repr(gene.weight),
                 str(gene.value),
                 str(running),
@@ -508,6 +387,28 @@ class Genome:
     @property
     def is_valid(self) -> bool:
         """True when :func:`eantlang.problems` finds nothing."""
-        from .validate import problems
+        return not _HOOKS["problems"](self)
 
-        return not problems(self)
+
+# -- hooks of the upper layers -----------------------------------------------------------------
+
+
+def _not_installed(name: str) -> Callable[[Genome], Any]:
+    def missing(genome: Genome) -> Any:  # pragma: no cover - importing eantlang installs all
+        raise RuntimeError(f"eantlang.model: no {name!r} hook installed (import eantlang)")
+
+    return missing
+
+
+_HOOKS: dict[str, Callable[[Genome], Any]] = {
+    name: _not_installed(name) for name in ("text", "problems", "svg")
+}
+
+
+def install_hook(name: str, function: Callable[[Genome], Any]) -> None:
+    """Install what a genome calls for ``name``: ``"text"`` (``str(genome)``: the printer),
+    ``"problems"`` (:attr:`Genome.is_valid`: the validator) or ``"svg"`` (``_repr_svg_``:
+    the drawings, installed by the facade).  Importing ``eantlang`` installs all three."""
+    if name not in _HOOKS:
+        raise ValueError(f"install_hook: unknown hook {name!r}; expected one of {sorted(_HOOKS)}")
+    _HOOKS[name] = function

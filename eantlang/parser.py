@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import os
+import sys
 from collections.abc import Sequence
 from importlib import resources
 
@@ -26,7 +27,18 @@ from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, Unex
 from .errors import ConfigurationError, FileError, GenomeSyntaxError, SelectionError
 from .model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper, SourceMap
 
-__all__ = ["grammar_text", "lark_parser", "load", "loads", "parse", "read_text", "select"]
+__all__ = [
+    "GENE_FORMS",
+    "SEPARATORS",
+    "decode_text",
+    "grammar_text",
+    "lark_parser",
+    "load",
+    "loads",
+    "parse",
+    "read_text",
+    "select",
+]
 
 
 def grammar_text() -> str:
@@ -51,8 +63,16 @@ def lark_parser() -> Lark:
 
 
 def _build_lark() -> Lark:
+    # Building the strict parser (interegular's check of every pair of terminals) costs more
+    # than the rest of ``eant check`` together; lark can cache the checked parser, keyed by
+    # the grammar's hash.  Without interegular no cache is read, so that lark still reports
+    # the missing dependency.
+    from lark.lexer import has_interegular
+
+    cache = _cache_file() if has_interegular else None
     return Lark(
         grammar_text(),
+        cache=cache or False,
         parser="lalr",
         lexer="contextual",
         strict=True,
@@ -62,6 +82,21 @@ def _build_lark() -> Lark:
         propagate_positions=False,
         maybe_placeholders=False,
     )
+
+
+def _cache_file() -> str | None:
+    """Where the built parser is cached: the user's cache directory (not a shared /tmp,
+    since lark reads the cache with pickle); None when it cannot be created."""
+    import lark
+
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "eantlang")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+    except OSError:
+        return None
+    py = "{}{}".format(*sys.version_info[:2])
+    return os.path.join(folder, f"parser-lark{lark.__version__}-py{py}")
 
 
 def loads(text: str, *, file: str | None = None) -> list[Genome]:
@@ -97,6 +132,12 @@ def read_text(path: str | os.PathLike[str]) -> str:
         raise FileError(f"{name}: is a directory") from None
     except OSError as exc:
         raise FileError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    return decode_text(data, name)
+
+
+def decode_text(data: bytes, name: str) -> str:
+    """The bytes of the file ``name`` (``-`` for stdin) decoded strictly as UTF-8; else a
+    :class:`FileError` that gives the line and byte of the first undecodable byte."""
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -271,7 +312,7 @@ _ACCEPTS = {
 }
 
 #: What a gene that starts with this letter must look like (contract, "Genes").
-_FORMS = {
+GENE_FORMS = {
     "N": "a neuron is N<id>/<arity>[:<activation>][=<weight>], e.g. N2/4=0.2",
     "I": "an input gene is I<name>[=<weight>], e.g. Ix=0.1",
     "B": "a bias gene is B[=<weight>], e.g. B=0.3",
@@ -280,8 +321,8 @@ _FORMS = {
 
 _HEADERS = ("inputs", "outputs", "activation")
 
-# What separates words in the language; anything else belongs to the word being read.
-_SEPARATORS = frozenset(" \t\f\r\n#{}")
+#: What separates words in the language; anything else belongs to the word being read.
+SEPARATORS = frozenset(" \t\f\r\n#{}")
 
 
 def _lines(text: str) -> list[str]:
@@ -328,15 +369,15 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str | None) -> GenomeSy
     start = pos
     while (
         0 < start < len(text)
-        and text[pos] not in _SEPARATORS
-        and text[start - 1] not in _SEPARATORS
+        and text[pos] not in SEPARATORS
+        and text[start - 1] not in SEPARATORS
     ):
         start -= 1
     if start < pos:
         column -= pos - start
         pos = start
     stop = pos
-    while stop < len(text) and text[stop] not in _SEPARATORS:
+    while stop < len(text) and text[stop] not in SEPARATORS:
         stop += 1
     word = text[pos:stop]
     if not word:
@@ -365,8 +406,8 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str | None) -> GenomeSy
             line,
             column,
         )
-    if "GENE" in allowed and word[0] in _FORMS:
-        return error(f"invalid gene {word!r}: {_FORMS[word[0]]}", line, column)
+    if "GENE" in allowed and word[0] in GENE_FORMS:
+        return error(f"invalid gene {word!r}: {GENE_FORMS[word[0]]}", line, column)
     if word == "genome" and "GENOME" not in allowed:
         return error(
             "a genome block after a bare gene list; a file holds one bare gene list or only "
@@ -374,7 +415,7 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str | None) -> GenomeSy
             line,
             column,
         )
-    if allowed == {"GENOME"} and word[0] in _FORMS:
+    if allowed == {"GENOME"} and word[0] in GENE_FORMS:
         return error(
             f"gene {word!r} outside a genome block; after a block, only blocks may follow",
             line,

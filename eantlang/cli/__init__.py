@@ -23,8 +23,22 @@ from ._common import OK, PROBLEMS, USAGE, CliError, OneLineParser, fail
 
 __all__ = ["main"]
 
-#: The order of subcommands in ``eant --help``; modules not named here come after.
-ORDER = ("check", "fmt", "eval", "draw", "mutate", "cross", "crawl", "evolve")
+#: The subcommands in ``eant --help`` order, with their one-line help.  A command's module
+#: is imported only when that command runs (or shows its own help): ``eant --help`` and
+#: ``eant check`` do not pay for numpy, networkx or numba.  Modules not named here are
+#: found on disk, imported for their help, and listed after.
+COMMANDS: dict[str, str] = {
+    "check": "parse and validate genome files",
+    "fmt": "print genome files in canonical form",
+    "eval": "evaluate a genome over a sequence of inputs",
+    "draw": "draw a genome with graphviz (network, tree or linear genome)",
+    "mutate": "print a genome after structural mutations",
+    "cross": "print the crossover child of two genomes of one lineage",
+    "crawl": "run one trial of the crawling robot, or print its optimum v*",
+    "evolve": "evolve a controller by EANT",
+    "lsp": "run the language server (LSP over stdio) for editors",
+}
+ORDER = tuple(COMMANDS)
 
 
 def _commands() -> list[str]:
@@ -32,16 +46,22 @@ def _commands() -> list[str]:
     return sorted(found, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``eant`` with every subcommand registered."""
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``eant``.  Without ``argv``, every subcommand is registered;
+    with it, only the command that ``argv`` names (the others take no arguments, enough
+    for ``eant --help`` and for argparse's choice of command)."""
     parser = OneLineParser(
         prog="eant",
         description="EANT neuroevolution: check, format, evaluate, draw and evolve linear genomes.",
     )
     parser.add_argument("--version", action="version", version=f"eant {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    wanted = None if argv is None else next((a for a in argv if not a.startswith("-")), "")
     for name in _commands():
-        importlib.import_module(f"{__name__}.{name}").register(sub)
+        if wanted is None or name == wanted or name not in COMMANDS:
+            importlib.import_module(f"{__name__}.{name}").register(sub)
+        else:
+            sub.add_parser(name, help=COMMANDS[name])
     return parser
 
 
@@ -51,7 +71,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     Never raises (``--help`` and ``--version`` return 0 instead of exiting) and never prints
     a traceback: every error is one line on stderr per problem.
     """
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     try:
         args, extra = parser.parse_known_args(argv)
     except CliError as exc:
@@ -73,7 +94,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     from ._report import ProblemsShown, print_error
 
     try:
-        return int(args.func(args))
+        status = int(args.func(args))
+        sys.stdout.flush()  # here, not at exit: a failed write is reported as one line
+        return status
     except ProblemsShown:
         return PROBLEMS
     except CliError as exc:
@@ -93,9 +116,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:
         # The reader went away (``eant fmt big.eant | head``): not an error of eant's.
         # Point stdout at /dev/null so that flushing it at exit does not fail again.
-        with contextlib.suppress(OSError, ValueError):
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _silence_stdout()
         return OK
+    except OSError as exc:
+        # Writing failed where no command expected it: standard output on a full disk
+        # (``> /dev/full``), a vanished directory. The user's environment: exit 2.
+        _silence_stdout()
+        # Without a file name the write was to an open stream: in practice standard output.
+        where = f"{exc.filename}: " if exc.filename else "standard output: "
+        return fail(CliError(f"{prefix}: error: {where}cannot write: {exc.strerror or exc}"))
     except Exception as exc:  # the contract: one line, never a traceback
         if os.environ.get("EANT_DEBUG"):
             raise
@@ -107,6 +136,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         # eantlang's own failure, never a problem of the user's input (exit 1).
         return USAGE
+
+
+def _silence_stdout() -> None:
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
 def _prefixed(exc: CliError, prefix: str) -> CliError:

@@ -1,7 +1,9 @@
 """Structural mutation of linear genomes (thesis §5.3.4; seed paper section 2, figure 6).
 
 Each neuron is chosen with probability ``p_m``; a chosen neuron gets one of the operations
-of :data:`OPERATIONS`, with equal probability among those that can apply to it:
+of :data:`OPERATIONS`, with equal probability among those that can apply to it (or, given
+``weights``, with probability proportional to its weight among those that apply; see
+:func:`mutate_structure`):
 
 ``add-subnetwork``
     a new neuron with a fresh id, reading a random half of the genome's inputs with random
@@ -34,35 +36,34 @@ its own neuron), so a call costs time linear in the genome's length.
 from __future__ import annotations
 
 from bisect import bisect_right
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
-from ..model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
+from ..model import ACTIVATIONS, Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
 from ..validate import validate
 from .errors import OperatorError, StructureError
 from .ids import IdSource
 
 __all__ = [
     "OPERATIONS",
+    "OPERATION_GROUPS",
+    "OPERATION_TABLE",
+    "THESIS_WEIGHTS",
+    "Operation",
     "applicable_operations",
     "apply_operation",
+    "check_weights",
     "mutate_structure",
 ]
-
-#: The structural mutations, by the names the CLI's ``--op`` takes.
-OPERATIONS: tuple[str, ...] = (
-    "add-subnetwork",
-    "add-forward",
-    "add-recurrent",
-    "add-bias",
-    "remove-connection",
-)
 
 #: Default standard deviation of the input weights of a new sub-network (small; the engine
 #: passes its own, :attr:`eantlang.evolution.EvolutionConfig.subnetwork_weight_scale`).
 INIT_SCALE = 0.1
+
+_T = TypeVar("_T")
 
 
 @dataclass(slots=True)
@@ -122,20 +123,6 @@ class _View:
         return [c for c in self.s.children[i] if type(genes[c]) is not Neuron]
 
 
-def _applicable(view: _View, i: int, op: str) -> bool:
-    genes = view.genome.genes
-    if op == "add-subnetwork":
-        return bool(view.genome.inputs)
-    if op == "add-forward":
-        free = len(view.by_depth) - view.deeper_start(i)
-        return free > len(view.forward_taken(i))
-    if op == "add-recurrent":
-        return len(view.neurons) > len(view.recurrent_taken(i))
-    if op == "add-bias":
-        return not any(type(genes[c]) is Bias for c in view.children(i))
-    return bool(view.removable(i))
-
-
 def _kth_free(order: list[int], start: int, taken_ranks: list[int], k: int) -> int:
     """The ``k``-th element of ``order[start:]`` skipping the (sorted) ranks taken."""
     pos = start + k
@@ -157,38 +144,145 @@ def _subnetwork_inputs(n: int, rng: np.random.Generator) -> np.ndarray:
     return np.sort(rng.choice(n, size=k, replace=False))
 
 
-def _plan(
-    view: _View, i: int, op: str, rng: np.random.Generator, ids: IdSource, init_scale: float
+# -- the operations: when each applies to neuron i, and the edit it plans there ---------------
+
+
+def _subnetwork_applies(view: _View, i: int) -> bool:
+    return bool(view.genome.inputs)
+
+
+def _subnetwork_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
 ) -> _Edit:
-    genome = view.genome
-    if op == "add-subnetwork":
-        # A source behind the genome's ids would hand out an id that is already taken.
-        if ids.next_id <= view.top:
-            raise OperatorError(
-                f"the id source would hand out {ids.next_id}, but the genome already has "
-                f"neurons up to N{view.top}; use IdSource.above(genome) or the run's shared source"
-            )
-        names = genome.inputs
-        chosen = _subnetwork_inputs(len(names), rng)
-        w = rng.normal(0.0, init_scale, size=len(chosen))
-        sub = [Neuron(ids.fresh(), len(chosen), 0.0)]
-        sub.extend(Input(names[j], float(x)) for j, x in zip(chosen, w, strict=True))
-        return _Edit(insert=tuple(sub))
-    if op == "add-forward":
-        start = view.deeper_start(i)
-        taken = sorted(view.depth_rank[t] for t in view.forward_taken(i))
-        free = len(view.by_depth) - start - len(taken)
-        src = _kth_free(view.by_depth, start, taken, int(rng.integers(free)))
-        return _Edit(insert=(ForwardJumper(genome.genes[src].id, 0.0),))  # type: ignore[union-attr]
-    if op == "add-recurrent":
-        taken = sorted(view.gene_rank[t] for t in view.recurrent_taken(i))
-        free = len(view.neurons) - len(taken)
-        src = _kth_free(view.neurons, 0, taken, int(rng.integers(free)))
-        return _Edit(insert=(RecurrentJumper(genome.genes[src].id, 0.0),))  # type: ignore[union-attr]
-    if op == "add-bias":
-        return _Edit(insert=(Bias(0.0),))
+    # A source behind the genome's ids would hand out an id that is already taken.
+    if ids.next_id <= view.top:
+        raise OperatorError(
+            f"the id source would hand out {ids.next_id}, but the genome already has "
+            f"neurons up to N{view.top}; use IdSource.above(genome) or the run's shared source"
+        )
+    names = view.genome.inputs
+    chosen = _subnetwork_inputs(len(names), rng)
+    w = rng.normal(0.0, init_scale, size=len(chosen))
+    sub = [Neuron(ids.fresh(), len(chosen), 0.0)]
+    sub.extend(Input(names[j], float(x)) for j, x in zip(chosen, w, strict=True))
+    return _Edit(insert=tuple(sub))
+
+
+def _forward_applies(view: _View, i: int) -> bool:
+    free = len(view.by_depth) - view.deeper_start(i)
+    return free > len(view.forward_taken(i))
+
+
+def _forward_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
+) -> _Edit:
+    start = view.deeper_start(i)
+    taken = sorted(view.depth_rank[t] for t in view.forward_taken(i))
+    free = len(view.by_depth) - start - len(taken)
+    src = _kth_free(view.by_depth, start, taken, int(rng.integers(free)))
+    return _Edit(insert=(ForwardJumper(view.genome.genes[src].id, 0.0),))  # type: ignore[union-attr]
+
+
+def _recurrent_applies(view: _View, i: int) -> bool:
+    return len(view.neurons) > len(view.recurrent_taken(i))
+
+
+def _recurrent_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
+) -> _Edit:
+    taken = sorted(view.gene_rank[t] for t in view.recurrent_taken(i))
+    free = len(view.neurons) - len(taken)
+    src = _kth_free(view.neurons, 0, taken, int(rng.integers(free)))
+    return _Edit(insert=(RecurrentJumper(view.genome.genes[src].id, 0.0),))  # type: ignore[union-attr]
+
+
+def _bias_applies(view: _View, i: int) -> bool:
+    genes = view.genome.genes
+    return not any(type(genes[c]) is Bias for c in view.children(i))
+
+
+def _bias_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
+) -> _Edit:
+    return _Edit(insert=(Bias(0.0),))
+
+
+def _removal_applies(view: _View, i: int) -> bool:
+    return bool(view.removable(i))
+
+
+def _removal_plan(
+    view: _View, i: int, rng: np.random.Generator, ids: IdSource, init_scale: float
+) -> _Edit:
     options = view.removable(i)
     return _Edit(remove=options[int(rng.integers(len(options)))])
+
+
+@dataclass(frozen=True, slots=True)
+class Operation:
+    """One structural mutation.
+
+    ``name`` is what the CLI's ``--op`` takes; ``applicable(view, i)`` tells whether it can
+    apply to the neuron of gene index ``i``; ``plan(view, i, rng, ids, init_scale)`` draws
+    the edit it makes there (on the genome as it was); ``why`` says, for an error message,
+    why it applies nowhere.
+    """
+
+    name: str
+    applicable: Callable[[_View, int], bool]
+    plan: Callable[[_View, int, np.random.Generator, IdSource, float], _Edit]
+    why: str
+
+
+#: The structural mutations by name, in the order of :data:`OPERATIONS`.
+OPERATION_TABLE: dict[str, Operation] = {
+    op.name: op
+    for op in (
+        Operation(
+            "add-subnetwork",
+            _subnetwork_applies,
+            _subnetwork_plan,
+            "it declares no inputs to read",
+        ),
+        Operation(
+            "add-forward",
+            _forward_applies,
+            _forward_plan,
+            "no neuron has a deeper neuron that it does not read yet",
+        ),
+        Operation(
+            "add-recurrent",
+            _recurrent_applies,
+            _recurrent_plan,
+            "every neuron already reads every neuron by a recurrent jumper",
+        ),
+        Operation("add-bias", _bias_applies, _bias_plan, "every neuron already has a bias"),
+        Operation(
+            "remove-connection",
+            _removal_applies,
+            _removal_plan,
+            "no neuron with more than one input has an input, bias or jumper to remove; "
+            "sub-networks are never removed",
+        ),
+    )
+}
+
+#: The structural mutations, by the names the CLI's ``--op`` takes.
+OPERATIONS: tuple[str, ...] = tuple(OPERATION_TABLE)
+
+#: Names that a weighted choice (``mutate_structure(weights=...)``) can give one weight for
+#: several operations: the thesis' "add connection" is a forward or a recurrent jumper.
+OPERATION_GROUPS: dict[str, tuple[str, ...]] = {
+    "add-connection": ("add-forward", "add-recurrent"),
+}
+
+#: The thesis' structural mutation (§5.3.4): add connection (a forward or recurrent jumper),
+#: add sub-network and remove connection, each with probability 1/3; no bias operation.
+THESIS_WEIGHTS: dict[str, float] = {
+    "add-connection": 1.0,
+    "add-subnetwork": 1.0,
+    "remove-connection": 1.0,
+}
 
 
 def _apply(genome: Genome, edits: dict[int, _Edit]) -> Genome:
@@ -268,7 +362,7 @@ def applicable_operations(genome: Genome, neuron_index: int) -> tuple[str, ...]:
     validate(genome)
     i = _check_neuron("applicable_operations", genome, neuron_index)
     view = _View(genome)
-    return tuple(op for op in OPERATIONS if _applicable(view, i, op))
+    return tuple(op.name for op in OPERATION_TABLE.values() if op.applicable(view, i))
 
 
 def apply_operation(
@@ -288,12 +382,61 @@ def apply_operation(
     neuron; ``init_scale`` is the standard deviation of its input weights.
     """
     _check_args("apply_operation", genome, rng, ids, init_scale)
-    op = _check_op("apply_operation", op)
+    operation = OPERATION_TABLE[_check_op("apply_operation", op)]
     i = _check_neuron("apply_operation", genome, neuron_index)
     view = _View(genome)
-    if not _applicable(view, i, op):
+    if not operation.applicable(view, i):
         return None
-    return _apply(genome, {i: _plan(view, i, op, rng, ids, init_scale)})
+    return _apply(genome, {i: operation.plan(view, i, rng, ids, init_scale)})
+
+
+def check_weights(where: str, weights: object) -> list[tuple[float, tuple[Operation, ...]]]:
+    """The entries of a weighted choice of operations (``mutate_structure(weights=...)``):
+    (weight, its operations) for each weight > 0; :class:`OperatorError` (its message
+    starting with ``where``) for a bad mapping."""
+    if not isinstance(weights, Mapping) or not weights:
+        raise OperatorError(
+            f"{where}: expected a non-empty mapping of operation names to weights but got "
+            f"weights={weights!r:.80}"
+        )
+    entries = []
+    for name, w in weights.items():
+        if name in OPERATION_GROUPS:
+            members = OPERATION_GROUPS[name]
+        elif name in OPERATION_TABLE:
+            members = (name,)
+        else:
+            raise OperatorError(
+                f"{where}: unknown operation {name!r} in weights; expected some of "
+                + ", ".join((*OPERATIONS, *OPERATION_GROUPS))
+            )
+        ok = isinstance(w, (int, float)) and not isinstance(w, bool)
+        if not ok or not 0.0 <= w < float("inf"):
+            raise OperatorError(f"{where}: expected a finite weight >= 0 but got {name}={w!r}")
+        if w > 0:
+            entries.append((float(w), tuple(OPERATION_TABLE[m] for m in members)))
+    if not entries:
+        raise OperatorError(f"{where}: every weight is 0; give some operation a weight > 0")
+    return entries
+
+
+def _draw_weighted(options: list[tuple[float, _T]], rng: np.random.Generator) -> _T:
+    """The payload of one of ``options`` (weight, payload), with probability proportional
+    to its weight."""
+    total = sum(w for w, _ in options)
+    u = rng.random() * total
+    for w, ops in options:
+        u -= w
+        if u < 0:
+            return ops
+    return options[-1][1]
+
+
+def _with_activation(edit: _Edit, activation: str) -> _Edit:
+    """A new sub-network's edit with its neuron given ``activation``."""
+    head = edit.insert[0]
+    assert type(head) is Neuron
+    return _Edit(insert=(Neuron(head.id, head.arity, head.weight, activation), *edit.insert[1:]))
 
 
 def mutate_structure(
@@ -306,18 +449,41 @@ def mutate_structure(
     ops: Sequence[str] = OPERATIONS,
     at_least_one: bool = True,
     init_scale: float = INIT_SCALE,
+    weights: Mapping[str, float] | None = None,
+    activation: str | None = None,
 ) -> Genome:
     """The structural mutation of EANT: a new genome (thesis §5.3.4).
 
     Each neuron of ``genome`` is chosen with probability ``p_m``; a chosen neuron gets one
     operation, drawn uniformly among those of ``ops`` (or just ``op``) that apply to it.
     When ``at_least_one`` is true and nothing changed, one applicable (neuron, operation)
-    pair is drawn uniformly and applied; :class:`StructureError` when there is none.
+    pair is drawn uniformly and applied; :class:`StructureError` when there is none.  With
+    ``at_least_one`` false a call may change nothing: the genome comes back as it was.
+
+    ``weights`` (instead of ``op``/``ops``) maps operation names — those of
+    :data:`OPERATIONS` or of :data:`OPERATION_GROUPS` — to weights >= 0: a chosen neuron
+    gets one of the entries that apply to it (a group applies when one of its operations
+    does), with probability proportional to its weight, then, for a group, one of its
+    applicable operations uniformly; :data:`THESIS_WEIGHTS` is the thesis' choice.  The
+    forced mutation then draws a (neuron, entry) pair with probability proportional to the
+    entry's weight.  ``activation`` (one of :data:`eantlang.model.ACTIVATIONS`; None: the
+    genome's default) is the activation of the neuron that ``add-subnetwork`` adds.
     """
     where = "mutate_structure"
     _check_args(where, genome, rng, ids, init_scale)
     if isinstance(p_m, bool) or not isinstance(p_m, (int, float)) or not 0.0 <= p_m <= 1.0:
         raise OperatorError(f"{where}: expected a probability in [0, 1] but got p_m={p_m!r}")
+    if activation is not None and activation not in ACTIVATIONS:
+        raise OperatorError(
+            f"{where}: unknown activation {activation!r}; expected one of "
+            + ", ".join(ACTIVATIONS)
+        )
+    if weights is not None:
+        if op is not None or tuple(ops) != OPERATIONS:
+            raise OperatorError(f"{where}: give either weights or op/ops, not both")
+        entries = check_weights(where, weights)
+        view = _View(genome)
+        return _mutate_weighted(view, rng, ids, p_m, entries, at_least_one, init_scale, activation)
     if op is not None:
         names = (_check_op(where, op),)
     else:
@@ -326,36 +492,82 @@ def mutate_structure(
         names = tuple(dict.fromkeys(_check_op(where, o) for o in ops))
         if not names:
             raise OperatorError(f"{where}: ops is empty; expected some of " + ", ".join(OPERATIONS))
+    operations = [OPERATION_TABLE[name] for name in names]
     view = _View(genome)
     chosen = np.flatnonzero(rng.random(len(view.neurons)) < p_m)
     edits: dict[int, _Edit] = {}
     for r in chosen:
         i = view.neurons[r]
-        avail = [o for o in names if _applicable(view, i, o)]
+        avail = [o for o in operations if o.applicable(view, i)]
         if avail:
             o = avail[int(rng.integers(len(avail)))]
-            edits[i] = _plan(view, i, o, rng, ids, init_scale)
+            edits[i] = _plan(o, view, i, rng, ids, init_scale, activation)
     if not edits and at_least_one:
-        pairs = [(i, o) for i in view.neurons for o in names if _applicable(view, i, o)]
+        pairs = [(i, o) for i in view.neurons for o in operations if o.applicable(view, i)]
         if not pairs:
             what = f"genome {genome.name!r}" if genome.name else "the genome"
+            why = f" ({operations[0].why})" if len(operations) == 1 else ""
             raise StructureError(
                 f"no structural mutation of ({', '.join(names)}) applies anywhere in {what}"
-                + _why(names)
+                + why
             )
         i, o = pairs[int(rng.integers(len(pairs)))]
-        edits[i] = _plan(view, i, o, rng, ids, init_scale)
+        edits[i] = _plan(o, view, i, rng, ids, init_scale, activation)
     return _apply(genome, edits)
 
 
-def _why(names: tuple[str, ...]) -> str:
-    if len(names) != 1:
-        return ""
-    return {
-        "add-subnetwork": " (it declares no inputs to read)",
-        "add-forward": " (no neuron has a deeper neuron that it does not read yet)",
-        "add-recurrent": " (every neuron already reads every neuron by a recurrent jumper)",
-        "add-bias": " (every neuron already has a bias)",
-        "remove-connection": " (no neuron with more than one input has an input, bias or "
-        "jumper to remove; sub-networks are never removed)",
-    }[names[0]]
+def _plan(
+    o: Operation,
+    view: _View,
+    i: int,
+    rng: np.random.Generator,
+    ids: IdSource,
+    init_scale: float,
+    activation: str | None,
+) -> _Edit:
+    edit = o.plan(view, i, rng, ids, init_scale)
+    if activation is not None and o.name == "add-subnetwork":
+        edit = _with_activation(edit, activation)
+    return edit
+
+
+def _mutate_weighted(
+    view: _View,
+    rng: np.random.Generator,
+    ids: IdSource,
+    p_m: float,
+    entries: list[tuple[float, tuple[Operation, ...]]],
+    at_least_one: bool,
+    init_scale: float,
+    activation: str | None,
+) -> Genome:
+    """:func:`mutate_structure` with a weighted choice of operations."""
+    genome = view.genome
+
+    def options(i: int) -> list[tuple[float, list[Operation]]]:
+        out = []
+        for w, members in entries:
+            avail = [o for o in members if o.applicable(view, i)]
+            if avail:
+                out.append((w, avail))
+        return out
+
+    def plan(i: int, avail: list[Operation]) -> _Edit:
+        o = avail[int(rng.integers(len(avail)))] if len(avail) > 1 else avail[0]
+        return _plan(o, view, i, rng, ids, init_scale, activation)
+
+    chosen = np.flatnonzero(rng.random(len(view.neurons)) < p_m)
+    edits: dict[int, _Edit] = {}
+    for r in chosen:
+        i = view.neurons[r]
+        opts = options(i)
+        if opts:
+            edits[i] = plan(i, _draw_weighted(opts, rng))
+    if not edits and at_least_one:
+        pairs = [(w, (i, avail)) for i in view.neurons for w, avail in options(i)]
+        if not pairs:
+            what = f"genome {genome.name!r}" if genome.name else "the genome"
+            raise StructureError(f"no structural mutation of the weighted choice applies in {what}")
+        i, avail = _draw_weighted(pairs, rng)
+        edits[i] = plan(i, avail)
+    return _apply(genome, edits)

@@ -3,21 +3,30 @@ the robot for N steps (seed paper section 3, equation 3: the fitness is the body
 velocity, the mean reward over the N steps).
 
 :func:`run_policy` runs any batched policy function; :func:`run_trial` one genome;
-:func:`run_population` one topology with P weight vectors, simulated together.  Each row of
-a population gives exactly what :func:`run_trial` gives for its weights.
+:func:`run_population` one topology with P weight vectors, simulated together; and
+:func:`run_batch` many topologies with their weight vectors in one compiled call (the
+structures of a whole ES generation).  Each row of a population gives exactly what
+:func:`run_trial` gives for its weights.
+
+``backend``: ``"compiled"`` (the default: the numba kernel and :mod:`.compiled`, no Python
+per step) or ``"numpy"`` (a numpy step per time step, the oracle).  The two give the same
+bits for ``linear`` and ``relu`` networks and differ at most in the last bit of
+``exp``/``tanh`` otherwise (:mod:`eantlang.evaluation.kernel`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from ...evaluation.backends import DEFAULT_BACKEND, check_backend
 from ...model import Genome
 from .physics import (
     DEFAULT_PARAMS,
     INPUTS,
+    TOUCH_TOLERANCE,
     CrawlerError,
     CrawlerParams,
     initial_state,
@@ -25,7 +34,7 @@ from .physics import (
     step,
 )
 
-__all__ = ["Policy", "Trial", "run_policy", "run_population", "run_trial"]
+__all__ = ["Policy", "Trial", "run_batch", "run_policy", "run_population", "run_trial"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -145,6 +154,7 @@ def run_population(
     params: CrawlerParams = DEFAULT_PARAMS,
     *,
     trajectories: bool = False,
+    backend: str = DEFAULT_BACKEND,
 ) -> np.ndarray | tuple[np.ndarray, Trial]:
     """The fitness of each of P weight vectors (``weights`` of shape (P, len(genome))) of
     the topology of ``genome``, one trial each, simulated together.
@@ -161,6 +171,8 @@ def run_population(
         raise CrawlerError(
             f"crawler: expected weights of shape (P, {len(genome)}) but got shape {w.shape}"
         )
+    if check_backend(backend) == "compiled":
+        return run_batch([genome], [w], params, trajectories=trajectories)
     network = Network(genome, weights=w)
     _check_outputs(genome)
     trials = run_policy(_network_policy(network, columns), params, batch=w.shape[0])
@@ -168,16 +180,52 @@ def run_population(
     return (fitness, trials) if trajectories else fitness
 
 
-def run_trial(genome: Genome, params: CrawlerParams = DEFAULT_PARAMS) -> Trial:
+def run_trial(
+    genome: Genome, params: CrawlerParams = DEFAULT_PARAMS, *, backend: str = DEFAULT_BACKEND
+) -> Trial:
     """One trial of the controller ``genome`` (validated by the interpreter): the inputs
     named ``theta1``, ``theta2``, ``touch`` are fed by name (any subset, any order); the
     genome must have exactly 2 outputs.  Returns the :class:`Trial` record."""
     from ...evaluation import Network
 
     columns = _input_columns(genome)
+    if check_backend(backend) == "compiled":
+        _, trials = run_batch([genome], [genome.weights[None, :]], params, trajectories=True)
+        return trials.row(0)  # type: ignore[union-attr]
     # A population of one: the same evaluation path as run_population, so that a trial
     # gives bit for bit what the same weights give inside a population (the batched path
     # of one network sums dense levels with BLAS, which may differ in the last bit).
     network = Network(genome, weights=genome.weights[np.newaxis, :])
     _check_outputs(genome)
     return run_policy(_network_policy(network, columns), params, batch=1).row(0)
+
+
+def run_batch(
+    genomes: Sequence[Genome],
+    weights_list: Sequence[np.ndarray],
+    params: CrawlerParams = DEFAULT_PARAMS,
+    *,
+    trajectories: bool = False,
+) -> np.ndarray | tuple[np.ndarray, Trial]:
+    """The fitness of every (genome, weight row) pair on the compiled backend:
+    ``weights_list[i]`` holds the rows (P_i, len(genomes[i])) to try with genome i; the
+    result has one fitness per pair, genome 0's rows first.  One compiled call runs all the
+    trials (:mod:`.compiled`): the structures of a whole ES generation at once.
+
+    With ``trajectories=True``, returns ``(fitness, trials)``, the batched :class:`Trial`
+    of all pairs.  Each pair gives what :func:`run_population` gives for its row.
+    """
+    from ...evaluation.kernel import pack
+    from .compiled import run_packed
+
+    for genome in genomes:
+        _input_columns(genome)
+    packed = pack(genomes, INPUTS)  # validates
+    for genome in genomes:
+        _check_outputs(genome)
+    fitness, rec = run_packed(
+        packed, weights_list, params, TOUCH_TOLERANCE, trajectories=trajectories
+    )
+    if rec is None:
+        return fitness
+    return fitness, Trial(fitness, rec[0], rec[1], rec[4].astype(np.int8), rec[2], rec[3])
