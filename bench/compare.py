@@ -127,6 +127,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 
 def main(argv: list[str] | None = None) -> int:
+    given = sys.argv[1:] if argv is None else argv
+    if any(a == "--task" or a.startswith("--task=") for a in given):
+        # The double pole (--task dpole|dpole-nv) has its own methods and table.
+        from bench.dpole import main as dpole_main
+
+        return dpole_main(given)
     args = parse_args(argv)
     if args.from_json:
         data = json.loads(Path(args.from_json).read_text())
