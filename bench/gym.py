@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/gym.py                          # 4 environments, 10 seeds each
     .venv/bin/python bench/gym.py --envs CartPole-v1 --seeds 3 --budget 500
-    .venv/bin/python bench/gym.py --out bench/results/gym.json --write-docs docs/results-gym.md
+    .venv/bin/python bench/gym.py --table bench/results/gym-*.json   # the docs' table
 
 The protocol, the same for both methods (:mod:`eantlang.tasks.gym`):
 
@@ -177,7 +177,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--methods", nargs="+", default=["EANT", "neat-python"])
     p.add_argument("--out", default="bench/results/gym.json")
+    p.add_argument(
+        "--table",
+        nargs="+",
+        metavar="JSON",
+        help="print the Markdown table of these result files and run nothing",
+    )
     args = p.parse_args(argv)
+    if args.table:
+        merged = [r for f in args.table for r in json.loads(Path(f).read_text())["runs"]]
+        print(table(merged), end="")
+        return 0
     runs: list[dict] = []
     if os.path.exists(args.out):
         with contextlib.suppress(ValueError, OSError):

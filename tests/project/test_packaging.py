@@ -5,9 +5,9 @@ there without the source tree (issue 2, "Packaging").
 The fresh environment gets the wheel *with its dependencies*, resolved by pip from the
 declared requirements (its cache and the package index), exactly as a user's ``pip install``
 would: nothing is borrowed from the test environment, so a dependency missing from
-pyproject.toml fails here (issue 12: lark's strict mode needs interegular).  It takes about
-20 s; ``.ci/run`` also runs the README's plain install (no extras) with the everyday
-commands in it.
+pyproject.toml fails here (issue 12: lark's strict mode needs interegular).  It takes 20 to
+60 s, so it is in the slow suite; ``.ci/run`` runs the README's plain install (no extras)
+with the everyday commands in it on every run.
 """
 
 import importlib.util
@@ -88,6 +88,7 @@ def test_wheel_ships_the_grammar_and_every_subpackage(wheel):
     assert "eant = eantlang.cli:run" in text
 
 
+@pytest.mark.slow  # 20-60 s of pip; .ci/run's plain install covers the dependencies on every run
 def test_installed_wheel_runs_eant_check_outside_the_checkout(wheel, tmp_path):
     env_dir = tmp_path / "venv"
     venv.create(env_dir, with_pip=False, clear=True)
