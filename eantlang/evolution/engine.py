@@ -8,11 +8,13 @@ structures (species) evolves on two time-scales:
    (:mod:`eantlang.evolution.exploitation`).  The structures' phases are independent jobs,
    run through any ``concurrent.futures.Executor``.
 2. *Structural selection*: the structures are ranked by fitness; the better half survives,
-   and so does every structure younger than ``protection_age`` exploration generations.
-3. *Exploration* (large time-scale): each survivor (best first, while the population is
-   below ``max_structures``) yields a structurally mutated offspring; with probability
-   ``p_crossover`` the offspring is first the crossover child of its parent and another
-   survivor.  Offspring start with their parent's weights (new genes have weight 0).
+   and so does every structure younger than ``protection_age`` exploration generations —
+   always: the worst non-protected survivors make room (:mod:`.exploration`).
+3. *Exploration* (large time-scale, :func:`.exploration.explore`): each survivor (best
+   first, while the population is below ``max_structures``) yields a structurally mutated
+   offspring; with probability ``p_crossover`` the offspring is first the crossover child
+   of its parent and another survivor.  Offspring start with their parent's weights (new
+   genes have weight 0), or, with probability ``restart_fraction``, fresh ones.
 
 The run stops when a trial reaches the task's target (its ``solved`` flag) or when the
 budget of interactions is spent.
@@ -34,239 +36,31 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._version import __version__
 from ..errors import ConfigurationError, EantError
-from ..fileio import remove_stray_temporaries
-from ..model import Bias, Genome, Neuron
+from ..model import Genome
 from ..tasks.base import Task, as_task
-from .checkpoint import (
-    CHECKPOINT,
-    SETTINGS,
-    CheckpointError,
-    nan_to_none,
-    none_to_nan,
-    read_checkpoint,
-    read_settings,
-    write_checkpoint,
-    write_settings,
-)
+from . import rundir
+from .checkpoint import SETTINGS, CheckpointError, RunState, read_checkpoint, read_settings
 from .config import ConfigError, EvolutionConfig
 from .exploitation import Phase, exploit
+from .exploration import explore
+from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
+from .population import check_initial, initial_state
+from .records import GenerationRecord, Result, Species
+from .rundir import RunError
+from .trials import Trials
 
-__all__ = [
-    "GenerationRecord",
-    "Result",
-    "RunError",
-    "Species",
-    "evolve",
-    "resume",
-]
+__all__ = ["evolve", "resume", "run_loop"]
 
-HISTORY_FIELDS = (
-    "generation",
-    "interactions",
-    "best_fitness",
-    "structures",
-    "mean_size",
-    "best_size",
-)
-
-
-class RunError(EantError, ValueError):
-    """A run cannot start: bad seed, a run directory that already holds a run, ..."""
-
-
-@dataclass(frozen=True, slots=True)
-class Species:
-    """One structure of the population: ``genome`` (with its best weights), the ES step
-    sizes ``sigmas`` (one per gene), ``fitness`` of those weights (NaN before its first
-    exploitation), ``born`` (the exploration generation of its first exploitation) and a
-    run-wide ``id`` from which its jobs' seeds derive.  Treated as immutable."""
-
-    id: int
-    genome: Genome
-    sigmas: np.ndarray
-    fitness: float
-    born: int
-
-
-@dataclass(frozen=True, slots=True)
-class GenerationRecord:
-    """One row of the history: after exploration generation ``generation``."""
-
-    generation: int
-    interactions: int
-    best_fitness: float
-    structures: int
-    mean_size: float
-    best_size: int
-
-    def row(self) -> list[Any]:
-        """The record as a list in :data:`HISTORY_FIELDS` order (NaN as None)."""
-        return [
-            self.generation,
-            self.interactions,
-            nan_to_none(self.best_fitness),
-            self.structures,
-            self.mean_size,
-            self.best_size,
-        ]
-
-
-@dataclass(frozen=True, slots=True)
-class Result:
-    """The outcome of a run.  ``interactions`` counts trials until the target was first
-    reached, or all trials used when it was not; ``best`` is the first controller that
-    reached the target, else the best one found; ``history`` has one record per
-    exploration generation.  ``wall_time`` (seconds spent by this call, so about 0 for a
-    run that had finished before :func:`resume`) is the one measurement: it is written
-    into no file, so that a seed always gives the same files."""
-
-    task: str
-    seed: int
-    solved: bool
-    interactions: int
-    best: Genome
-    best_fitness: float
-    generations: int
-    history: tuple[GenerationRecord, ...]
-    config: EvolutionConfig
-    wall_time: float
-    #: The task's held-out test of ``best`` (:meth:`GymTask.test`: ``test_mean``,
-    #: ``test_episodes``...), None for tasks without one; ``solved`` then requires it.
-    test: dict[str, Any] | None = None
-
-    def summary(self) -> dict[str, Any]:
-        """The content of ``summary.json`` (results only: no wall time)."""
-        return {
-            "task": self.task,
-            "seed": self.seed,
-            "solved": self.solved,
-            "interactions": self.interactions,
-            "best_fitness": nan_to_none(self.best_fitness),
-            "strategy": self.config.strategy,
-            "budget": self.config.budget,
-            "generations": self.generations,
-            "best_size": len(self.best),
-            "best_neurons": sum(1 for g in self.best.genes if type(g) is Neuron),
-            **(self.test or {}),
-        }
-
-
-Callback = Callable[[GenerationRecord], Any]
-
-
-class _State:
-    """Everything a run carries from one exploration generation to the next."""
-
-    def __init__(self) -> None:
-        self.generation = 0
-        self.interactions = 0
-        self.population: list[Species] = []
-        self.rng: np.random.Generator = np.random.default_rng(0)
-        self.next_id = 0
-        self.next_species = 0
-        self.history: list[GenerationRecord] = []
-        self.best: Genome | None = None
-        self.best_fitness = math.nan
-        self.solved = False
-        self.finished = False
-
-    # -- checkpoint ------------------------------------------------------------------------
-
-    def to_json(self, task: str, seed: int) -> dict[str, Any]:
-        from ..printer import dumps
-
-        return {
-            "task": task,
-            "seed": seed,
-            "generation": self.generation,
-            "interactions": self.interactions,
-            "finished": self.finished,
-            "solved": self.solved,
-            "next_id": self.next_id,
-            "next_species": self.next_species,
-            "rng": self.rng.bit_generator.state,
-            "population": [
-                {
-                    "id": sp.id,
-                    "born": sp.born,
-                    "fitness": nan_to_none(sp.fitness),
-                    "sigmas": [float(x) for x in sp.sigmas],
-                    "genome": dumps([sp.genome]),
-                }
-                for sp in self.population
-            ],
-            "best": None
-            if self.best is None
-            else {"fitness": nan_to_none(self.best_fitness), "genome": dumps([self.best])},
-            "history": [r.row() for r in self.history],
-        }
-
-    @classmethod
-    def from_json(cls, data: dict[str, Any], where: str) -> _State:
-        from ..parser import loads
-        from ..validate import validate
-
-        def genome(text: Any) -> Genome:
-            if not isinstance(text, str):
-                raise TypeError("a genome is not text")
-            (g,) = loads(text)
-            validate(g)
-            return g
-
-        st = cls()
-        try:
-            st.generation = data["generation"]
-            st.interactions = data["interactions"]
-            st.finished = data["finished"]
-            st.solved = data["solved"]
-            st.next_id = data["next_id"]
-            st.next_species = data["next_species"]
-            bg = np.random.PCG64()
-            bg.state = data["rng"]
-            st.rng = np.random.Generator(bg)
-            for item in data["population"]:
-                g = genome(item["genome"])
-                sigmas = np.array([none_to_nan(x) for x in item["sigmas"]], dtype=np.float64)
-                if sigmas.shape != (len(g),) or not np.all(sigmas > 0):
-                    raise ValueError("step sizes do not fit the genome")
-                if type(item["id"]) is not int or type(item["born"]) is not int:
-                    raise TypeError("id and born must be ints")
-                st.population.append(
-                    Species(item["id"], g, sigmas, none_to_nan(item["fitness"]), item["born"])
-                )
-            if data.get("best") is not None:
-                st.best = genome(data["best"]["genome"])
-                st.best_fitness = none_to_nan(data["best"]["fitness"])
-            for row in data["history"]:
-                if not isinstance(row, list) or len(row) != len(HISTORY_FIELDS):
-                    raise ValueError("a history row has the wrong length")
-                st.history.append(
-                    GenerationRecord(
-                        int(row[0]),
-                        int(row[1]),
-                        none_to_nan(row[2]),
-                        int(row[3]),
-                        float(row[4]),
-                        int(row[5]),
-                    )
-                )
-        except ConfigurationError:
-            raise  # a broken installation, not a corrupt checkpoint
-        except (KeyError, TypeError, ValueError, EantError) as exc:
-            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise CheckpointError(f"{where}: corrupt checkpoint ({first})") from None
-        if not st.population and not st.finished:
-            raise CheckpointError(f"{where}: corrupt checkpoint (empty population)")
-        return st
+CallbackFunction = Callable[[GenerationRecord], Any]
 
 
 # -- the public API --------------------------------------------------------------------------
@@ -279,8 +73,10 @@ def evolve(
     seed: int = 0,
     executor: Executor | None = None,
     out: str | Path | None = None,
-    callback: Callback | None = None,
+    callback: CallbackFunction | None = None,
     force: bool = False,
+    observers: Sequence[Observer] = (),
+    version: str = __version__,
     initial: Genome | None = None,
 ) -> Result:
     """Evolve a controller for ``task`` by EANT and return the :class:`Result`.
@@ -291,7 +87,9 @@ def evolve(
     With ``out``, the run directory gets ``settings.json`` first, ``checkpoint.json``
     after every exploration generation, and the results at the end (see
     :func:`resume`).  ``callback(record)`` is called after every generation (after the
-    checkpoint); an exception it raises stops the run, which can then be resumed.
+    checkpoint), and so are the ``observers`` (:class:`~.observers.Observer`); an
+    exception they raise stops the run, which can then be resumed.  ``version`` is the
+    eantlang version recorded in ``settings.json``.
 
     A directory that already holds a run is refused (:class:`RunError`): work is never
     lost.  With ``force``, a *finished* run there is replaced (its run files are deleted
@@ -308,43 +106,24 @@ def evolve(
     _check_seed(seed)
     task = as_task(task)
     if initial is not None:
-        _check_initial(initial, task)
+        check_initial(initial, task)
     # The task's step sizes and initial weight scale, recorded in settings.json as used.
     config = config.for_task(task)
     if out is not None:
-        out = Path(out)
-        if (out / SETTINGS).exists():
-            if not force:
-                raise RunError(
-                    f"{out}: already holds a run; resume it with --resume {out}, replace it "
-                    "with --force if it is finished, or choose another output directory"
-                )
-            _replace_finished(out)
-        else:
-            # Left by a replaced run (settings.json is always written first, deleted first):
-            # a stale checkpoint would mislead resume, a stale summary a reader.
-            for name in (CHECKPOINT, "summary.json"):
-                (out / name).unlink(missing_ok=True)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise RunError(f"{out}: cannot create the run directory: {exc.strerror}") from None
-        from .. import __version__
-
         settings = {
             "task": task.name,
             "task_options": task.options,
             "seed": seed,
             "config": config.to_dict(),
-            "eantlang": __version__,
+            "eantlang": version,
         }
         if initial is not None:  # only then: the settings of other runs stay as they were
             from ..printer import dumps
 
             settings["initial"] = dumps(initial)
-        write_settings(out, settings)
-    state = _initial(task, config, seed, initial)
-    return _run(task, config, seed, state, executor, out, callback)
+        out = rundir.create(out, settings, force=force)
+    state = initial_state(task, config, seed, initial)
+    return run_loop(task, config, state, executor, _observers(task, out, callback, observers))
 
 
 def resume(
@@ -352,7 +131,8 @@ def resume(
     *,
     task: Task | None = None,
     executor: Executor | None = None,
-    callback: Callback | None = None,
+    callback: CallbackFunction | None = None,
+    observers: Sequence[Observer] = (),
 ) -> Result:
     """Continue the run recorded in the directory ``out`` to the result the uninterrupted
     run gives (from its last checkpoint, or from the start if it has none yet).
@@ -364,8 +144,7 @@ def resume(
     out = Path(out)
     settings = read_settings(out)
     where = out / SETTINGS
-    # Left by a write that SIGKILL interrupted: never part of the run's files.
-    remove_stray_temporaries(out)
+    out = rundir.reopen(out)
     if task is None:
         from ..tasks.registry import make_task
 
@@ -393,7 +172,7 @@ def resume(
 
         try:
             (initial,) = loads(settings["initial"], file=str(where))
-            _check_initial(initial, task)
+            check_initial(initial, task)
         except ConfigurationError:
             raise
         except (TypeError, ValueError, EantError) as exc:
@@ -401,51 +180,23 @@ def resume(
             raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
     data = read_checkpoint(out, task=task.name, seed=seed)
     if data is None:
-        state = _initial(task, config, seed, initial)
+        state = initial_state(task, config, seed, initial)
     else:
-        state = _State.from_json(data, str(out / "checkpoint.json"))
-    return _run(task, config, seed, state, executor, out, callback)
+        state = RunState.from_json(data, str(out / "checkpoint.json"))
+    return run_loop(task, config, state, executor, _observers(task, out, callback, observers))
 
 
-#: The files of a run directory, as :func:`evolve` and :func:`resume` write them.
-RUN_FILES = (
-    SETTINGS,
-    CHECKPOINT,
-    "history.csv",
-    "best.eant",
-    "fitness.png",
-    "best.svg",
-    "waveforms.png",
-    "summary.json",
-)
-
-
-def _replace_finished(out: Path) -> None:
-    """Delete the run files of the finished run in ``out``; refuse an unfinished run."""
-    import json
-
-    path = out / CHECKPOINT
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        finished = isinstance(data, dict) and data.get("finished") is True
-    except FileNotFoundError:
-        finished = False
-    except (OSError, UnicodeDecodeError, ValueError):
-        raise RunError(
-            f"{out}: --force replaces only a finished run, and {CHECKPOINT} cannot be read; "
-            "delete the directory yourself if the run is of no use"
-        ) from None
-    if not finished:
-        raise RunError(
-            f"{out}: holds an unfinished run; continue it with --resume {out} (--force "
-            "replaces only a finished run), or delete the directory yourself"
-        )
-    try:
-        # settings.json first: from then on the directory holds no run.
-        for name in RUN_FILES:
-            (out / name).unlink(missing_ok=True)
-    except OSError as exc:
-        raise RunError(f"{out}: cannot replace the finished run: {exc.strerror}") from None
+def _observers(
+    task: Task,
+    out: Path | None,
+    callback: CallbackFunction | None,
+    extra: Sequence[Observer],
+) -> list[Observer]:
+    """The run's observers, in calling order: its files first, then the caller's."""
+    files: list[Observer] = []
+    if out is not None:
+        files = [CheckpointWriter(out), HistoryWriter(out), ResultsWriter(out, task)]
+    return files + list(extra) + ([] if callback is None else [Callback(callback)])
 
 
 def _check_seed(seed: object) -> None:
@@ -453,136 +204,31 @@ def _check_seed(seed: object) -> None:
         raise RunError(f"evolve: expected an int >= 0 but got seed={seed!r}")
 
 
-def _check_initial(genome: object, task: Task) -> None:
-    from ..validate import validate
-
-    if not isinstance(genome, Genome):
-        raise TypeError(f"evolve: expected a Genome but got initial={genome!r:.60}")
-    validate(genome)
-    if tuple(genome.inputs) != tuple(task.inputs) or len(genome.structure.outputs) != task.outputs:
-        raise RunError(
-            f"evolve: the initial genome has inputs {' '.join(genome.inputs)} and "
-            f"{len(genome.structure.outputs)} output(s); the task {task.name} needs inputs "
-            f"{' '.join(task.inputs)} (in this order) and {task.outputs}"
-        )
-
-
 # -- the loop ----------------------------------------------------------------------------------
 
 
-def _initial(
-    task: Task, config: EvolutionConfig, seed: int, initial: Genome | None = None
-) -> _State:
-    """The state before generation 0: copies of the initial structure, random weights (or
-    ``initial`` and structural mutations of it, its weights kept)."""
-    from ..operators import IdSource, minimal
-
-    st = _State()
-    st.rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
-    ids = IdSource()
-    scale = config.initial_weight_scale
-    if initial is not None:
-        return _from_genome(st, ids, config, initial)
-    g0 = task.initial(ids=ids, rng=st.rng)
-    if g0 is not None:
-        ids.observe(g0)
-    else:
-        g0 = minimal(
-            task.inputs,
-            task.outputs,
-            ids=ids,
-            activation=task.activation,
-            rng=st.rng,
-            weight_scale=scale,
-        )
-        bias = config.initial_bias
-        if bias is None:
-            bias = bool(task.initial_bias)
-        if bias:
-            g0 = _with_bias(g0, st.rng, scale)
-    outputs = set(g0.structure.outputs)
-    for k in range(config.initial_structures):
-        if k == 0:
-            g = g0
-        else:
-            w = st.rng.normal(0.0, scale, len(g0))
-            w[list(outputs)] = [g0.genes[i].weight for i in sorted(outputs)]
-            g = g0.with_weights(w)
-        st.population.append(
-            Species(k, g.replace(name=f"s{k}"), np.full(len(g), config.sigma0), math.nan, 0)
-        )
-    st.next_species = config.initial_structures
-    st.next_id = ids.next_id
-    return st
-
-
-def _from_genome(st: _State, ids: Any, config: EvolutionConfig, g0: Genome) -> _State:
-    """The population of a run started from ``g0``: ``g0`` itself, then structural mutations
-    of it (new genes' weights as exploration gives them, the others ``g0``'s)."""
-    from ..operators import StructureError, mutate_structure
-
-    ids.observe(g0)
-    for k in range(config.initial_structures):
-        g = g0
-        if k > 0:
-            try:
-                g = mutate_structure(
-                    g0, st.rng, ids, p_m=config.p_m, init_scale=config.subnetwork_weight_scale
-                )
-            except StructureError:
-                g = g0
-        st.population.append(
-            Species(k, g.replace(name=f"s{k}"), np.full(len(g), config.sigma0), math.nan, 0)
-        )
-    st.next_species = config.initial_structures
-    st.next_id = ids.next_id
-    return st
-
-
-def _with_bias(genome: Genome, rng: np.random.Generator, scale: float) -> Genome:
-    """``genome`` with one more input per output neuron: a bias gene (EANT2's bias)."""
-    s = genome.structure
-    ends = {s.end[i]: i for i in s.outputs}
-    genes = []
-    for i, gene in enumerate(genome.genes):
-        if i in ends:
-            genes.append(Bias(float(rng.normal(0.0, scale))))
-        if i in s.outputs:
-            gene = Neuron(gene.id, gene.arity + 1, gene.weight, gene.activation)
-        genes.append(gene)
-    if len(genome) in ends:
-        genes.append(Bias(float(rng.normal(0.0, scale))))
-    return genome.replace(genes=tuple(genes))
-
-
-def _run(
+def run_loop(
     task: Task,
     config: EvolutionConfig,
-    seed: int,
-    state: _State,
+    state: RunState,
     executor: Executor | None,
-    out: Path | None,
-    callback: Callback | None,
+    observers: Sequence[Observer],
 ) -> Result:
+    """Run exploration generations from ``state`` until the run is finished, telling every
+    observer; the :class:`Result`."""
     start = time.perf_counter()
-    # A run finished before this call whose results are all written (summary.json comes
-    # last) is only read back: nothing is recomputed or rewritten.
-    done = state.finished and out is not None and (out / "summary.json").exists()
+    for ob in observers:
+        ob.started(state)
     while not state.finished:
-        record = _generation(task, config, seed, state, executor)
-        if out is not None:
-            write_checkpoint(out, state.to_json(task.name, seed))
-            from .results import write_history
-
-            write_history(out / "history.csv", state.history)
-        if callback is not None:
-            callback(record)
+        record = _generation(task, config, state, executor)
+        for ob in observers:
+            ob.generation(state, record)
     best = state.best
     if best is None:  # a budget too small for a single trial cannot happen (budget >= 1)
         raise RunError("evolve: the run ended without evaluating any controller")
     result = Result(
         task=task.name,
-        seed=seed,
+        seed=state.seed,
         solved=state.solved,
         interactions=state.interactions,
         best=best.replace(name="best"),
@@ -592,19 +238,15 @@ def _run(
         config=config,
         wall_time=time.perf_counter() - start,
     )
-    held_out = getattr(task, "test", None)
-    if callable(held_out):
+    test = task.test(result.best, state.seed)
+    if test is not None:
         # "Solved" by a task with a held-out test (gym: the mean return over fresh episodes,
         # seeds disjoint from training) only when the champion also passes it.
-        test = dict(held_out(result.best, seed))
+        test = dict(test)
         passed = bool(test.pop("passed"))
-        result = dataclasses.replace(
-            result, solved=result.solved and passed, test=test, wall_time=result.wall_time
-        )
-    if out is not None and not done:
-        from .results import write_results
-
-        write_results(out, result, task)
+        result = dataclasses.replace(result, solved=result.solved and passed, test=test)
+    for ob in observers:
+        ob.finished(result)
     return result
 
 
@@ -624,63 +266,59 @@ def _key(sp: Species) -> tuple[float, int]:
     return (-sp.fitness if not math.isnan(sp.fitness) else math.inf, sp.id)
 
 
-def _generation(
-    task: Task, config: EvolutionConfig, seed: int, st: _State, executor: Executor | None
-) -> GenerationRecord:
-    gen = st.generation
+def _run_phases(
+    task: Task, config: EvolutionConfig, st: RunState, executor: Executor | None
+) -> tuple[list[Phase | None], list[tuple[int, ...]]]:
+    """The exploitation phases of every structure of generation ``st.generation`` (None for
+    a structure the budget leaves no trial), and their schedules."""
     pop = st.population
     sizes = [config.batch_size(len(sp.genome)) for sp in pop]
     # A trial of several episodes (gym: --episodes) counts one interaction per episode.
-    per_trial = int(getattr(task, "episodes", 1))
-    left = (config.budget - st.interactions) // per_trial
+    left = (config.budget - st.interactions) // task.episodes
     rows = _schedule(sizes, config.exploitation_generations, left)
     jobs = [
-        (task, sp.genome, sp.sigmas, config, (seed, 1, gen, sp.id), r)
+        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r)
         for sp, r in zip(pop, rows, strict=True)
     ]
-    phases: list[Phase | None]
     if executor is None:
-        phases = [exploit(*job) if job[-1] else None for job in jobs]
-    else:
-        futures = [executor.submit(exploit, *job) if job[-1] else None for job in jobs]
-        # Results are taken in submission order: completion order never matters.
-        phases = [f.result() if f is not None else None for f in futures]
+        return [exploit(*job) if job[-1] else None for job in jobs], rows
+    futures = [executor.submit(exploit, *job) if job[-1] else None for job in jobs]
+    # Results are taken in submission order: completion order never matters.
+    return [f.result() if f is not None else None for f in futures], rows
 
-    # The first solving trial in the counting order (ES generation, structure, row).
-    first: tuple[int, int, int] | None = None
-    for s, ph in enumerate(phases):
-        if ph is None:
-            continue
-        hits = np.flatnonzero(ph.trial_solved)
-        if hits.size:
-            t = int(hits[0])
-            cum = np.cumsum(ph.sizes)
-            g = int(np.searchsorted(cum, t, side="right"))
-            r = t - (int(cum[g - 1]) if g else 0)
-            if first is None or (g, s, r) < first:
-                first = (g, s, r)
-    if first is None:
-        st.interactions += per_trial * sum(
-            int(ph.trial_fitness.size) for ph in phases if ph is not None
-        )
-    else:
-        g1, s1, r1 = first
-        counted_best = -math.inf
+
+def _count(phases: list[Phase | None], generations: int) -> tuple[Trials, tuple[int, int] | None]:
+    """The trials of a generation's phases in the counting order (ES generation, structure,
+    row), up to the first solving one; and that one as (structure, trial index in its
+    phase), or None."""
+    trials = Trials()
+    for g in range(generations):
         for s, ph in enumerate(phases):
-            if ph is None:
+            if ph is None or g >= len(ph.sizes):
                 continue
-            n = sum(rows[s][:g1])
-            if g1 < len(rows[s]):
-                n += rows[s][g1] if s < s1 else (r1 + 1 if s == s1 else 0)
-            st.interactions += per_trial * n
-            f = ph.trial_fitness[:n]
-            if n and np.any(~np.isnan(f)):
-                counted_best = max(counted_best, float(np.nanmax(f)))
+            start = trials.used
+            trials.add(*ph.generation(g))
+            if trials.solved_at is not None:
+                return trials, (s, sum(ph.sizes[:g]) + trials.solved_at - 1 - start)
+    return trials, None
+
+
+def _generation(
+    task: Task, config: EvolutionConfig, st: RunState, executor: Executor | None
+) -> GenerationRecord:
+    gen = st.generation
+    pop = st.population
+    phases, _ = _run_phases(task, config, st, executor)
+    trials, solver = _count(phases, config.exploitation_generations)
+    st.interactions += task.episodes * trials.used
+    if solver is not None:
+        s1, t1 = solver
         ph = phases[s1]
-        t1 = sum(rows[s1][:g1]) + r1
+        assert ph is not None and ph.solved_weights is not None
+        counted_best = -math.inf if math.isnan(trials.best_fitness) else trials.best_fitness
         st.solved = True
-        st.best = pop[s1].genome.with_weights(ph.solved_weights)  # type: ignore[union-attr,arg-type]
-        solver_fitness = float(ph.trial_fitness[t1])  # type: ignore[union-attr]
+        st.best = pop[s1].genome.with_weights(ph.solved_weights)
+        solver_fitness = float(ph.trial_fitness[t1])
         prev = st.best_fitness
         st.best_fitness = solver_fitness
 
@@ -696,7 +334,7 @@ def _generation(
         new_pop.append(sp)
     pop = new_pop
     ranked = sorted(pop, key=_key)
-    if first is None:
+    if solver is None:
         top = ranked[0]
         if not math.isnan(top.fitness) and (
             st.best is None or math.isnan(st.best_fitness) or top.fitness > st.best_fitness
@@ -718,55 +356,9 @@ def _generation(
     )
     st.history.append(record)
     st.generation = gen + 1
-    if st.solved or config.budget - st.interactions < per_trial:
+    if st.solved or config.budget - st.interactions < task.episodes:
         st.population = pop
         st.finished = True
         return record
-    st.population = _explore(ranked, config, st, gen)
+    st.population = explore(ranked, config, st, gen)
     return record
-
-
-def _explore(ranked: list[Species], config: EvolutionConfig, st: _State, gen: int) -> list[Species]:
-    """Structural selection and exploration: the population of generation ``gen + 1``."""
-    from ..operators import IdSource, LineageError, StructureError, crossover, mutate_structure
-
-    half = math.ceil(len(ranked) / 2)
-    survivors = ranked[:half] + [
-        sp for sp in ranked[half:] if gen - sp.born < config.protection_age
-    ]
-    cap = config.max_structures
-    # Room for at least one offspring, so that exploration never stalls at the cap.
-    survivors = survivors[: max(cap - 1, 1)]
-    room = cap - len(survivors)
-    ids = IdSource(st.next_id)
-    rng = st.rng
-    children: list[Species] = []
-    for k in range(min(room, len(survivors) * config.offspring)):
-        parent = survivors[k % len(survivors)]
-        genome = parent.genome
-        if len(survivors) > 1 and rng.random() < config.p_crossover:
-            others = [sp for sp in survivors if sp is not parent]
-            other = others[int(rng.integers(len(others)))]
-            try:
-                genome = crossover(genome, other.genome, rng)
-            except LineageError:
-                genome = parent.genome
-        try:
-            child = mutate_structure(
-                genome, rng, ids, p_m=config.p_m, init_scale=config.subnetwork_weight_scale
-            )
-        except StructureError:
-            continue
-        sid = st.next_species
-        st.next_species += 1
-        children.append(
-            Species(
-                sid,
-                child.replace(name=f"s{sid}"),
-                np.full(len(child), config.sigma0),
-                math.nan,
-                gen + 1,
-            )
-        )
-    st.next_id = ids.next_id
-    return survivors + children
