@@ -36,6 +36,7 @@ nav:
   - Operators: operators.md
   - Crawling robot: crawler.md
   - Evolution: evolution.md
+  - Reliability: reliability.md
   - Testing: testing.md
   - Architecture: architecture.md
   - Performance: performance.md

@@ -51,13 +51,18 @@ def _target(path: str | os.PathLike[str]) -> str:
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | os.PathLike[str], *, suffix: str | None = None) -> Iterator[Path]:
+def atomic_path(
+    path: str | os.PathLike[str], *, suffix: str | None = None, exclusive: bool = False
+) -> Iterator[Path]:
     """A context giving a unique temporary path beside ``path`` for a writer that needs a
     file name (matplotlib's ``savefig``); on a clean exit the temporary file replaces
     ``path``, on an exception it is deleted.
 
     ``suffix`` (default: ``path``'s own, so that writers choosing a format by extension
-    still do) ends the temporary name.
+    still do) ends the temporary name.  ``exclusive``: create ``path``, never replace it —
+    the complete temporary file is hard-linked to the name, which fails with
+    ``FileExistsError`` when the name exists (``link(2)`` is as exclusive as ``O_EXCL`` and
+    the file appears whole).
     """
     target = _target(path)
     directory = os.path.dirname(os.path.abspath(target))
@@ -73,18 +78,25 @@ def atomic_path(path: str | os.PathLike[str], *, suffix: str | None = None) -> I
         except FileNotFoundError:
             mode = 0o666 & ~_umask()
         os.chmod(tmp, mode)
-        os.replace(tmp, target)
+        if exclusive:
+            os.link(tmp, target)
+            os.unlink(tmp)
+        else:
+            os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
 
 
-def atomic_write(path: str | os.PathLike[str], data: str | bytes) -> None:
+def atomic_write(
+    path: str | os.PathLike[str], data: str | bytes, *, exclusive: bool = False
+) -> None:
     """Write ``data`` (text as UTF-8 with the newlines given, or bytes) to ``path``
-    atomically: a temporary file, fsync, rename (see the module docstring)."""
+    atomically: a temporary file, fsync, rename (see the module docstring); ``exclusive``:
+    only if ``path`` does not exist yet (else ``FileExistsError``)."""
     raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
-    with atomic_path(path, suffix=".tmp") as tmp, open(tmp, "wb") as fh:
+    with atomic_path(path, suffix=".tmp", exclusive=exclusive) as tmp, open(tmp, "wb") as fh:
         fh.write(raw)
 
 

@@ -29,6 +29,7 @@ fields, a checkpoint of another task or seed — raises :class:`CheckpointError`
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -69,10 +70,37 @@ def _dump(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=1, allow_nan=False) + "\n"
 
 
-def write_settings(directory: str | os.PathLike[str], settings: dict[str, Any]) -> None:
-    """Write ``settings.json`` (format and version added) into ``directory``."""
+def digest(data: dict[str, Any]) -> str:
+    """The SHA-256 of a document's canonical JSON (sorted keys, no spaces), its own
+    ``digest`` field left out: what ``settings.json`` and ``checkpoint.json`` carry."""
+    body = {k: v for k, v in data.items() if k != "digest"}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def settings_fields(settings: dict[str, Any]) -> dict[str, str]:
+    """A digest per field of the settings (``config.<name>`` per configuration field), so
+    that a checkpoint can name the field of ``settings.json`` changed since it was written."""
+    out: dict[str, str] = {}
+    for key, value in settings.items():
+        if key in ("format", "version", "digest"):
+            continue
+        if key == "config" and isinstance(value, dict):
+            for name, v in value.items():
+                out[f"config.{name}"] = digest({"v": v})
+        else:
+            out[key] = digest({"v": value})
+    return out
+
+
+def write_settings(
+    directory: str | os.PathLike[str], settings: dict[str, Any], *, exclusive: bool = False
+) -> None:
+    """Write ``settings.json`` (format, version and digest added) into ``directory``;
+    ``exclusive``: only if there is none yet (``FileExistsError`` otherwise)."""
     data = {"format": _RUN_FORMAT, "version": FORMAT_VERSION, **settings}
-    atomic_write(Path(directory) / SETTINGS, _dump(data))
+    data["digest"] = digest(data)
+    atomic_write(Path(directory) / SETTINGS, _dump(data), exclusive=exclusive)
 
 
 def _read_json(path: Path, fmt: str) -> dict[str, Any]:
@@ -90,7 +118,7 @@ def _read_json(path: Path, fmt: str) -> dict[str, Any]:
         raise CheckpointError(f"{path}: corrupt (JSON nested too deeply)") from None
     if not isinstance(data, dict) or data.get("format") != fmt:
         raise CheckpointError(f"{path}: not an eantlang {fmt[9:]} file (format is not {fmt!r})")
-    if data.get("version") != FORMAT_VERSION:
+    if type(data.get("version")) is not int or data.get("version") != FORMAT_VERSION:
         raise CheckpointError(
             f"{path}: format version {data.get('version')!r} is not supported "
             f"(this eantlang reads version {FORMAT_VERSION})"
@@ -99,7 +127,9 @@ def _read_json(path: Path, fmt: str) -> dict[str, Any]:
 
 
 def read_settings(directory: str | os.PathLike[str]) -> dict[str, Any]:
-    """The settings of a run directory, checked for the fields a run needs."""
+    """The settings of a run directory, checked for the fields a run needs and against
+    their digest (an edited ``settings.json`` is refused, naming the field when the
+    checkpoint can tell)."""
     path = Path(directory) / SETTINGS
     if not Path(directory).is_dir():
         raise CheckpointError(f"{directory}: no such run directory")
@@ -113,22 +143,56 @@ def read_settings(directory: str | os.PathLike[str]) -> dict[str, Any]:
     for key, kind in checks.items():
         if not isinstance(data.get(key), kind) or isinstance(data.get(key), bool):
             raise CheckpointError(f"{path}: corrupt (field {key!r} missing or not {kind.__name__})")
+    from .config import ConfigError, EvolutionConfig
+
+    try:  # the schema's checks first, naming the field (budget "abc", NaN, 1e400)
+        EvolutionConfig.from_dict(data["config"])
+    except ConfigError as exc:
+        raise CheckpointError(f"{path}: corrupt settings: {exc}") from None
+    if data.get("digest") != digest(data):
+        changed = _changed_field(Path(directory), data)
+        what = f"field {changed!r} was changed" if changed else "its content was changed"
+        raise CheckpointError(
+            f"{path}: edited or corrupt ({what}: it does not match the digest it was written "
+            "with); a run resumes only under the settings it started with"
+        )
     return data
 
 
-def write_checkpoint(directory: str | os.PathLike[str], state: dict[str, Any]) -> None:
-    """Write ``checkpoint.json`` atomically (format and version added)."""
+def _changed_field(directory: Path, settings: dict[str, Any]) -> str | None:
+    """The first settings field whose digest differs from the checkpoint's record of it."""
+    try:
+        recorded = json.loads((directory / CHECKPOINT).read_text(encoding="utf-8"))["settings"]
+        now = settings_fields(settings)
+        keys = list(dict.fromkeys([*recorded, *now]))
+        return next((k for k in keys if recorded.get(k) != now.get(k)), None)
+    except (OSError, ValueError, KeyError, TypeError, RecursionError, AttributeError):
+        return None
+
+
+def write_checkpoint(
+    directory: str | os.PathLike[str], state: dict[str, Any], settings: dict[str, Any]
+) -> None:
+    """Write ``checkpoint.json`` atomically (format and version added, the digests of the
+    ``settings`` it was written under, and its own digest last)."""
     data = {"format": _CHECKPOINT_FORMAT, "version": FORMAT_VERSION, **state}
+    data["settings"] = settings_fields(settings)
+    data["digest"] = digest(data)
     atomic_write(Path(directory) / CHECKPOINT, _dump(data))
 
 
 def read_checkpoint(
-    directory: str | os.PathLike[str], *, task: str, seed: int
+    directory: str | os.PathLike[str],
+    *,
+    task: str,
+    seed: int,
+    settings: dict[str, Any] | None = None,
 ) -> dict[str, Any] | None:
     """The checkpoint of a run directory (None when the run has none yet).
 
-    The document's shape is checked here; decoding genomes is the engine's (it wraps its
-    failures in :class:`CheckpointError` too).  ``task`` and ``seed`` must match.
+    The document's shape is checked here, then its digest, then (with ``settings``) that it
+    was written under these settings; decoding genomes and checking every value is
+    :meth:`RunState.from_json`'s.  ``task`` and ``seed`` must match.
     """
     path = Path(directory) / CHECKPOINT
     if not path.exists():
@@ -151,6 +215,21 @@ def read_checkpoint(
             f"{path}: belongs to another run (task {data.get('task')!r}, seed "
             f"{data.get('seed')!r}; the settings say task {task!r}, seed {seed!r})"
         )
+    if data.get("digest") != digest(data):
+        raise CheckpointError(
+            f"{path}: corrupt checkpoint (edited: its content does not match its digest)"
+        )
+    if settings is not None:
+        recorded = data.get("settings")
+        now = settings_fields(settings)
+        if not isinstance(recorded, dict):
+            raise CheckpointError(f"{path}: corrupt (field 'settings' missing or not an object)")
+        for key in dict.fromkeys([*recorded, *now]):
+            if recorded.get(key) != now.get(key):
+                raise CheckpointError(
+                    f"{path}: written under other settings ({key!r} differs from "
+                    f"{SETTINGS}'s); resume only under the settings the run started with"
+                )
     return data
 
 
@@ -253,6 +332,7 @@ class RunState:
                         int(row[5]),
                     )
                 )
+            st._check()
         except ConfigurationError:
             raise  # a broken installation, not a corrupt checkpoint
         except (KeyError, TypeError, ValueError, EantError) as exc:
@@ -261,3 +341,38 @@ class RunState:
         if not st.population and not st.finished:
             raise CheckpointError(f"{where}: corrupt checkpoint (empty population)")
         return st
+
+    def _check(self) -> None:
+        """Every value in its range and consistent with the others (ValueError naming the
+        field): what an uninterrupted run can have written."""
+
+        def finite_or_nan(x: float, field: str) -> None:
+            if math.isinf(x):
+                raise ValueError(f"{field} is infinite")
+
+        if self.generation != len(self.history):
+            raise ValueError("generation does not match the history's length")
+        last = 0
+        for k, rec in enumerate(self.history):
+            if rec.generation != k or rec.interactions < last or rec.structures < 1:
+                raise ValueError(f"history row {k} is out of order or out of range")
+            if not math.isfinite(rec.mean_size) or rec.mean_size <= 0 or rec.best_size < 1:
+                raise ValueError(f"history row {k} has a bad size")
+            finite_or_nan(rec.best_fitness, f"history row {k}'s best_fitness")
+            last = rec.interactions
+        if self.history and self.interactions != last:
+            raise ValueError("interactions do not match the history")
+        ids = [sp.id for sp in self.population]
+        if len(set(ids)) != len(ids):
+            raise ValueError("a species id repeats")
+        for sp in self.population:
+            if not 0 <= sp.id < self.next_species or not 0 <= sp.born <= self.generation:
+                raise ValueError(f"species {sp.id} has an id or birth out of range")
+            if not np.all(np.isfinite(sp.sigmas)):
+                raise ValueError(f"species {sp.id} has non-finite step sizes")
+            finite_or_nan(sp.fitness, f"species {sp.id}'s fitness")
+        finite_or_nan(self.best_fitness, "best fitness")
+        if self.solved and not self.finished:
+            raise ValueError("solved but not finished")
+        if self.generation and self.best is None:
+            raise ValueError("no best controller after a generation")

@@ -106,6 +106,8 @@ def evolve(
         check_initial(initial, task)
     # The task's step sizes and initial weight scale, recorded in settings.json as used.
     config = config.for_task(task)
+    rd = None
+    settings: dict[str, Any] = {}
     if out is not None:
         settings = {
             "task": task.name,
@@ -118,9 +120,14 @@ def evolve(
             from ..printer import dumps
 
             settings["initial"] = dumps(initial)
-        out = rundir.create(out, settings, force=force)
-    state = initial_state(task, config, seed, initial)
-    return run_loop(task, config, state, executor, _observers(task, out, callback, observers))
+        rd = rundir.create(out, settings, force=force)
+    try:
+        state = initial_state(task, config, seed, initial)
+        files = None if rd is None else (rd.path, settings)
+        return run_loop(task, config, state, executor, _observers(task, files, callback, observers))
+    finally:
+        if rd is not None:
+            rd.close()
 
 
 def resume(
@@ -130,23 +137,38 @@ def resume(
     executor: Executor | None = None,
     callback: CallbackFunction | None = None,
     observers: Sequence[Observer] = (),
+    allow_imports: bool = False,
 ) -> Result:
     """Continue the run recorded in the directory ``out`` to the result the uninterrupted
     run gives (from its last checkpoint, or from the start if it has none yet).
 
     The task is rebuilt from ``settings.json`` by :func:`eantlang.tasks.make_task`; pass
-    ``task`` for a task of your own.  A corrupt or foreign directory raises
-    :class:`CheckpointError`.
+    ``task`` for a task of your own.  A corrupt, edited or foreign directory raises
+    :class:`CheckpointError`; a directory another run holds, :class:`RunError`.  A task
+    name read back from ``settings.json`` never makes eantlang import a module (a gym id
+    is a registered id) unless ``allow_imports`` — the command line's explicit flag — says
+    so.
     """
-    out = Path(out)
+    with rundir.reopen(out) as rd:
+        return _resume(rd.path, task, executor, callback, observers, allow_imports)
+
+
+def _resume(
+    out: Path,
+    task: Task | None,
+    executor: Executor | None,
+    callback: CallbackFunction | None,
+    observers: Sequence[Observer],
+    allow_imports: bool,
+) -> Result:
     settings = read_settings(out)
     where = out / SETTINGS
-    out = rundir.reopen(out)
     if task is None:
-        from ..tasks.registry import make_task
+        from ..tasks.registry import make_task, make_task_importing
 
+        make = make_task_importing if allow_imports else make_task
         try:
-            task = make_task(settings["task"], **settings["task_options"])
+            task = make(settings["task"], **settings["task_options"])
         except ConfigurationError:
             raise
         except EantError as exc:
@@ -175,25 +197,33 @@ def resume(
         except (TypeError, ValueError, EantError) as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
-    data = read_checkpoint(out, task=task.name, seed=seed)
+    data = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
     if data is None:
         state = initial_state(task, config, seed, initial)
     else:
         state = RunState.from_json(data, str(out / "checkpoint.json"))
-    return run_loop(task, config, state, executor, _observers(task, out, callback, observers))
+        if state.interactions > config.budget:
+            raise CheckpointError(
+                f"{out / 'checkpoint.json'}: corrupt checkpoint (interactions "
+                f"{state.interactions} exceed the budget {config.budget})"
+            )
+    files = (out, settings)
+    return run_loop(task, config, state, executor, _observers(task, files, callback, observers))
 
 
 def _observers(
     task: Task,
-    out: Path | None,
+    files: tuple[Path, dict[str, Any]] | None,
     callback: CallbackFunction | None,
     extra: Sequence[Observer],
 ) -> list[Observer]:
-    """The run's observers, in calling order: its files first, then the caller's."""
-    files: list[Observer] = []
-    if out is not None:
-        files = [CheckpointWriter(out), HistoryWriter(out), ResultsWriter(out, task)]
-    return files + list(extra) + ([] if callback is None else [Callback(callback)])
+    """The run's observers, in calling order: its files first (the directory and the
+    settings the checkpoints are written under), then the caller's."""
+    writers: list[Observer] = []
+    if files is not None:
+        out, settings = files
+        writers = [CheckpointWriter(out, settings), HistoryWriter(out), ResultsWriter(out, task)]
+    return writers + list(extra) + ([] if callback is None else [Callback(callback)])
 
 
 def _check_seed(seed: object) -> None:

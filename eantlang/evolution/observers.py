@@ -49,13 +49,14 @@ class Callback(Observer):
 
 
 class CheckpointWriter(Observer):
-    """Replaces ``checkpoint.json`` in ``out`` after every generation."""
+    """Replaces ``checkpoint.json`` in ``out`` after every generation (with the digests of
+    the run's ``settings``)."""
 
-    def __init__(self, out: str | Path) -> None:
-        self.out = Path(out)
+    def __init__(self, out: str | Path, settings: dict[str, Any]) -> None:
+        self.out, self.settings = Path(out), settings
 
     def generation(self, state: RunState, record: GenerationRecord) -> None:
-        write_checkpoint(self.out, state.to_json())
+        write_checkpoint(self.out, state.to_json(), self.settings)
 
 
 class HistoryWriter(Observer):

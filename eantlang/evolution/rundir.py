@@ -1,105 +1,212 @@
-"""The run directory: where a run's files live, and who may write there.
+"""The run directory: where a run's files live, who owns it, and who may write there.
 
-``evolve(..., out=DIR)`` creates the directory (or takes an empty one), writes
-``settings.json`` first, then ``checkpoint.json`` and ``history.csv`` after every exploration
-generation and the result files at the end (:data:`RUN_FILES`).  A directory that already
-holds a run is refused (:class:`RunError`) — work is never lost — unless ``force`` asks to
-replace a *finished* run; ``resume`` reopens a directory, first deleting the temporary files
-of writes that a SIGKILL interrupted (:func:`eantlang.fileio.remove_stray_temporaries`).
+``evolve(..., out=DIR)`` writes ``settings.json`` first, then ``checkpoint.json`` and
+``history.csv`` after every exploration generation and the result files at the end
+(:data:`RUN_FILES`).  The rules (issue 17; ``docs/reliability.md``):
+
+- **Ownership.** ``settings.json`` is the directory's marker (format name and version): it
+  is created exclusively (a complete file hard-linked to its name — as exclusive as
+  ``O_EXCL``), so two runs can never both believe they started one.  eantlang writes and
+  deletes only its own run files (:data:`RUN_FILES`, its temporary files), and only in a
+  directory that carries its marker.  A new run goes into a directory that does not exist
+  or is empty; a non-empty directory without the marker is refused (:class:`RunError`,
+  naming its files) — so is ``--out ''`` in a non-empty current directory.  A directory
+  with a run is refused too; ``force`` replaces a *finished* run of eantlang's own and
+  nothing else.
+- **Lock.** An advisory lock (``flock`` on the directory itself, so no lock file is left
+  behind) is held for the whole run or resume; a second run or resume of the same
+  directory is refused, naming the holder's pid (read from ``/proc/locks`` where there is
+  one).  The kernel drops the lock when its process dies: no stale locks.
+- **Stray temporary files** of writes that a SIGKILL interrupted are deleted when the run is
+  reopened (:func:`eantlang.fileio.remove_stray_temporaries`).
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 from pathlib import Path
 from typing import Any
 
 from ..errors import EantError
-from ..fileio import remove_stray_temporaries
-from .checkpoint import CHECKPOINT, SETTINGS, write_settings
+from ..fileio import TEMP_PREFIX, remove_stray_temporaries
+from .checkpoint import CHECKPOINT, SETTINGS, digest, write_settings
 
-__all__ = ["RUN_FILES", "SUMMARY", "RunError", "create", "reopen"]
+__all__ = ["RUN_FILES", "SUMMARY", "RunDirectory", "RunError", "create", "reopen"]
 
 SUMMARY = "summary.json"
 
 #: The files of a run directory, as :func:`eantlang.evolution.evolve` and
 #: :func:`eantlang.evolution.resume` write them (the task's own files come on top:
-#: :meth:`eantlang.tasks.base.Task.artifacts`).
+#: :meth:`eantlang.tasks.base.Task.artifacts`).  ``settings.json`` last: the marker goes
+#: when everything else has gone.
 RUN_FILES = (
-    SETTINGS,
-    CHECKPOINT,
+    SUMMARY,
     "history.csv",
     "best.eant",
     "fitness.png",
     "best.svg",
     "waveforms.png",
-    SUMMARY,
+    "dpole.png",
+    CHECKPOINT,
+    SETTINGS,
 )
 
 
 class RunError(EantError, ValueError):
-    """A run cannot start: bad seed, a run directory that already holds a run, ..."""
+    """A run cannot start: bad seed, a run directory that already holds a run, a foreign or
+    busy directory, ..."""
 
 
-def create(out: str | os.PathLike[str], settings: dict[str, Any], *, force: bool = False) -> Path:
+class RunDirectory:
+    """An open run directory: its ``path``, locked until :meth:`close`."""
+
+    def __init__(self, path: Path, fd: int) -> None:
+        self.path, self._fd = path, fd
+
+    def close(self) -> None:
+        """Release the lock (idempotent)."""
+        if self._fd >= 0:
+            fcntl.flock(self._fd, fcntl.LOCK_UN)
+            os.close(self._fd)
+            self._fd = -1
+
+    def __enter__(self) -> RunDirectory:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def create(
+    out: str | os.PathLike[str], settings: dict[str, Any], *, force: bool = False
+) -> RunDirectory:
     """Make ``out`` the directory of a new run with ``settings`` (written to
-    ``settings.json`` before any work is done); returns its path.
-
-    A directory that already holds a run is refused; with ``force``, a *finished* run there
-    is replaced (its run files are deleted first; other files stay); an unfinished one is
-    still refused — resume it, or delete it.
-    """
+    ``settings.json`` before any work is done), locked; see the module docstring for what
+    is refused."""
     out = Path(out)
-    if (out / SETTINGS).exists():
-        if not force:
-            raise RunError(
-                f"{out}: already holds a run; resume it with --resume {out}, replace it "
-                "with --force if it is finished, or choose another output directory"
-            )
-        _replace_finished(out)
-    else:
-        # Left by a replaced run (settings.json is always written first, deleted first):
-        # a stale checkpoint would mislead resume, a stale summary a reader.
-        for name in (CHECKPOINT, SUMMARY):
-            (out / name).unlink(missing_ok=True)
+    if out.exists() and not out.is_dir():
+        raise RunError(f"{out}: not a directory; give a directory for the run")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise RunError(f"{out}: cannot create the run directory: {exc.strerror}") from None
-    write_settings(out, settings)
-    return out
+    rd = RunDirectory(out, _lock(out))
+    try:
+        if _is_run(out):
+            if not force:
+                raise RunError(
+                    f"{out}: already holds a run; resume it with --resume {out}, replace it "
+                    "with --force if it is finished, or choose another output directory"
+                )
+            _replace_finished(out)
+        else:
+            names = sorted(os.listdir(out))
+            if names:
+                shown = ", ".join(names[:5]) + (
+                    f" and {len(names) - 5} more" if len(names) > 5 else ""
+                )
+                raise RunError(
+                    f"{out}: not empty and not an eantlang run directory (it holds {shown}); "
+                    "eantlang writes a run only into a new or empty directory"
+                )
+        try:
+            write_settings(out, settings, exclusive=True)
+        except FileExistsError:
+            raise RunError(f"{out}: another run started there at the same moment") from None
+        except OSError as exc:
+            raise RunError(f"{out}: cannot write {SETTINGS}: {exc.strerror}") from None
+    except BaseException:
+        rd.close()
+        raise
+    return rd
 
 
-def reopen(out: str | os.PathLike[str]) -> Path:
-    """The directory ``out`` of a run to resume, its stray temporary files deleted."""
+def reopen(out: str | os.PathLike[str]) -> RunDirectory:
+    """The directory ``out`` of a run to resume, locked, its stray temporary files deleted
+    (only in a directory that carries the marker)."""
     out = Path(out)
-    # Left by a write that SIGKILL interrupted: never part of the run's files.
-    remove_stray_temporaries(out)
-    return out
+    if not out.is_dir():
+        from .checkpoint import CheckpointError
+
+        raise CheckpointError(f"{out}: no such run directory")
+    rd = RunDirectory(out, _lock(out))
+    if _is_run(out):
+        # Left by a write that SIGKILL interrupted: never part of the run's files.
+        remove_stray_temporaries(out)
+    return rd
+
+
+def _is_run(out: Path) -> bool:
+    """True when ``out`` carries eantlang's marker: a ``settings.json`` of the run format
+    whose digest matches (a foreign or hand-made file is no marker)."""
+    try:
+        data = json.loads((out / SETTINGS).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+        return False
+    return (
+        isinstance(data, dict)
+        and data.get("format") == "eantlang-run"
+        and data.get("digest") == digest(data)
+    )
+
+
+def _lock(out: Path) -> int:
+    """An exclusive advisory lock on the directory ``out``, or RunError naming the holder."""
+    try:
+        fd = os.open(out, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError as exc:
+        raise RunError(f"{out}: cannot open the run directory: {exc.strerror}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        raise RunError(
+            f"{out}: in use by another eantlang run ({_holder(out)}); wait for it to end, "
+            "or stop it and resume"
+        ) from None
+    return fd
+
+
+def _holder(out: Path) -> str:
+    """Who holds the lock on ``out``: ``process <pid>`` from ``/proc/locks`` (Linux)."""
+    try:
+        st = os.stat(out)
+        want = f"{os.major(st.st_dev):02x}:{os.minor(st.st_dev):02x}:{st.st_ino}"
+        with open("/proc/locks", encoding="ascii") as fh:
+            for line in fh:
+                fields = line.split()
+                if "FLOCK" in fields and want in fields:
+                    pid = fields[fields.index(want) - 1]
+                    return f"process {pid}"
+    except (OSError, ValueError):
+        pass
+    return "another process"
 
 
 def _replace_finished(out: Path) -> None:
     """Delete the run files of the finished run in ``out``; refuse an unfinished run."""
-    path = out / CHECKPOINT
+    from .checkpoint import CheckpointError, read_checkpoint, read_settings
+
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        finished = isinstance(data, dict) and data.get("finished") is True
-    except FileNotFoundError:
-        finished = False
-    except (OSError, UnicodeDecodeError, ValueError):
+        settings = read_settings(out)
+        data = read_checkpoint(out, task=settings["task"], seed=settings["seed"], settings=settings)
+    except CheckpointError as exc:
         raise RunError(
-            f"{out}: --force replaces only a finished run, and {CHECKPOINT} cannot be read; "
-            "delete the directory yourself if the run is of no use"
+            f"{out}: --force replaces only a finished run, and this one cannot be read "
+            f"({exc}); delete the directory yourself if the run is of no use"
         ) from None
-    if not finished:
+    if data is None or not data["finished"]:
         raise RunError(
             f"{out}: holds an unfinished run; continue it with --resume {out} (--force "
             "replaces only a finished run), or delete the directory yourself"
         )
     try:
-        # settings.json first: from then on the directory holds no run.
-        for name in RUN_FILES:
+        for path in sorted(out.iterdir()):
+            if path.name.startswith(TEMP_PREFIX) and path.is_file():
+                path.unlink(missing_ok=True)
+        for name in RUN_FILES:  # settings.json last: until then the directory is a run's
             (out / name).unlink(missing_ok=True)
     except OSError as exc:
         raise RunError(f"{out}: cannot replace the finished run: {exc.strerror}") from None

@@ -45,6 +45,28 @@ class GymTaskError(EantError, ValueError):
     """The environment is unknown or its spaces do not fit the mapping."""
 
 
+def _check_id(env_id: str, allow_imports: bool) -> None:
+    """Refuse an id that would make Gymnasium import a module (``module:Name-vN``) unless
+    ``allow_imports``, and an id that is not registered: no module is ever imported
+    because a name said so (issue 17: ids read back from ``settings.json``)."""
+    if ":" in env_id:
+        if allow_imports:
+            return
+        raise GymTaskError(
+            f"gym: {env_id!r} names a module to import ({env_id.split(':', 1)[0]!r}); "
+            "eantlang imports no module named by a task id unless the command line allows "
+            "it explicitly (--gym-module)"
+        )
+    import gymnasium as gym
+
+    if env_id.startswith("eantlang/"):
+        import eantlang.envs  # noqa: F401  (a fixed module of this package)
+    if env_id not in gym.registry:
+        raise GymTaskError(
+            f"gym: cannot make environment {env_id!r}: not a registered environment id"
+        )
+
+
 class GymTask(Task):
     """A Gymnasium environment as a task of :mod:`eantlang.tasks.base`.
 
@@ -64,9 +86,11 @@ class GymTask(Task):
         target: float | None = None,
         max_steps: int | None = None,
         episodes: int | None = None,
+        allow_imports: bool = False,
     ) -> None:
         if not isinstance(env_id, str) or not env_id:
             raise GymTaskError(f"gym: expected an environment id but got {env_id!r}")
+        _check_id(env_id, allow_imports)
         if max_steps is not None and (
             isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
         ):

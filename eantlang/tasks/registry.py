@@ -24,7 +24,7 @@ from typing import Any
 from ..errors import EantError
 from .base import Task
 
-__all__ = ["TASKS", "TaskError", "make_task"]
+__all__ = ["TASKS", "TaskError", "make_task", "make_task_importing"]
 
 #: The task names (``gym:`` takes an environment id after the colon).
 TASKS: tuple[str, ...] = ("crawler", "xor", "dpole", "dpole-nv", "gym:<id>")
@@ -37,7 +37,22 @@ class TaskError(EantError, ValueError):
 
 
 def make_task(name: str, **options: Any) -> Task:
-    """The task called ``name`` with its ``options`` (None values count as not given)."""
+    """The task called ``name`` with its ``options`` (None values count as not given).
+
+    Never imports a module named by ``name``: a ``gym:`` id must be a registered
+    environment id (``namespace/Name-vN``); the ``gym:module:Name-vN`` form, which makes
+    Gymnasium import ``module``, is refused (see :func:`make_task_importing`)."""
+    return _make(name, options, allow_imports=False)
+
+
+def make_task_importing(name: str, **options: Any) -> Task:
+    """:func:`make_task` that also accepts ``gym:module:Name-vN`` (Gymnasium imports
+    ``module`` to register the environment): only for a name the user gave on the command
+    line with its explicit flag, never for one read back from a file."""
+    return _make(name, options, allow_imports=True)
+
+
+def _make(name: str, options: dict[str, Any], *, allow_imports: bool) -> Task:
     options = {k: v for k, v in options.items() if v is not None}
     if not isinstance(name, str):
         raise TaskError(f"make_task: expected a task name but got {name!r}")
@@ -60,7 +75,7 @@ def make_task(name: str, **options: Any) -> Task:
         _known(name, options, _GYM_OPTIONS)
         from .gym import GymTask
 
-        return GymTask(name[4:], **options)
+        return GymTask(name[4:], allow_imports=allow_imports, **options)
     raise TaskError(
         f"unknown task {name!r}; expected crawler, xor, dpole, dpole-nv or gym:<environment id>"
     )

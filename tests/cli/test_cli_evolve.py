@@ -114,8 +114,11 @@ def test_force_replaces_a_finished_run_but_not_an_unfinished_one(tmp_path, capsy
     assert "crawler seed 2" in capsys.readouterr().out
     assert _summary(out)["task"] == "crawler"
     # Unfinished (a checkpoint that is not finished): refused even with --force.
+    from eantlang.evolution.checkpoint import digest
+
     ck = json.loads((out / "checkpoint.json").read_text())
     ck["finished"] = False
+    ck["digest"] = digest(ck)  # a valid checkpoint of an unfinished run, not an edited one
     (out / "checkpoint.json").write_text(json.dumps(ck))
     assert main([*args, "--quiet", "--force"]) == 2
     err = capsys.readouterr().err

@@ -88,24 +88,16 @@ def test_force_replaces_a_finished_run_only(tmp_path):
         evolve(make_task("crawler", **HARD), CFG, seed=8, out=tmp_path / "u", force=True)
 
 
-def test_a_stale_checkpoint_without_settings_is_not_resumed(tmp_path, monkeypatch):
-    # As left by a --force replacement interrupted after deleting settings.json.
+def test_a_directory_of_run_files_without_the_marker_is_refused_untouched(tmp_path):
+    # Run files without settings.json (the marker) are not eantlang's to delete: a
+    # replacement deletes settings.json last, so only someone else leaves them like this.
     d = tmp_path / "run"
     evolve(make_task("xor"), EvolutionConfig(budget=100), seed=2, out=d)
     (d / "settings.json").unlink()
-    import eantlang.evolution.engine as engine
-
-    def killed(*args, **kwargs):
-        raise _Stop
-
-    with monkeypatch.context() as m:
-        m.setattr(engine, "_generation", killed)  # killed before the first checkpoint
-        with pytest.raises(_Stop):
-            evolve(make_task("xor"), EvolutionConfig(budget=300), seed=4, out=d)
-    assert not (d / "checkpoint.json").exists() and not (d / "summary.json").exists()
-    resume(d)
-    evolve(make_task("xor"), EvolutionConfig(budget=300), seed=4, out=tmp_path / "fresh")
-    assert _files(d) == _files(tmp_path / "fresh")
+    before = _files(d)
+    with pytest.raises(RunError, match="not an eantlang run directory"):
+        evolve(make_task("xor"), EvolutionConfig(budget=300), seed=4, out=d)
+    assert _files(d) == before
 
 
 def test_same_seed_gives_identical_files(tmp_path):
