@@ -45,12 +45,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="evolve a controller by EANT",
         description="Evolve a neural controller by EANT: structures are explored on a large "
         "time-scale, their weights exploited by an evolution strategy on a small one. TASK "
-        "is crawler, xor or gym:<environment id>. Writes DIR/best.eant, DIR/summary.json, "
-        "history.csv, fitness.png, best.svg (and waveforms.png for the crawler); checkpoints "
+        "is crawler, xor, dpole, dpole-nv or gym:<environment id>. Writes DIR/best.eant, "
+        "DIR/summary.json, history.csv, fitness.png, best.svg (and the task's own plots: "
+        "waveforms.png for the crawler, dpole.png for the double pole); checkpoints "
         "after every exploration generation so that --resume DIR continues an interrupted "
         "run to the same result.",
     )
-    p.add_argument("task", nargs="?", metavar="TASK", help="crawler, xor or gym:<id>")
+    p.add_argument(
+        "task", nargs="?", metavar="TASK", help="crawler, xor, dpole, dpole-nv or gym:<id>"
+    )
     p.add_argument("--seed", type=nonnegative_int, default=None, help="random seed (default 0)")
     p.add_argument(
         "--budget",
@@ -64,6 +67,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         choices=("es", "cmaes"),
         default=None,
         help="exploitation: self-adaptive (µ,λ)-ES (default) or CMA-ES (EANT2)",
+    )
+    p.add_argument(
+        "--preset",
+        choices=("default", "thesis"),
+        default=None,
+        help="start from a named configuration: thesis = the thesis' algorithm as written "
+        "(three structural operations at 1/3, p_m 0.1, no forced mutation, new structure at "
+        "weight 0, 3 CMA-ES runs per structure); the run file and the flags go over it",
     )
     p.add_argument(
         "--workers",
@@ -178,12 +189,18 @@ def _spec(args: argparse.Namespace):
     if args.from_file is not None:
         spec.from_file, spec.initial = args.from_file, None
     if spec.task is None:
-        raise CliError("eant evolve: error: give a TASK (crawler, xor, gym:<id>) or --resume")
+        raise CliError(
+            "eant evolve: error: give a TASK (crawler, xor, dpole, dpole-nv, gym:<id>) or --resume"
+        )
     options = dict(spec.task_options)
     if spec.task.startswith("gym:") and "max_steps" in options:
         options["steps"] = options.pop("max_steps")
     options.update({k: v for k, v in _flag_options(args).items() if v is not None})
     spec.task_options = _task_options(spec.task, options)
+    if args.preset is not None:
+        from ..evolution.config import PRESETS
+
+        spec.evolution = {**PRESETS[args.preset], **spec.evolution}
     if args.budget is not None:
         spec.evolution["budget"] = args.budget
     if args.strategy is not None:
@@ -278,6 +295,7 @@ def _check_resume_flags(args: argparse.Namespace) -> None:
             ("--seed", args.seed),
             ("--budget", args.budget),
             ("--strategy", args.strategy),
+            ("--preset", args.preset),
             ("--out", args.out),
             ("--delta-max", args.delta_max),
             ("--steps", args.steps),
