@@ -38,6 +38,7 @@ nav:
   - Double pole: dpole.md
   - Evolution: evolution.md
   - Gymnasium results: gym.md
+  - Reliability: reliability.md
   - Testing: testing.md
   - Architecture: architecture.md
   - Performance: performance.md
