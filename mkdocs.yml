@@ -37,6 +37,8 @@ nav:
   - Crawling robot: crawler.md
   - Double pole: dpole.md
   - Evolution: evolution.md
+  - Gymnasium results: gym.md
+  - Reliability: reliability.md
   - Testing: testing.md
   - Architecture: architecture.md
   - Performance: performance.md
