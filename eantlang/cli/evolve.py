@@ -114,6 +114,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="print the TOML run file of this run (or of --resume DIR's) and do not run",
     )
+    p.add_argument(
+        "--gym-module",
+        action="store_true",
+        help="allow TASK gym:<module>:<id>, which imports <module> to register the environment; "
+        "without this flag no task (and no settings.json read by --resume) imports a module",
+    )
     g = p.add_argument_group(
         "task options (crawler; --steps, the most steps of an episode, and --target also for gym)"
     )
@@ -336,11 +342,17 @@ def _dump_resume(args: argparse.Namespace) -> int:
     return OK
 
 
-def _recorded_task(settings: dict):
+def _task_maker(args: argparse.Namespace):
+    """make_task, or make_task_importing behind the explicit --gym-module flag."""
+    from ..tasks.registry import make_task, make_task_importing
+
+    return make_task_importing if args.gym_module else make_task
+
+
+def _recorded_task(settings: dict, make_task):
     """The task recorded in a run directory's settings (None when it cannot be rebuilt:
     then :func:`~eantlang.evolution.resume` reports why)."""
     from ..errors import ConfigurationError
-    from ..tasks.registry import make_task
 
     try:
         return make_task(settings["task"], **settings["task_options"])
@@ -378,17 +390,15 @@ def run(args: argparse.Namespace) -> int:
             raise CliError(
                 f"eant evolve: error: {out / 'settings.json'}: corrupt settings: {exc}", USAGE
             ) from None
-        task = _with_backend(_recorded_task(settings), args.backend)
+        task = _with_backend(_recorded_task(settings, _task_maker(args)), args.backend)
         label, budget = settings["task"], recorded.budget
         done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
         workers = 1 if args.workers is None else args.workers
     else:
-        from ..tasks.registry import make_task
-
         spec = _spec(args)
-        task = _with_backend(make_task(spec.task, **spec.task_options), args.backend)
+        task = _with_backend(_task_maker(args)(spec.task, **spec.task_options), args.backend)
         seed = 0 if spec.seed is None else spec.seed
         workers = 1 if spec.workers is None else spec.workers
         try:
@@ -429,7 +439,13 @@ def run(args: argparse.Namespace) -> int:
             quiet = args.quiet or finished
             with progress_bar(budget, label=label, quiet=quiet, start=start) as update:
                 if args.resume is not None:
-                    result = resume(out, task=task, executor=executor, callback=update)
+                    result = resume(
+                        out,
+                        task=task,
+                        executor=executor,
+                        callback=update,
+                        allow_imports=args.gym_module,
+                    )
                 else:
                     result = evolve(
                         task,

@@ -4,6 +4,7 @@ mismatched files, hostile JSON, module names in task ids."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -157,3 +158,32 @@ def test_resume_never_imports_a_module_named_in_settings(tmp_path):
     )  # fmt: skip
     assert proc.returncode == 2, proc.stderr
     assert not (tmp_path / "IMPORTED").exists()
+
+
+def test_gym_import_is_an_explicit_flag_of_each_command(tmp_path):
+    # A module of the user's that registers an environment: imported only behind --gym-module,
+    # on the command that names it, never because a settings file names it.
+    (tmp_path / "mymod.py").write_text(
+        "import gymnasium\nopen('IMPORTED', 'a').close()\n"
+        "gymnasium.register('mymod/Pole-v0', "
+        "entry_point='gymnasium.envs.classic_control:CartPoleEnv', max_episode_steps=20)\n"
+    )
+    run = [sys.executable, "-m", "eantlang", "evolve", "--quiet"]
+    task = ["gym:mymod:mymod/Pole-v0", "--budget", "10", "--episodes", "1", "--out", "r"]
+    env = {**os.environ, "PYTHONPATH": str(tmp_path)}
+
+    def eant(*args):
+        return subprocess.run(
+            [*run, *args], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300
+        )
+
+    refused = eant(*task)
+    assert refused.returncode == 2 and "--gym-module" in refused.stderr, refused.stderr
+    assert not (tmp_path / "IMPORTED").exists() and not (tmp_path / "r").exists()
+    ran = eant(*task, "--gym-module")
+    assert ran.returncode == 0, ran.stderr
+    assert json.loads((tmp_path / "r" / "summary.json").read_text())["task"] == task[0]
+    (tmp_path / "IMPORTED").unlink()
+    again = eant("--resume", "r")  # the settings name the module: not imported without the flag
+    assert again.returncode == 2 and not (tmp_path / "IMPORTED").exists(), again.stderr
+    assert eant("--resume", "r", "--gym-module").returncode == 0
