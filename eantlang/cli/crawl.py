@@ -115,14 +115,7 @@ def run(args: argparse.Namespace) -> int:
     except CrawlerError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
     # Files first: when one cannot be written, stdout holds nothing half-done.
-    if args.plot:
-        from ..tasks.crawler import plot_waveforms
-
-        _draw(lambda: plot_waveforms(trial, args.plot, title=genome.name or args.file), args.plot)
-    if args.animate:
-        from ..tasks.crawler import animate
-
-        _draw(lambda: animate(trial, args.animate, params), args.animate)
+    write_trial_files(args, trial, genome, params)
     if args.json:
         print(json.dumps(trial.to_json()))
     else:
@@ -130,7 +123,21 @@ def run(args: argparse.Namespace) -> int:
     return OK
 
 
-def _draw(write, path: str) -> None:
+def write_trial_files(args: argparse.Namespace, trial, genome, params) -> None:
+    """The crawler trial's ``--plot`` and ``--animate`` files (eant crawl, eant trial)."""
+    if args.plot:
+        from ..tasks.crawler import plot_waveforms
+
+        title = genome.name or args.file
+        draw_file(lambda: plot_waveforms(trial, args.plot, title=title), args.plot)
+    if args.animate:
+        from ..tasks.crawler import animate
+
+        draw_file(lambda: animate(trial, args.animate, params), args.animate)
+
+
+def draw_file(write, path: str) -> None:
+    """Run ``write`` (which writes ``path``); a failure is a one-line usage error."""
     try:
         write()
     except (OSError, ValueError, EantError) as exc:

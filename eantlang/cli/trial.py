@@ -28,6 +28,7 @@ import math
 
 from ..errors import EantError
 from ._common import OK, PROBLEMS, USAGE, CliError, nonnegative_int, positive_int, read_genome
+from .crawl import draw_file, write_trial_files
 
 __all__ = ["register", "run"]
 
@@ -107,14 +108,6 @@ def run(args: argparse.Namespace) -> int:
     )
 
 
-def _draw(write, path: str) -> None:
-    try:
-        write()
-    except (OSError, ValueError, EantError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise CliError(f"{path}: cannot write: {reason}", USAGE) from None
-
-
 def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
     from ..tasks.dpole import DoublePoleError, DoublePoleTask, generalization_starts, run_trial
 
@@ -152,11 +145,11 @@ def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
     if args.plot:
         from ..tasks.dpole.plots import plot_trial
 
-        _draw(lambda: plot_trial(trial, args.plot, title=genome.name or args.file), args.plot)
+        draw_file(lambda: plot_trial(trial, args.plot, title=genome.name or args.file), args.plot)
     if args.animate:
         from ..tasks.dpole.plots import animate
 
-        _draw(lambda: animate(trial, args.animate), args.animate)
+        draw_file(lambda: animate(trial, args.animate), args.animate)
     if args.json:
         print(json.dumps(trial.to_json()))
     else:
@@ -187,14 +180,7 @@ def _crawler(args: argparse.Namespace) -> int:
         trial = run_trial(genome, params)
     except CrawlerError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
-    if args.plot:
-        from ..tasks.crawler import plot_waveforms
-
-        _draw(lambda: plot_waveforms(trial, args.plot, title=genome.name or args.file), args.plot)
-    if args.animate:
-        from ..tasks.crawler import animate
-
-        _draw(lambda: animate(trial, args.animate, params), args.animate)
+    write_trial_files(args, trial, genome, params)
     print(json.dumps(trial.to_json()) if args.json else repr(float(trial.fitness)))
     return OK
 

@@ -12,17 +12,10 @@ import re
 from pathlib import Path
 
 import networkx as nx
-import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "eantlang"
 PAGE = ROOT / "docs" / "architecture.md"
-
-# Edges of the upper layers that the evolution rework (issue 11, items 3-4) removes; until it
-# lands they are reported as expected failures here, by name, and left out of the checks.
-KNOWN: list[tuple[str, str]] = [
-]
-
 
 def layers() -> dict[str, int]:
     """Module prefix -> layer number, from the table of docs/architecture.md."""
@@ -116,7 +109,7 @@ def test_every_module_has_a_layer():
 def test_no_upward_edge():
     table = layers()
     upward = []
-    for a, b in sorted(imports() - set(KNOWN)):
+    for a, b in sorted(imports()):
         if b.split(".")[0] == "bench":
             upward.append(f"{a} -> {b} (the package never imports bench)")
             continue
@@ -130,22 +123,13 @@ def test_nothing_below_the_cli_imports_the_facade():
     table = layers()
     users = sorted(
         a
-        for a, b in imports() - set(KNOWN)
+        for a, b in imports()
         if b == "eantlang" and (layer_of(a, table) or 0) < table["eantlang.cli"]
     )
     assert not users
 
 
 def test_no_import_cycle():
-    graph = nx.DiGraph(sorted(imports() - set(KNOWN)))
+    graph = nx.DiGraph(sorted(imports()))
     cycles = [sorted(c) for c in nx.strongly_connected_components(graph) if len(c) > 1]
     assert not cycles, f"import cycles: {cycles}"
-
-
-@pytest.mark.parametrize(
-    "edge",
-    [pytest.param(e, marks=pytest.mark.xfail(reason="evolution rework pending")) for e in KNOWN],
-    ids=[f"{a}->{b}" for a, b in KNOWN],
-)
-def test_known_upper_layer_edges_are_gone(edge):
-    assert edge not in imports()
