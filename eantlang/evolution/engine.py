@@ -6,7 +6,9 @@ structures (species) evolves on two time-scales:
 1. *Exploitation* (small time-scale): the weights of every structure are optimised by an
    evolution strategy for ``exploitation_generations`` generations
    (:mod:`eantlang.evolution.exploitation`).  The structures' phases are independent jobs,
-   run through any ``concurrent.futures.Executor``.
+   run through any ``concurrent.futures.Executor``; in this process they run side by side,
+   each ES generation of every structure in one ``Task.evaluate_many`` call (one compiled
+   call for the crawler), with the same result.
 2. *Structural selection*: the structures are ranked by fitness; the better half survives,
    and so does every structure younger than ``protection_age`` exploration generations —
    always: the worst non-protected survivors make room (:mod:`.exploration`).
@@ -50,7 +52,7 @@ from ..tasks.base import Task, as_task
 from . import rundir
 from .checkpoint import SETTINGS, CheckpointError, RunState, read_checkpoint, read_settings
 from .config import ConfigError, EvolutionConfig
-from .exploitation import Phase, exploit
+from .exploitation import Phase, exploit, exploit_side_by_side
 from .exploration import explore
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
 from .population import check_initial, initial_state
@@ -311,7 +313,8 @@ def _run_phases(
         for sp, r in zip(pop, rows, strict=True)
     ]
     if executor is None:
-        return [exploit(*job) if job[-1] else None for job in jobs], rows
+        # Side by side: every ES generation of all structures in one evaluate_many call.
+        return exploit_side_by_side(task, [job if job[-1] else None for job in jobs]), rows
     futures = [executor.submit(exploit, *job) if job[-1] else None for job in jobs]
     # Results are taken in submission order: completion order never matters.
     return [f.result() if f is not None else None for f in futures], rows
