@@ -59,6 +59,7 @@ from numba import njit
 from ..errors import EantError
 from ..model import ACTIVATIONS, Bias, ForwardJumper, Genome, Input, Neuron
 from ..validate import validate
+from .mapping import unfed_input
 
 __all__ = [
     "ACTIVATION_CODES",
@@ -284,13 +285,9 @@ def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
             validate(genome)  # the one problem a genome of a cached topology can have
         return piece
     names = genome.inputs if inputs is None else inputs
-    unknown = [n for n in genome.inputs if n not in names]
-    if unknown:
-        what = f"genome {genome.name!r}" if genome.name else "the genome"
-        raise KernelError(
-            f"kernel: {what} reads input {unknown[0]!r}, but the inputs fed are "
-            f"{', '.join(names) or 'none'}"
-        )
+    problem = unfed_input(genome, names, "the inputs fed are")
+    if problem is not None:
+        raise KernelError(f"kernel: {problem}")
     piece = _piece(genome, {n: k for k, n in enumerate(names)})
     _CACHE[key] = piece
     _cached_code += len(piece.body)

@@ -26,12 +26,24 @@ __all__ = [
     "json_steps",
     "names_text",
     "reference_rows",
+    "unfed_input",
 ]
 
 
 def names_text(names: Sequence[str]) -> str:
     """The input names for a message: ``x y``, or ``no inputs``."""
     return " ".join(names) if names else "no inputs"
+
+
+def unfed_input(genome: Any, names: Sequence[str], fed: str) -> str | None:
+    """Why ``genome`` cannot run on the inputs ``names`` (None when it can): the first input
+    it reads that is not among them, with ``fed`` naming what is fed (``the inputs fed
+    are``, ``the crawler's inputs are``)."""
+    unknown = [n for n in genome.inputs if n not in names]
+    if not unknown:
+        return None
+    what = f"genome {genome.name!r}" if genome.name else "the genome"
+    return f"{what} reads input {unknown[0]!r}, but {fed} {', '.join(names) or 'none'}"
 
 
 def _values(n: int) -> str:

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...evaluation.backends import DEFAULT_BACKEND, check_backend
+from ...evaluation.mapping import unfed_input
 from ...model import Genome
 from .physics import (
     DEFAULT_PARAMS,
@@ -122,13 +123,9 @@ def run_policy(policy: Policy, params: CrawlerParams = DEFAULT_PARAMS, batch: in
 
 def _input_columns(genome: Genome) -> np.ndarray:
     """Which observation column feeds each of the genome's inputs, in its input order."""
-    unknown = [name for name in genome.inputs if name not in INPUTS]
-    if unknown:
-        what = f"genome {genome.name!r}" if genome.name else "the genome"
-        raise CrawlerError(
-            f"crawler: {what} reads input {unknown[0]!r}, but the crawler's inputs are "
-            f"{', '.join(INPUTS)}"
-        )
+    problem = unfed_input(genome, INPUTS, "the crawler's inputs are")
+    if problem is not None:
+        raise CrawlerError(f"crawler: {problem}")
     return np.array([INPUTS.index(name) for name in genome.inputs], dtype=np.intp)
 
 
