@@ -224,3 +224,12 @@ def add_backend_option(parser: argparse.ArgumentParser) -> None:
         help="evaluation backend: compiled (numba, the default) or numpy (the fallback and "
         "oracle; tasks without a compiled path always use it)",
     )
+
+
+def draw_file(write, path: str) -> None:
+    """Run ``write`` (which writes ``path``); a failure is a one-line usage error."""
+    try:
+        write()
+    except (OSError, ValueError, EantError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise CliError(f"{path}: cannot write: {reason}", USAGE) from None

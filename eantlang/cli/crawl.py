@@ -13,9 +13,16 @@ import argparse
 import json
 import os
 
-from ..errors import EantError
 from ..tasks.crawler import CrawlerError, CrawlerParams, optimal_velocity
-from ._common import OK, PROBLEMS, USAGE, CliError, add_backend_option, read_genome
+from ._common import (
+    OK,
+    PROBLEMS,
+    USAGE,
+    CliError,
+    add_backend_option,
+    draw_file,
+    read_genome,
+)
 from ._options import add_crawler_options, crawler_params
 
 __all__ = ["add_task_options", "register", "run", "task_params"]
@@ -134,12 +141,3 @@ def write_trial_files(args: argparse.Namespace, trial, genome, params) -> None:
         from ..tasks.crawler import animate
 
         draw_file(lambda: animate(trial, args.animate, params), args.animate)
-
-
-def draw_file(write, path: str) -> None:
-    """Run ``write`` (which writes ``path``); a failure is a one-line usage error."""
-    try:
-        write()
-    except (OSError, ValueError, EantError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise CliError(f"{path}: cannot write: {reason}", USAGE) from None

@@ -27,8 +27,16 @@ import json
 import math
 
 from ..errors import EantError
-from ._common import OK, PROBLEMS, USAGE, CliError, nonnegative_int, positive_int, read_genome
-from .crawl import draw_file, write_trial_files
+from ._common import (
+    OK,
+    PROBLEMS,
+    USAGE,
+    CliError,
+    draw_file,
+    nonnegative_int,
+    positive_int,
+    read_genome,
+)
 
 __all__ = ["register", "run"]
 
@@ -180,6 +188,8 @@ def _crawler(args: argparse.Namespace) -> int:
         trial = run_trial(genome, params)
     except CrawlerError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
+    from .crawl import write_trial_files
+
     write_trial_files(args, trial, genome, params)
     print(json.dumps(trial.to_json()) if args.json else repr(float(trial.fitness)))
     return OK
