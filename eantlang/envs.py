@@ -36,6 +36,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from .frames import BODY, EDGE, FAILED, GROUND_MARK, SKY, segment_mask
 from .tasks.crawler import (
     CrawlerError,
     CrawlerParams,
@@ -51,23 +52,9 @@ __all__ = ["ENV_ID", "CrawlerEnv", "register_envs", "render_frame"]
 #: The id the environment is registered under.
 ENV_ID = "eantlang/Crawler-v0"
 
-_SKY = np.array([250, 250, 246], dtype=np.uint8)
 _GROUND = np.array([205, 195, 175], dtype=np.uint8)
-_MARK = np.array([120, 110, 95], dtype=np.uint8)
-_BODY = np.array([60, 110, 190], dtype=np.uint8)
-_EDGE = np.array([25, 45, 80], dtype=np.uint8)
 _ARM = np.array([30, 30, 30], dtype=np.uint8)
-_TOUCH = np.array([220, 40, 40], dtype=np.uint8)
 _FREE = np.array([40, 170, 70], dtype=np.uint8)
-
-
-def _segment_mask(px: np.ndarray, py: np.ndarray, a: np.ndarray, b: np.ndarray, r: float):
-    """Pixels within ``r`` of the segment a-b (all in pixel units)."""
-    d = b - a
-    length2 = float(d @ d)
-    t = np.zeros_like(px) if length2 == 0 else ((px - a[0]) * d[0] + (py - a[1]) * d[1]) / length2
-    t = np.clip(t, 0.0, 1.0)
-    return (px - a[0] - t * d[0]) ** 2 + (py - a[1] - t * d[1]) ** 2 <= r * r
 
 
 def render_frame(
@@ -105,7 +92,7 @@ def render_frame(
 
     px, py = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
     img = np.empty((height, width, 3), dtype=np.uint8)
-    img[:] = _SKY
+    img[:] = SKY
     ground_y = height - (0.0 - bottom) * scale
     img[py >= ground_y] = _GROUND
     world_x = px / scale + left
@@ -114,22 +101,22 @@ def render_frame(
         & (py >= ground_y)
         & (py < ground_y + 3 * scale)
     )
-    img[mark] = _MARK
+    img[mark] = GROUND_MARK
 
     pts = robot_points(theta1, theta2, x0, y0, params)
     body = to_px(pts["body"])
     (bx0, by1), (bx1, by0) = body[0], body[2]  # lower left, upper right (pixel y flips)
     inside = (px >= bx0) & (px <= bx1) & (py >= by0) & (py <= by1)
-    img[inside] = _BODY
+    img[inside] = BODY
     for i in range(4):
-        img[_segment_mask(px, py, body[i], body[(i + 1) % 4], 1.0)] = _EDGE
+        img[segment_mask(px, py, body[i], body[(i + 1) % 4], 1.0)] = EDGE
     arm = to_px(pts["arm"])
     thick = max(1.5, 1.2 * scale)
     for i in range(2):
-        img[_segment_mask(px, py, arm[i], arm[i + 1], thick)] = _ARM
+        img[segment_mask(px, py, arm[i], arm[i + 1], thick)] = _ARM
     for joint in arm[:2]:
-        img[_segment_mask(px, py, joint, joint, thick * 1.6)] = _EDGE
-    img[_segment_mask(px, py, arm[2], arm[2], thick * 2.2)] = _TOUCH if touch else _FREE
+        img[segment_mask(px, py, joint, joint, thick * 1.6)] = EDGE
+    img[segment_mask(px, py, arm[2], arm[2], thick * 2.2)] = FAILED if touch else _FREE
     return img
 
 

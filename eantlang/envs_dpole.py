@@ -35,6 +35,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from .frames import BODY, EDGE, FAILED, GROUND_MARK, SKY, segment_mask
 from .tasks.dpole import physics
 from .tasks.dpole.spec import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
 
@@ -43,23 +44,9 @@ __all__ = ["ENV_ID", "DoublePoleEnv", "register", "render_frame"]
 #: The id the environment is registered under.
 ENV_ID = "eantlang/DoublePole-v0"
 
-_SKY = np.array([250, 250, 246], dtype=np.uint8)
-_TRACK = np.array([120, 110, 95], dtype=np.uint8)
 _LIMIT = np.array([200, 60, 60], dtype=np.uint8)
-_CART = np.array([60, 110, 190], dtype=np.uint8)
-_EDGE = np.array([25, 45, 80], dtype=np.uint8)
 _POLE1 = np.array([40, 40, 40], dtype=np.uint8)
 _POLE2 = np.array([230, 140, 30], dtype=np.uint8)
-_FAILED = np.array([220, 40, 40], dtype=np.uint8)
-
-
-def _segment(px: np.ndarray, py: np.ndarray, a: tuple, b: tuple, r: float) -> np.ndarray:
-    """Pixels within ``r`` of the segment a-b (pixel units)."""
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    length2 = dx * dx + dy * dy
-    t = np.zeros_like(px) if length2 == 0 else ((px - a[0]) * dx + (py - a[1]) * dy) / length2
-    t = np.clip(t, 0.0, 1.0)
-    return (px - a[0] - t * dx) ** 2 + (py - a[1] - t * dy) ** 2 <= r * r
 
 
 def render_frame(state: Any, *, width: int = 360, height: int = 200) -> np.ndarray:
@@ -80,8 +67,8 @@ def render_frame(state: Any, *, width: int = 360, height: int = 200) -> np.ndarr
 
     px, py = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
     img = np.empty((height, width, 3), dtype=np.uint8)
-    img[:] = _SKY
-    img[np.abs(py - track_y) <= 1.0] = _TRACK
+    img[:] = SKY
+    img[np.abs(py - track_y) <= 1.0] = GROUND_MARK
     for x_lim in (-physics.X_LIMIT, physics.X_LIMIT):
         img[(np.abs(px - px_of(x_lim)) <= 1.0) & (py >= track_y - 12) & (py <= track_y + 6)] = (
             _LIMIT
@@ -90,9 +77,9 @@ def render_frame(state: Any, *, width: int = 360, height: int = 200) -> np.ndarr
     cx = px_of(float(s[0])) if math.isfinite(s[0]) else width / 2
     top = track_y - cart_h
     inside = (np.abs(px - cx) <= cart_w / 2) & (py >= top) & (py <= track_y)
-    img[inside] = _FAILED if failed else _CART
+    img[inside] = FAILED if failed else BODY
     edge = inside & ~((np.abs(px - cx) <= cart_w / 2 - 1) & (py >= top + 1) & (py <= track_y - 1))
-    img[edge] = _EDGE
+    img[edge] = EDGE
     pivot = (cx, top)
     for theta, half, colour, r in (
         (s[2], physics.LENGTH_1, _POLE1, max(1.5, 0.02 * scale)),
@@ -101,8 +88,8 @@ def render_frame(state: Any, *, width: int = 360, height: int = 200) -> np.ndarr
         th = float(theta) if math.isfinite(theta) else 0.0
         length = 2 * half * scale
         tip = (pivot[0] + length * math.sin(th), pivot[1] - length * math.cos(th))
-        img[_segment(px, py, pivot, tip, r)] = _FAILED if failed else colour
-    img[_segment(px, py, pivot, pivot, 2.5)] = _EDGE
+        img[segment_mask(px, py, pivot, tip, r)] = FAILED if failed else colour
+    img[segment_mask(px, py, pivot, pivot, 2.5)] = EDGE
     return img
 
 
