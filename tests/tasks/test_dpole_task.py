@@ -154,3 +154,49 @@ def test_every_solving_champion_generalises(tmp_path, seed):
     score, _ = DoublePoleTask(False).generalization(best)
     assert score >= 200
     assert json.loads((out / "summary.json").read_text())["generalization"] == score
+
+
+def test_a_resumed_trial_is_the_uninterrupted_trial():
+    from eantlang.tasks.dpole.compiled import resume, run_pairs
+
+    s0 = np.array([[0.0, 0.0, 0.07, 0.0, 0.0, 0.0]])
+    # One balances the 5,000 actions, one fails after 1,531 (as uninterrupted).
+    for genome in (NV, NV.with_weights(NV.weights * 1.25)):
+        b, _, ends = run_pairs(
+            [genome], [genome.weights[None]], s0, velocities=False, steps=700, ends=True
+        )
+        assert b[0] == 700
+        more, there = resume(genome, ends.states[0], ends.nets[0], velocities=False, steps=4300)
+        (full,), _, whole = run_pairs(
+            [genome], [genome.weights[None]], s0, velocities=False, steps=5000, ends=True
+        )
+        assert 700 + more == full and full in (5000, 1531)
+        if full == 5000:  # the same bits where both ended
+            assert there.states.tobytes() == whole.states.tobytes()
+            assert there.nets[0, :1].tobytes() == whole.nets[0, :1].tobytes()
+
+
+def test_the_batch_champions_outcome_is_the_champion_test():
+    """The shortcuts of the non-Markov task's batch test (not running again a trial that
+    failed in its evaluation, continuing one that did not, deciding the generalisation
+    early, keeping outcomes) give champion_test's outcome."""
+    rng = np.random.default_rng(3)
+    w = NV.weights * (1 + 0.05 * rng.standard_normal((40, len(NV))))
+    w[:5] *= 0.2
+    task = DoublePoleTask(False)
+    outcomes = [bool(task.evaluate(NV, row[None, :], 0).solved[0]) for row in w]
+    assert outcomes == [task.champion_test(NV.with_weights(row))["solved"] for row in w]
+    assert 0 < sum(outcomes) < len(outcomes)
+    again = [bool(task.evaluate(NV, row[None, :], 0).solved[0]) for row in w]
+    assert again == outcomes and len(task._outcomes) == len(w)
+
+
+def test_early_generalisation_decides_as_the_full_test():
+    task = DoublePoleTask(False)
+    for factor in (1.0, 0.97, 1.1, 0.5):
+        genome = NV.with_weights(NV.weights * factor)
+        full, balanced = task.generalization(genome)
+        early, part = task.generalization(genome, early=True)
+        assert (early >= 200) == (full >= 200)
+        ran = part >= 0
+        assert np.array_equal(part[ran], balanced[ran])

@@ -8,11 +8,17 @@ of :func:`eantlang.tasks.dpole.trial.run_population` (the numpy path): bit for b
 linear outputs, to the last bit of the C library's ``tanh``/``exp`` otherwise (see the
 kernel's documentation; a trial that runs close to a limit for 100,000 actions may then
 end one action apart).
+
+The champion tests use two more loops over the same trial (:func:`_trial`): :func:`resume`
+continues a trial from where :func:`run_pairs` left it (``ends=True``), with the same bits
+as the uninterrupted trial, and :func:`grid` runs the starts of the generalisation test in
+order, stopping once the score is decided against a target.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -30,7 +36,40 @@ from .spec import (
     output_is_sigmoid,
 )
 
-__all__ = ["record", "run_pairs"]
+__all__ = ["Ends", "grid", "record", "resume", "run_pairs"]
+
+
+@njit(cache=True, error_model="numpy")
+def _trial(
+    code, g, w, sigmoid, s, state, values, out, obs, ring, velocities, steps
+):  # pragma: no cover - compiled
+    """At most ``steps`` actions of genome ``g`` from the physical state ``s`` and the
+    network's recurrent ``state`` (both advanced in place); the actions balanced.  ``ring``
+    receives |x| + |ẋ| + |θ1| + |θ̇1| of the balanced states (the damping window)."""
+    t_bal = 0
+    for t in range(steps):
+        observe(s, velocities, obs)
+        forward(code, g, w, obs, state, values, out)
+        advance(s, force(out[0], sigmoid))
+        if failed(s):
+            break
+        t_bal = t + 1
+        ring[t_bal % WINDOW] = abs(s[0]) + abs(s[1]) + abs(s[2]) + abs(s[3])
+    return t_bal
+
+
+@njit(cache=True)
+def _scratch(sizes, velocities):  # pragma: no cover - compiled
+    """A trial's buffers: the kernel's values, recurrent state and outputs, the
+    observation, the physical state and the damping window."""
+    return (
+        np.empty(max(sizes[0], 1)),
+        np.empty(max(sizes[1], 1)),
+        np.empty(max(sizes[2], 1)),
+        np.empty(6 if velocities else 3),
+        np.empty(6),
+        np.empty(WINDOW),
+    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -47,39 +86,65 @@ def _episodes(
     steps,
     balanced,
     sums,
+    finals,
+    nets,
 ):  # pragma: no cover - compiled
-    values = np.empty(max(sizes[0], 1))
-    state = np.empty(max(sizes[1], 1))
-    out = np.empty(max(sizes[2], 1))
-    obs = np.empty(6 if velocities else 3)
-    s = np.empty(6)
-    ring = np.empty(WINDOW)
+    values, state, out, obs, s, ring = _scratch(sizes, velocities)
     for b in range(len(pair_genome)):
         g = pair_genome[b]
         w = weights[pair_offset[b] : pair_offset[b] + genes[g]]
         state[:] = 0.0
         for i in range(6):
             s[i] = starts[b, i]
-        t_bal = 0
-        for t in range(steps):
-            observe(s, velocities, obs)
-            forward(code, g, w, obs, state, values, out)
-            advance(s, force(out[0], sigmoid[g]))
-            if failed(s):
-                break
-            t_bal = t + 1
-            ring[t_bal % WINDOW] = abs(s[0]) + abs(s[1]) + abs(s[2]) + abs(s[3])
+        t_bal = _trial(code, g, w, sigmoid[g], s, state, values, out, obs, ring, velocities, steps)
         balanced[b] = t_bal
         total = 0.0
         if t_bal > WINDOW:
             for i in range(t_bal - WINDOW + 1, t_bal + 1):
                 total += ring[i % WINDOW]
         sums[b] = total
+        # Where the trial ended: a trial that balanced all its actions can be continued.
+        finals[b, :] = s
+        nets[b, :] = state
+
+
+@njit(cache=True, error_model="numpy")
+def _resume(code, sizes, w, sigmoid, s, state, velocities, steps):  # pragma: no cover
+    values, _, out, obs, _, ring = _scratch(sizes, velocities)
+    return _trial(code, 0, w, sigmoid, s, state, values, out, obs, ring, velocities, steps)
+
+
+@njit(cache=True, error_model="numpy")
+def _grid(
+    code, sizes, w, sigmoid, starts, velocities, steps, target, balanced
+):  # pragma: no cover - compiled
+    values, state, out, obs, s, ring = _scratch(sizes, velocities)
+    score = 0
+    n = len(starts)
+    for b in range(n):
+        state[:] = 0.0
+        for i in range(6):
+            s[i] = starts[b, i]
+        t_bal = _trial(code, 0, w, sigmoid, s, state, values, out, obs, ring, velocities, steps)
+        balanced[b] = t_bal
+        if t_bal == steps:
+            score += 1
+        if target >= 0 and (score >= target or score + n - 1 - b < target):
+            break
+    return score
 
 
 def _sizes(packed) -> np.ndarray:
     """The kernel's buffer, recurrent state and output sizes for ``packed``."""
     return np.array([packed.max_buffer, packed.max_recurrent, packed.max_outputs])
+
+
+class Ends(NamedTuple):
+    """Where each trial of :func:`run_pairs` ended: the physical state (pairs, 6) and the
+    network's recurrent state (pairs, at least 1 column), after its last action."""
+
+    states: np.ndarray
+    nets: np.ndarray
 
 
 def run_pairs(
@@ -89,11 +154,14 @@ def run_pairs(
     *,
     velocities: bool,
     steps: int,
-) -> tuple[np.ndarray, np.ndarray]:
+    ends: bool = False,
+) -> tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, Ends]:
     """Trials of every (genome, weight row) pair: genome 0's rows of ``weights_list[0]``,
     then genome 1's, ...; ``starts`` (pairs, 6) one start per pair.  Returns
     ``(balanced, damping)`` per pair: the actions balanced and Gruau's damping fitness
-    (as :func:`eantlang.tasks.dpole.trial.run_population`)."""
+    (as :func:`eantlang.tasks.dpole.trial.run_population`); with ``ends`` also the
+    :class:`Ends` of the trials (a trial that balanced ``steps`` actions continues from
+    there by :func:`resume` as if it had never stopped)."""
     names = INPUTS if velocities else INPUTS_NV
     for genome in genomes:
         input_columns(genome, velocities)
@@ -109,10 +177,13 @@ def run_pairs(
         raise DoublePoleError(f"double pole: expected starts of shape ({n}, 6), got {starts.shape}")
     balanced = np.zeros(n, dtype=np.int64)
     sums = np.zeros(n)
+    sizes = _sizes(packed)
+    finals = np.empty((n, 6))
+    nets = np.empty((n, max(int(sizes[1]), 1)))
     _episodes(
         packed.code,
         packed.genes,
-        _sizes(packed),
+        sizes,
         pair_genome,
         pair_offset,
         flat,
@@ -122,8 +193,63 @@ def run_pairs(
         int(steps),
         balanced,
         sums,
+        finals,
+        nets,
     )
-    return balanced, damping_of(balanced, sums)
+    damping = damping_of(balanced, sums)
+    if ends:
+        return balanced, damping, Ends(finals, nets)
+    return balanced, damping
+
+
+def _one(genome: Genome, velocities: bool):
+    names = INPUTS if velocities else INPUTS_NV
+    input_columns(genome, velocities)
+    packed = pack([genome], names)
+    w = np.ascontiguousarray(genome.weights)
+    if not np.isfinite(w).all():
+        raise DoublePoleError("double pole: kernel: weights must be finite (no NaN or inf)")
+    return packed, w, output_is_sigmoid(genome)
+
+
+def resume(
+    genome: Genome, state: np.ndarray, net: np.ndarray, *, velocities: bool, steps: int
+) -> tuple[int, Ends]:
+    """Continue a trial of ``genome`` (its own weights) that balanced every action so far
+    and ended in the physical ``state`` (6,) with the recurrent state ``net`` (an
+    :class:`Ends` row of :func:`run_pairs`) for at most ``steps`` more actions: the actions
+    balanced of those, and where it ended (one row).  The arguments are left as they were."""
+    packed, w, sigmoid = _one(genome, velocities)
+    s = np.array(state, dtype=np.float64)
+    rec = np.zeros(max(int(packed.max_recurrent), 1))
+    k = min(len(net), len(rec))
+    rec[:k] = net[:k]
+    t = _resume(packed.code, _sizes(packed), w, sigmoid, s, rec, velocities, int(steps))
+    return int(t), Ends(s[None, :], rec[None, :])
+
+
+def grid(
+    genome: Genome, starts: np.ndarray, *, velocities: bool, steps: int, target: int = -1
+) -> tuple[int, np.ndarray]:
+    """Trials of ``genome`` (its own weights) from each row of ``starts`` in order, for at
+    most ``steps`` actions: the number balanced throughout, and each start's T.  With
+    ``target`` ≥ 0, stops as soon as the score is decided against it (reached, or out of
+    reach): the starts not run get T = -1."""
+    packed, w, sigmoid = _one(genome, velocities)
+    starts = np.ascontiguousarray(starts, dtype=np.float64)
+    balanced = np.full(len(starts), -1, dtype=np.int64)
+    score = _grid(
+        packed.code,
+        _sizes(packed),
+        w,
+        sigmoid,
+        starts,
+        velocities,
+        int(steps),
+        int(target),
+        balanced,
+    )
+    return int(score), balanced
 
 
 @njit(cache=True, error_model="numpy")

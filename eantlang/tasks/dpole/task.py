@@ -22,6 +22,7 @@ network action by action (:func:`eantlang.tasks.dpole.trial.run_population`).
 from __future__ import annotations
 
 import os
+from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -46,8 +47,17 @@ from .trial import run_population, run_trial
 
 __all__ = ["BACKENDS", "DoublePoleTask"]
 
+#: Test outcomes a task keeps (least recently used dropped).
+_OUTCOMES = 4096
+
 #: The ways to run trials: whole trials compiled (numba), or the numpy network.
 BACKENDS: tuple[str, ...] = ("compiled", "numpy")
+
+
+def _key(genome: Genome) -> tuple[Genome, bytes]:
+    """A network's identity for the kept test results: the genome (a value: equal genomes
+    have the same text) and its weights' bytes (which also tell 0.0 from -0.0)."""
+    return genome, genome.weights.tobytes()
 
 
 class DoublePoleTask(Task):
@@ -82,6 +92,9 @@ class DoublePoleTask(Task):
         self.weight_scale = 2.0
         self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
         self._tested: tuple[Genome, dict[str, Any]] | None = None
+        # Test outcomes by (genome, weight bytes): see _solves and _remember.
+        self._outcomes: OrderedDict[tuple[Genome, bytes], bool] = OrderedDict()
+        self._known: OrderedDict[tuple[Genome, bytes], int] = OrderedDict()
 
     @property
     def options(self) -> dict[str, object]:
@@ -142,6 +155,17 @@ class DoublePoleTask(Task):
         as soon as the outcome against the target of 200 is decided (the remaining T are
         -1 and the score is a bound that decides it)."""
         starts = generalization_starts()
+        target = GENERALIZATION_TARGET if early else -1
+        if self.backend == "compiled":
+            from .compiled import grid
+
+            return grid(
+                genome,
+                starts,
+                velocities=self.velocities,
+                steps=GENERALIZATION_STEPS,
+                target=target,
+            )
         balanced = np.full(len(starts), -1, dtype=np.int64)
         chunk = 125 if early else len(starts)
         score = 0
@@ -156,7 +180,7 @@ class DoublePoleTask(Task):
             balanced[k : k + chunk] = b
             score += int(np.sum(b == GENERALIZATION_STEPS))
             left = len(starts) - (k + chunk)
-            if early and (score >= GENERALIZATION_TARGET or score + left < GENERALIZATION_TARGET):
+            if early and (score >= target or score + left < target):
                 break
         return score, balanced
 
@@ -165,7 +189,9 @@ class DoublePoleTask(Task):
         100,000 actions from s0 observed as the task observes; ``generalization``, the score
         of 625 (None when the first test failed and ``early``); ``solved``: both passed (the
         criterion of the non-Markov task)."""
-        (t,), _ = self.run([genome], [genome.weights[None, :]], steps=TEST_STEPS)
+        t = self._known.get(_key(genome))
+        if t is None:
+            (t,), _ = self.run([genome], [genome.weights[None, :]], steps=TEST_STEPS)
         passed = int(t) == TEST_STEPS
         score: int | None = None
         if passed or not early:
@@ -175,6 +201,35 @@ class DoublePoleTask(Task):
             "generalization": score,
             "solved": bool(passed and score is not None and score >= GENERALIZATION_TARGET),
         }
+
+    def _solves(self, genome: Genome, balanced: int, state: np.ndarray, net: np.ndarray) -> bool:
+        """``champion_test(genome)["solved"]`` of a batch's best without velocities, whose
+        evaluation (1,000 actions from s0, the test's first 1,000) balanced ``balanced``
+        actions and ended in ``state`` and the recurrent state ``net``: the test continues
+        from there instead of starting again, a trial that failed is not run again, and the
+        outcome of each (genome, weights) is kept (the best of a batch is often the last
+        batch's again).  The same outcome as ``champion_test``, at less cost."""
+        key = _key(genome)
+        cached = self._outcomes.get(key)
+        if cached is not None:
+            self._outcomes.move_to_end(key)
+            return cached
+        if balanced < self.steps:
+            solved = False  # it fails the 100,000-action test where it failed its trial
+        elif self.backend != "compiled":
+            solved = self.champion_test(genome)["solved"]
+        else:
+            from .compiled import resume
+
+            more, _ = resume(genome, state, net, velocities=False, steps=TEST_STEPS - self.steps)
+            solved = more == TEST_STEPS - self.steps
+            if solved:
+                score, _ = self.generalization(genome, early=True)
+                solved = score >= GENERALIZATION_TARGET
+        self._outcomes[key] = solved
+        if len(self._outcomes) > _OUTCOMES:
+            self._outcomes.popitem(last=False)
+        return solved
 
     # -- the protocol ----------------------------------------------------------------------
 
@@ -196,22 +251,45 @@ class DoublePoleTask(Task):
                 raise DoublePoleError(
                     f"{self.name}: expected weights of shape (P, {len(genome)}) but got {w.shape}"
                 )
-        balanced, damping = self.run(genomes, ws)
+        ends = None
+        if self.backend == "compiled":
+            from .compiled import run_pairs
+
+            n = sum(len(w) for w in ws)
+            starts = np.tile(np.array(physics.START), (n, 1))
+            balanced, damping, ends = run_pairs(
+                genomes, ws, starts, velocities=self.velocities, steps=self.steps, ends=True
+            )
+        else:
+            balanced, damping = self.run(genomes, ws)
         out = []
         k = 0
         for genome, w in zip(genomes, ws, strict=True):
             b, d = balanced[k : k + len(w)], damping[k : k + len(w)]
-            k += len(w)
             if self.velocities:
-                out.append(Evaluation(b.astype(np.float64), b == MARKOV_STEPS))
+                solved = b == MARKOV_STEPS
+                for i in np.flatnonzero(solved)[:1]:
+                    # The champion's 100,000-action test repeats this trial: known.
+                    self._remember(genome.with_weights(w[i]), MARKOV_STEPS)
+                out.append(Evaluation(b.astype(np.float64), solved))
+                k += len(w)
                 continue
             solved = np.zeros(len(w), dtype=bool)
             if len(w):
                 best = int(np.argmax(d))  # the first of the best; f is never NaN
-                test = self.champion_test(genome.with_weights(w[best]))
-                solved[best] = test["solved"]
+                row = k + best
+                state = ends.states[row] if ends is not None else np.zeros(6)
+                net = ends.nets[row] if ends is not None else np.zeros(1)
+                solved[best] = self._solves(genome.with_weights(w[best]), int(b[best]), state, net)
             out.append(Evaluation(d.copy(), solved))
+            k += len(w)
         return out
+
+    def _remember(self, genome: Genome, balanced: int) -> None:
+        """Keep the T of ``genome``'s trial of the Markov task from s0 (its fitness)."""
+        self._known[_key(genome)] = balanced
+        if len(self._known) > _OUTCOMES:
+            self._known.popitem(last=False)
 
     def test(self, best: Genome, seed: int = 0) -> dict[str, Any]:
         """The tests of a run's champion ``best``, which ``summary.json`` records (the
