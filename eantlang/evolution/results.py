@@ -30,7 +30,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..fileio import atomic_path, atomic_write
+from ..fileio import atomic_write
 
 if TYPE_CHECKING:
     from ..tasks.base import Task
@@ -70,27 +70,20 @@ def plot_fitness(
     ``fitness_target``, by default its ``target``); ``unit``: what the fitness measures, in the y
     label (:func:`fitness_unit`).
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from ..plotting import figure, save
 
     x = [r.interactions for r in history]
     y = [r.best_fitness for r in history]
-    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
-    try:
-        ax.step(x, y, where="post", marker="o", ms=3, label="best fitness")
-        if target is not None and math.isfinite(target):
-            ax.axhline(target, color="tab:red", ls="--", lw=1, label=f"target {target:.4g}")
-            ax.legend(loc="best")
-        ax.set_xlabel("interactions (trials)")
-        ax.set_ylabel(f"best fitness ({unit})" if unit else "best fitness")
-        ax.set_title(title or "EANT: best fitness")
-        ax.grid(True, alpha=0.3)
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=100)
-    finally:
-        plt.close(fig)
+    fig, ax = figure(figsize=(6, 4), left=0.13)
+    ax.step(x, y, where="post", marker="o", ms=3, label="best fitness")
+    if target is not None and math.isfinite(target):
+        ax.axhline(target, color="tab:red", ls="--", lw=1, label=f"target {target:.4g}")
+        ax.legend(loc="best")
+    ax.set_xlabel("interactions (trials)")
+    ax.set_ylabel(f"best fitness ({unit})" if unit else "best fitness")
+    ax.set_title(title or "EANT: best fitness")
+    ax.grid(True, alpha=0.3)
+    save(fig, path, dpi=100)
 
 
 def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> list[str]:

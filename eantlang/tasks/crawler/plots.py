@@ -19,30 +19,24 @@ def plot_waveforms(
 ) -> None:
     """Figure 9(c): the joint angles and the touch sensor over time, written to ``path``
     (the format follows its extension)."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from ...plotting import figure, save
 
     t = np.arange(len(trial.theta1))
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
-    try:
-        axes[0].plot(t, trial.theta1, "o-", ms=3, color="tab:blue")
-        axes[0].set_ylabel("θ1 (°)")
-        axes[1].plot(t, trial.theta2, "o-", ms=3, color="tab:orange")
-        axes[1].set_ylabel("θ2 (°)")
-        axes[2].step(t, trial.touch, where="post", color="tab:red")
-        axes[2].set_ylim(-0.15, 1.15)
-        axes[2].set_yticks([0, 1])
-        axes[2].set_ylabel("touch φ")
-        axes[2].set_xlabel("time step t")
-        for ax in axes:
-            ax.grid(True, alpha=0.3)
-        head = title if title is not None else "Crawler waveforms"
-        axes[0].set_title(f"{head} (fitness {float(trial.fitness):.4f} cm/step)")
-        fig.savefig(path, dpi=dpi)
-    finally:
-        plt.close(fig)
+    fig, axes = figure(3, sharex=True, figsize=(7, 5), top=0.93, bottom=0.1)
+    axes[0].plot(t, trial.theta1, "o-", ms=3, color="tab:blue")
+    axes[0].set_ylabel("θ1 (°)")
+    axes[1].plot(t, trial.theta2, "o-", ms=3, color="tab:orange")
+    axes[1].set_ylabel("θ2 (°)")
+    axes[2].step(t, trial.touch, where="post", color="tab:red")
+    axes[2].set_ylim(-0.15, 1.15)
+    axes[2].set_yticks([0, 1])
+    axes[2].set_ylabel("touch φ")
+    axes[2].set_xlabel("time step t")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    head = title if title is not None else "Crawler waveforms"
+    axes[0].set_title(f"{head} (fitness {float(trial.fitness):.4f} cm/step)")
+    save(fig, path, dpi=dpi)
 
 
 def animate(

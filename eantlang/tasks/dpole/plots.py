@@ -32,36 +32,30 @@ def plot_trial(
 ) -> None:
     """Plot the first ``actions`` actions of ``trial`` (pole angles in degrees, cart
     position in m) into ``path`` (format from the extension)."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from ...plotting import figure, save
 
     states = trial.states[: actions + 1]
     t = np.arange(len(states)) * 2 * TAU
-    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 4.5), constrained_layout=True)
-    try:
-        limit = math.degrees(THETA_LIMIT)
-        axes[0].plot(t, np.degrees(states[:, 2]), color="tab:blue", label="θ1 (long pole)")
-        axes[0].plot(t, np.degrees(states[:, 4]), color="tab:orange", label="θ2 (short pole)")
-        for sign in (-1, 1):
-            axes[0].axhline(sign * limit, color="0.5", ls="--", lw=0.8)
-        axes[0].set_ylabel("pole angle (°)")
-        axes[0].legend(loc="upper right", fontsize=8)
-        axes[1].plot(t, states[:, 0], color="tab:green")
-        for sign in (-1, 1):
-            axes[1].axhline(sign * X_LIMIT, color="0.5", ls="--", lw=0.8)
-        axes[1].set_ylabel("cart position x (m)")
-        axes[1].set_xlabel("time (s)")
-        for ax in axes:
-            ax.grid(True, alpha=0.3)
-        head = title if title is not None else "Double pole"
-        shown = len(states) - 1
-        more = f", first {shown:,} shown" if shown < trial.balanced else ""
-        axes[0].set_title(f"{head}: {trial.balanced:,} actions balanced{more}", fontsize=10)
-        fig.savefig(path, dpi=dpi)
-    finally:
-        plt.close(fig)
+    fig, axes = figure(2, sharex=True, figsize=(7, 4.5), top=0.92)
+    limit = math.degrees(THETA_LIMIT)
+    axes[0].plot(t, np.degrees(states[:, 2]), color="tab:blue", label="θ1 (long pole)")
+    axes[0].plot(t, np.degrees(states[:, 4]), color="tab:orange", label="θ2 (short pole)")
+    for sign in (-1, 1):
+        axes[0].axhline(sign * limit, color="0.5", ls="--", lw=0.8)
+    axes[0].set_ylabel("pole angle (°)")
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[1].plot(t, states[:, 0], color="tab:green")
+    for sign in (-1, 1):
+        axes[1].axhline(sign * X_LIMIT, color="0.5", ls="--", lw=0.8)
+    axes[1].set_ylabel("cart position x (m)")
+    axes[1].set_xlabel("time (s)")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    head = title if title is not None else "Double pole"
+    shown = len(states) - 1
+    more = f", first {shown:,} shown" if shown < trial.balanced else ""
+    axes[0].set_title(f"{head}: {trial.balanced:,} actions balanced{more}", fontsize=10)
+    save(fig, path, dpi=dpi)
 
 
 def animate(
