@@ -200,7 +200,16 @@ def _dependency_order(genome: Genome) -> list[int]:
                 if node not in done:
                     done.add(node)
                     order.append(node)
-    return order
+    # Then by height (1 + the highest neuron read this step), and within a height by
+    # arity and activation: the kernel's loops then meet long runs of neurons of one
+    # arity and activation, whose branches the processor predicts however large the
+    # genome (in post-order alone, a genome of 10^5 genes mispredicts about every neuron).
+    height: dict[int, int] = {}
+    for node in order:
+        height[node] = 1 + max((height[d] for d in deps(node)), default=0)
+    return sorted(
+        order, key=lambda i: (height[i], len(s.children[i]), genome.activation_of(i))
+    )
 
 
 def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
@@ -258,10 +267,15 @@ def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
 
 # The pieces of recently packed genomes, by topology: the engine packs the same structures
 # with new weights every ES generation (a genome's own weights are not in its piece).  At
-# most _CACHE_CODE ints of code in all (a piece costs about 20 bytes per gene).
+# most _CACHE_CODE ints of code in all (a piece costs about 20 bytes per gene).  Before the
+# topology, a genome is looked up by identity (genomes are immutable): the engine packs the
+# very same genome objects in every ES generation of a phase.
 _CACHE: OrderedDict[tuple, _Piece] = OrderedDict()
 _CACHE_CODE = 4_000_000
 _cached_code = 0
+_BY_ID: dict[int, tuple[Genome, tuple[str, ...] | None, _Piece]] = {}
+_BY_ID_MAX = 4096
+_last: tuple[list[_Piece], Packed] | None = None
 
 
 def _gene_key(g: object) -> object:
@@ -277,22 +291,28 @@ def _gene_key(g: object) -> object:
 
 def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
     global _cached_code
+    seen = _BY_ID.get(id(genome))
+    if seen is not None and seen[0] is genome and seen[1] == inputs:
+        return seen[2]
     key = (inputs, genome.inputs, genome.activation, tuple(map(_gene_key, genome.genes)))
     piece = _CACHE.get(key)
     if piece is not None:
         _CACHE.move_to_end(key)
         if not all(math.isfinite(g.weight) for g in genome.genes):
             validate(genome)  # the one problem a genome of a cached topology can have
-        return piece
-    names = genome.inputs if inputs is None else inputs
-    problem = unfed_input(genome, names, "the inputs fed are")
-    if problem is not None:
-        raise KernelError(f"kernel: {problem}")
-    piece = _piece(genome, {n: k for k, n in enumerate(names)})
-    _CACHE[key] = piece
-    _cached_code += len(piece.body)
-    while _cached_code > _CACHE_CODE and len(_CACHE) > 1:
-        _cached_code -= len(_CACHE.popitem(last=False)[1].body)
+    else:
+        names = genome.inputs if inputs is None else inputs
+        problem = unfed_input(genome, names, "the inputs fed are")
+        if problem is not None:
+            raise KernelError(f"kernel: {problem}")
+        piece = _piece(genome, {n: k for k, n in enumerate(names)})
+        _CACHE[key] = piece
+        _cached_code += len(piece.body)
+        while _cached_code > _CACHE_CODE and len(_CACHE) > 1:
+            _cached_code -= len(_CACHE.popitem(last=False)[1].body)
+    if len(_BY_ID) >= _BY_ID_MAX:
+        _BY_ID.clear()
+    _BY_ID[id(genome)] = (genome, inputs, piece)
     return piece
 
 
@@ -302,10 +322,23 @@ def pack(genomes: Sequence[Genome], inputs: Sequence[str] | None = None) -> Pack
 
     ``inputs``: the names of the input vector fed to :func:`forward` (a task's observation,
     e.g. the crawler's ``theta1 theta2 touch``), shared by all the genomes, each of which may
-    read any of them; None: each genome is fed its own ``genome.inputs`` in order.
+    read any of them; None: each genome is fed its own ``genome.inputs`` in order.  Packing
+    the genomes of the previous call again (the next ES generation of the same structures)
+    gives its :class:`Packed` again: a batch is never modified.
     """
+    global _last
     names = None if inputs is None else tuple(inputs)
-    return Packed([_cached_piece(g, names) for g in genomes])
+    pieces = [_cached_piece(g, names) for g in genomes]
+    last = _last
+    if (
+        last is not None
+        and len(last[0]) == len(pieces)
+        and all(a is b for a, b in zip(last[0], pieces, strict=True))
+    ):
+        return last[1]
+    packed = Packed(pieces)
+    _last = (pieces, packed)
+    return packed
 
 
 # -- the compiled step -------------------------------------------------------------------

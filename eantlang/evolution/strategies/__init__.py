@@ -5,6 +5,9 @@ each, as evosax keeps them:
   §5.3.4), ``"es"``;
 - :mod:`~eantlang.evolution.strategies.cmaes`: CMA-ES of EANT2 (Siebel & Sommer §5.2),
   ``"cmaes"``;
+- :mod:`~eantlang.evolution.strategies.es_many`: the self-adaptive ES of many structures
+  stepped as one (the engine's exploitation in process; the same bits as ``"es"`` per
+  structure, less Python per generation);
 - :mod:`~eantlang.evolution.strategies.side_by_side`: several runs of a strategy as one
   (EANT2's several CMA-ES runs per structure, ``EvolutionConfig.cmaes_runs``);
 - :mod:`~eantlang.evolution.strategies.random_search`: random search, a baseline (used by

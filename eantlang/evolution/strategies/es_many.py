@@ -1,0 +1,234 @@
+"""The self-adaptive ES of many structures at once: the exploitation phases of a whole
+generation stepped together (:func:`eantlang.evolution.exploitation.exploit_side_by_side`).
+
+Each structure keeps its own generator and draws exactly what its own
+:class:`~eantlang.evolution.strategies.es.SelfAdaptiveES` draws, in one call instead of
+three (``standard_normal`` fills its output in order, so one draw of ``λ(1 + 2n)`` values
+is the three draws of λ, λn and λn one after the other).  Every other step — the parents'
+means, the mutation, the selection — is one numpy operation over the candidates of all the
+structures, the same operations element by element as the one-structure ES, so that each
+structure gets the same candidates, bit for bit, as on its own: the Python per structure and
+generation is one draw instead of some thirty numpy calls.
+
+The candidates of the structures ``active`` (in that order) lie in one flat array,
+structure after structure, each a row-major block ``(λ, n_i)`` of its free weights.  Only the
+intermediate recombination (the default) is stepped together; the engine runs the others
+structure by structure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from ...operators import OperatorError, learning_rates
+
+__all__ = ["ManyES", "Outcome", "run_together"]
+
+_INT = np.int64
+
+
+class Layout(NamedTuple):
+    """Where the candidates of the structures ``active`` lie: ``start[j]`` is the offset of
+    structure ``active[j]``'s block (``start[-1]``: the candidates of all), and per
+    element, the index of its weight in the parameter arrays (``column``), its structure's
+    learning rates and where its normal numbers lie in the concatenated draws
+    (``common``, ``own``, ``step``); per free weight of the active structures, its
+    parameter index (``param``), its structure's position (``owner``) and its column in
+    its structure's block (``col``)."""
+
+    start: np.ndarray
+    column: np.ndarray
+    tau_prime: np.ndarray
+    tau: np.ndarray
+    common: np.ndarray
+    own: np.ndarray
+    step: np.ndarray
+    param: np.ndarray
+    owner: np.ndarray
+    col: np.ndarray
+
+
+class ManyES:
+    """The (µ,λ)-ES of :class:`~eantlang.evolution.strategies.es.SelfAdaptiveES` with
+    intermediate recombination for every structure i, started from µ copies of
+    ``x0s[i]`` with step sizes ``sigmas[i]``, drawing from ``rngs[i]``."""
+
+    def __init__(
+        self,
+        x0s: Sequence[np.ndarray],
+        sigmas: Sequence[np.ndarray],
+        rngs: Sequence[np.random.Generator],
+        *,
+        mu: int,
+        lam: int,
+        eps0: float,
+    ) -> None:
+        self.mu, self.lam, self.eps0, self.rngs = mu, lam, eps0, list(rngs)
+        self.n = np.array([np.size(x) for x in x0s], _INT)
+        if (self.n < 1).any():
+            raise OperatorError("self_adaptive_mutation: expected weights of shape (..., n)")
+        self.offset = np.zeros(len(self.n) + 1, _INT)
+        np.cumsum(self.n, out=self.offset[1:])
+        x = np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in x0s])
+        s = np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in sigmas])
+        self.parents_w = np.repeat(x[None, :], mu, axis=0)
+        self.parents_s = np.repeat(s[None, :], mu, axis=0)
+        rates = np.array([learning_rates(int(n)) for n in self.n]).reshape(-1, 2)
+        self._rates = rates
+        # numpy's mean of a single column (mu, 1) sums its rows pairwise, not in order.
+        self._single = [int(self.offset[i]) for i in np.flatnonzero(self.n == 1)] if mu > 2 else []
+        self._layouts: dict[tuple[int, ...], Layout] = {}
+
+    def layout(self, active: tuple[int, ...]) -> Layout:
+        """The :class:`Layout` of the structures ``active`` (computed once per set)."""
+        got = self._layouts.get(active)
+        if got is None:
+            got = self._layouts[active] = self._layout(active)
+        return got
+
+    def _layout(self, active: tuple[int, ...]) -> Layout:
+        lam = self.lam
+        idx = np.asarray(active, _INT)
+        n = self.n[idx]
+        size = lam * n
+        start = np.zeros(len(idx) + 1, _INT)
+        np.cumsum(size, out=start[1:])
+        draws = np.zeros(len(idx) + 1, _INT)
+        np.cumsum(lam * (1 + 2 * n), out=draws[1:])
+        owner = np.repeat(np.arange(len(idx)), size)  # structure position of each element
+        within = np.arange(start[-1]) - start[owner]  # r * n + c inside its block
+        n_e = n[owner]
+        row, col = within // n_e, within % n_e
+        at = draws[owner]
+        p_owner = np.repeat(np.arange(len(idx)), n)
+        p_col = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+        return Layout(
+            start=start,
+            column=self.offset[idx][owner] + col,
+            tau_prime=self._rates[idx, 0][owner],
+            tau=self._rates[idx, 1][owner],
+            common=at + row,
+            own=at + lam + within,
+            step=at + lam + lam * n_e + within,
+            param=self.offset[idx][p_owner] + p_col,
+            owner=p_owner,
+            col=p_col,
+        )
+
+    def _mean(self, parents: np.ndarray) -> np.ndarray:
+        m = np.add.reduce(parents, axis=0) / self.mu
+        for p in self._single:
+            m[p] = parents[:, p : p + 1].mean(axis=0)[0]
+        return m
+
+    def ask(self, active: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """The next candidates of the structures ``active`` and their step sizes, flat (see
+        the module's documentation): what :meth:`SelfAdaptiveES.ask` gives each."""
+        lay = self.layout(active)
+        w = self._mean(self.parents_w)[lay.column]
+        s = self._mean(self.parents_s)[lay.column]
+        if not np.isfinite(w).all():
+            raise OperatorError("self_adaptive_mutation: weights must be finite")
+        if not (np.isfinite(s).all() and (s > 0).all()):
+            raise OperatorError("self_adaptive_mutation: sigmas must be finite and > 0")
+        lam, n, rngs = self.lam, self.n, self.rngs
+        d = np.concatenate([rngs[i].standard_normal(lam * (1 + 2 * int(n[i]))) for i in active])
+        e = np.exp(lay.tau_prime * d[lay.common] + lay.tau * d[lay.own])
+        new_s = np.maximum(s * e, self.eps0)
+        new_w = w + new_s * d[lay.step]
+        return new_w, new_s
+
+    def tell(
+        self, active: tuple[int, ...], ranks: np.ndarray, w: np.ndarray, s: np.ndarray
+    ) -> None:
+        """Select the parents of the structures ``active``: ``ranks[j]`` orders structure
+        ``active[j]``'s candidates best first (:func:`eantlang.evolution.trials.rank`);
+        ``w``, ``s`` are the candidates of :meth:`ask`."""
+        lay = self.layout(active)
+        best = ranks[:, : self.mu].T[:, lay.owner]  # (mu, free weights of the active)
+        n = self.n[np.asarray(active, _INT)][lay.owner]
+        at = lay.start[:-1][lay.owner] + best * n + lay.col
+        self.parents_w[:, lay.param] = w[at]
+        self.parents_s[:, lay.param] = s[at]
+
+    def block(self, j: int, lay: Layout, flat: np.ndarray) -> np.ndarray:
+        """Structure ``active[j]``'s block of ``flat`` as ``(λ, n)``."""
+        return flat[lay.start[j] : lay.start[j + 1]].reshape(self.lam, -1)
+
+
+class Outcome(NamedTuple):
+    """What :func:`run_together` found for one structure: its best candidate (None if no
+    candidate had a fitness), that candidate's step sizes and fitness (NaN: none), every
+    generation's (fitness, solved flags) and the first solving candidate (or None)."""
+
+    best: np.ndarray | None
+    best_sigmas: np.ndarray | None
+    best_fitness: float
+    batches: list[tuple[np.ndarray, np.ndarray]]
+    solved: np.ndarray | None
+
+
+Evaluate = Callable[
+    [tuple[int, ...], list[np.ndarray], list[int], int], list[tuple[np.ndarray, np.ndarray]]
+]
+
+
+def run_together(
+    es: ManyES, schedules: Sequence[Sequence[int]], evaluate: Evaluate
+) -> list[Outcome]:
+    """Drive every structure of ``es`` through its ``schedule`` (trials per generation), as
+    :func:`eantlang.evolution.exploitation.drive_steps` drives one with its own
+    :class:`~eantlang.evolution.trials.Trials`: each generation, ``evaluate(active,
+    candidates, rows, g)`` gives the (fitness, solved flags) of the first ``rows[j]``
+    candidates of each structure ``active[j]``; a structure stops after its schedule, a
+    short generation (not selected from) or a generation with a solving trial.  The best
+    candidate is the first of the highest fitness (NaN the worst), kept when strictly
+    better than the best before."""
+    k, lam = len(schedules), es.lam
+    best = np.full(k, np.nan)
+    best_x: list[np.ndarray | None] = [None] * k
+    best_s: list[np.ndarray | None] = [None] * k
+    solved: list[np.ndarray | None] = [None] * k
+    batches: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(k)]
+    active = tuple(j for j in range(k) if len(schedules[j]))
+    g = 0
+    while active:
+        w, s = es.ask(active)
+        lay = es.layout(active)
+        xs = [es.block(a, lay, w) for a in range(len(active))]
+        rows = [int(schedules[j][g]) for j in active]
+        answers = evaluate(active, xs, rows, g)
+        if all(r == lam for r in rows):
+            f_all = np.concatenate([a[0] for a in answers]).reshape(-1, lam)
+            ok_all = np.concatenate([a[1] for a in answers]).reshape(-1, lam)
+        else:  # short rows padded with NaN, the worst: the best stays among the real ones
+            f_all = np.full((len(active), lam), np.nan)
+            ok_all = np.zeros((len(active), lam), dtype=bool)
+            for a, (f, ok) in enumerate(answers):
+                f_all[a, : len(f)], ok_all[a, : len(ok)] = f, ok
+        ranks = np.argsort(-np.where(np.isnan(f_all), -np.inf, f_all), axis=1, kind="stable")
+        top = ranks[:, 0]
+        f_top = f_all[np.arange(len(active)), top]
+        old = best[list(active)]
+        better = ~np.isnan(f_top) & (np.isnan(old) | (f_top > old))
+        hit = ok_all.any(axis=1)
+        first = ok_all.argmax(axis=1)
+        going = []
+        for a, j in enumerate(active):
+            batches[j].append(answers[a])
+            if better[a]:
+                best[j] = f_top[a]
+                best_x[j] = xs[a][top[a]].copy()
+                best_s[j] = es.block(a, lay, s)[top[a]].copy()
+            if hit[a]:
+                solved[j] = xs[a][first[a]].copy()
+            elif rows[a] == lam and g + 1 < len(schedules[j]):
+                going.append(j)
+        if going:
+            es.tell(active, ranks, w, s)  # the stopped structures' parents are not used again
+        active = tuple(going)
+        g += 1
+    return [Outcome(best_x[j], best_s[j], float(best[j]), batches[j], solved[j]) for j in range(k)]
