@@ -16,6 +16,10 @@ prints its record:
 - gym: ``{"fitness", "solved"}``, one episode seeded by ``--seed`` (default 0), ``--steps``
   caps its length.
 
+``--backend compiled|numpy`` (default compiled) evaluates the controller on the numba
+kernel or on the numpy backend, as ``eant crawl`` and ``eant evolve`` do; xor and gym
+trials have the numpy path only and run it on either.
+
 Exit status: 0 success, 1 a genome that does not fit the task (its inputs, its outputs),
 2 usage errors and unreadable files (``shared/spec/cli.md``).
 """
@@ -32,6 +36,7 @@ from ._common import (
     PROBLEMS,
     USAGE,
     CliError,
+    add_backend_option,
     draw_file,
     nonnegative_int,
     positive_int,
@@ -84,6 +89,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=nonnegative_int, help="gym: the episode's seed (default 0)")
     p.add_argument("--plot", metavar="PNG", help="double pole, crawler: draw the trial")
     p.add_argument("--animate", metavar="GIF", help="double pole, crawler: animate the trial")
+    add_backend_option(p)
     p.set_defaults(func=run)
 
 
@@ -128,7 +134,7 @@ def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
     genome = read_genome(args.file, args.genome)
     if args.generalization:
         _refuse(args, args.task, ("--steps", "--start", "--plot", "--animate"))
-        task = DoublePoleTask(velocities=velocities)
+        task = DoublePoleTask(velocities=velocities, backend=args.backend)
         try:
             score, balanced = task.generalization(genome)
         except DoublePoleError as exc:
@@ -147,7 +153,13 @@ def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
             print(score)
         return OK
     try:
-        trial = run_trial(genome, velocities=velocities, steps=args.steps, start=args.start)
+        trial = run_trial(
+            genome,
+            velocities=velocities,
+            steps=args.steps,
+            start=args.start,
+            backend=args.backend,
+        )
     except DoublePoleError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
     if args.plot:
@@ -185,7 +197,7 @@ def _crawler(args: argparse.Namespace) -> int:
         raise CliError(f"eant trial: error: {str(exc).removeprefix('CrawlerParams: ')}") from None
     genome = read_genome(args.file, args.genome)
     try:
-        trial = run_trial(genome, params)
+        trial = run_trial(genome, params, backend=args.backend)
     except CrawlerError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
     from .crawl import write_trial_files

@@ -1,23 +1,22 @@
 """The compiled kernel: linear genomes as flat arrays, evaluated by one compiled loop.
 
 Seed paper, section 2: a linear genome is a postfix program, evaluated by a stack machine.
-Here a genome becomes flat integer arrays (:func:`pack`), and one function compiled once by
-numba (``@njit(cache=True)``), :func:`forward`, evaluates any genome of a :class:`Packed`
-batch for one time step with one weight vector on one input vector.  The tasks' episode
-loops (the crawler's in :mod:`eantlang.tasks.crawler.compiled`) call it from their own
-compiled code, so a whole generation runs without Python per step.
+Here a genome becomes flat integer arrays (:func:`pack`, :mod:`.packing`), and one function
+compiled once by numba (``@njit(cache=True)``), :func:`forward`, evaluates any genome of a
+:class:`Packed` batch for one time step with one weight vector on one input vector. The
+tasks' episode loops (the crawler's in :mod:`eantlang.tasks.crawler.compiled`) call it from
+their own compiled code, so a whole generation runs without Python per step.
 
-The neurons come in an order where every neuron follows the values it reads this step (a
-depth-first post-order from the outputs: a value is read soon after it is computed).  For
-each, :attr:`Packed.code` holds its arity, its activation code (:data:`ACTIVATION_CODES`)
-and, per term (one input, left to right), a buffer slot and a weight index (the gene whose
-weight scales the term, in the genome's weight row).  The buffer of one step holds the
-inputs, the constant 1 (a bias gene's value), the neurons' values and the recurrent
-state, so a term of any kind — input, bias, child neuron, forward jumper (both read the
-value computed this step) or recurrent jumper — is one load and one product, with no
-branch on its kind.  The descriptive arrays
-of :class:`Packed` (``kind``, ``source``, ``weight``, ``arity``, ``act``) name the same
-terms for inspection.
+The neurons come in an order where every neuron follows the values it reads this step (by
+height, then arity and activation: see :mod:`.packing`). For each, :attr:`Packed.code` holds
+its arity, its activation code (:data:`.packing.ACTIVATION_CODES`) and, per term (one input,
+left to right), a buffer slot and a weight index (the gene whose weight scales the term, in
+the genome's weight row). The buffer of one step holds the inputs, the constant 1 (a bias
+gene's value), the neurons' values and the recurrent state, so a term of any kind — input,
+bias, child neuron, forward jumper (both read the value computed this step) or recurrent
+jumper — is one load and one product, with no branch on its kind. The descriptive arrays of
+:class:`Packed` (``kind``, ``source``, ``weight``, ``arity``, ``act``) name the same terms
+for inspection.
 
 A neuron sums its terms from left to right (the stack machine's order: ``t0 + t1 +
 ...``), applies its activation and stores ``o``; a term is its value times its weight;
@@ -49,296 +48,25 @@ callers (or delete their ``*.nbi``/``*.nbc`` files) so they are compiled again.
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from collections.abc import Sequence
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from ..errors import EantError
-from ..model import ACTIVATIONS, Bias, ForwardJumper, Genome, Input, Neuron
-from ..validate import validate
-from .mapping import unfed_input
+from ..model import Genome
+from .packing import KernelError, Packed, flat_weights, pack
 
+#: The kernel's own functions and what its compiled callers take from :mod:`.packing`.
 __all__ = [
-    "ACTIVATION_CODES",
-    "BIAS",
-    "HEADER",
-    "INPUT",
-    "RECURRENT",
-    "VALUE",
     "KernelError",
     "Packed",
     "evaluate",
     "flat_weights",
     "forward",
     "pack",
+    "run_pairs",
     "run_sequences",
 ]
-
-#: Term kinds: an input gene, a bias gene, a value computed this step (child neuron or
-#: forward jumper), the previous step's value of a neuron (recurrent jumper).
-INPUT, BIAS, VALUE, RECURRENT = 0, 1, 2, 3
-
-#: Activation codes of the kernel, in the order of :data:`eantlang.model.ACTIVATIONS`.
-ACTIVATION_CODES: dict[str, int] = {name: k for k, name in enumerate(ACTIVATIONS)}
-
-_INT = np.int64
-
-
-class KernelError(EantError, ValueError):
-    """Genomes or weights that do not fit the kernel's inputs or shapes."""
-
-
-#: Ints per genome in the header of :attr:`Packed.code`.
-HEADER = 8
-_CODE = np.int32
-
-
-class _Piece(NamedTuple):
-    """One genome: its header (pointers relative to its body), body and descriptive arrays."""
-
-    header: np.ndarray
-    body: np.ndarray
-    neurons: np.ndarray  # (2, neurons): arity, act
-    terms: np.ndarray  # (3, terms): kind, source, weight
-
-
-class Packed:
-    """Genomes as flat arrays, made by :func:`pack`.
-
-    ``code`` is what :func:`forward` reads: one int32 array, a header of :data:`HEADER`
-    ints per genome (inputs, neurons, outputs, recurrent sources, where its neuron records,
-    outputs and recurrent sources start, its number of genes), then each genome's records:
-    per neuron ``arity, activation code`` and ``arity`` pairs ``(buffer slot, weight
-    index)``; per output ``(slot, weight index)``; per recurrent source its slot.  A slot
-    indexes the buffer of one step: the inputs, the constant 1, the neurons' values (in
-    evaluation order), the recurrent state.  ``genes``, ``n_inputs``, ``n_outputs``: per
-    genome; ``max_outputs``, ``max_recurrent``, ``max_buffer``: the sizes of the buffers
-    a caller allocates.
-
-    The same genomes for inspection, concatenated (computed on first use): ``arity`` and
-    ``act`` per neuron in evaluation order (genome g's at ``neuron_off[g]:neuron_off[g +
-    1]``); ``kind``, ``source`` (input column, neuron in evaluation order, or recurrent
-    source) and ``weight`` (gene index) per term (``term_off[g]:term_off[g + 1]``).
-    """
-
-    def __init__(self, pieces: list[_Piece]) -> None:
-        n = len(pieces)
-        headers = (
-            pieces[0].header.reshape(1, HEADER).copy()
-            if n == 1
-            else np.array([p.header for p in pieces], _CODE).reshape(n, HEADER)
-        )
-        sizes = [len(p.body) for p in pieces]
-        if HEADER * n + sum(sizes) >= 2**31:
-            raise KernelError("kernel: the genomes are too large to pack at once")
-        at = HEADER * n + np.cumsum([0, *sizes[:-1]]) if n else np.empty(0, np.int64)
-        headers[:, 4:7] += np.asarray(at, _CODE)[:, None]
-        self.code: np.ndarray = np.concatenate([headers.reshape(-1), *(p.body for p in pieces)])
-        self.genes: np.ndarray = headers[:, 7].astype(np.int64)
-        self.n_inputs: np.ndarray = headers[:, 0].astype(np.int64)
-        self.n_outputs: np.ndarray = headers[:, 2].astype(np.int64)
-        self.max_outputs = int(headers[:, 2].max(initial=0))
-        self.max_recurrent = int(headers[:, 3].max(initial=0))
-        self.max_buffer = int((headers[:, 0] + 1 + headers[:, 1] + headers[:, 3]).max(initial=0))
-        self._pieces = pieces
-
-    @property
-    def n_genomes(self) -> int:
-        """The number of genomes packed."""
-        return len(self.genes)
-
-    def _cat(self, field: str, row: int) -> np.ndarray:
-        parts = [getattr(p, field)[row] for p in self._pieces]
-        return np.concatenate(parts).astype(np.int64) if parts else np.empty(0, np.int64)
-
-    def _offsets(self, field: str) -> np.ndarray:
-        return np.cumsum([0, *(getattr(p, field).shape[1] for p in self._pieces)])
-
-    neuron_off = property(lambda self: self._offsets("neurons"), doc="Neuron offsets.")
-    term_off = property(lambda self: self._offsets("terms"), doc="Term offsets per genome.")
-    arity = property(lambda self: self._cat("neurons", 0), doc="Inputs of each neuron.")
-    act = property(lambda self: self._cat("neurons", 1), doc="Activation code of each neuron.")
-    kind = property(lambda self: self._cat("terms", 0), doc="Kind of each term.")
-    source = property(lambda self: self._cat("terms", 1), doc="Source of each term.")
-    weight = property(lambda self: self._cat("terms", 2), doc="Weight index of each term.")
-
-
-def _dependency_order(genome: Genome) -> list[int]:
-    """The neurons (gene indices) in an order where each follows every value it reads this
-    step (its child neurons and its forward jumpers' sources): a depth-first post-order
-    from the outputs, iterative.  A value is then read soon after it is computed, and a
-    neuron's terms are neighbours in the genome: the kernel's loads stay in the cache."""
-    genes = genome.genes
-    s = genome.structure
-
-    def deps(i: int) -> list[int]:
-        out = []
-        for c in s.children[i]:
-            t = type(genes[c])
-            if t is Neuron:
-                out.append(c)
-            elif t is ForwardJumper:
-                out.append(s.neurons[genes[c].source])  # type: ignore[union-attr]
-        return out
-
-    done: set[int] = set()
-    order: list[int] = []
-    for root in s.outputs:
-        stack = [(root, deps(root), 0)]
-        while stack:
-            node, ds, k = stack[-1]
-            while k < len(ds) and ds[k] in done:
-                k += 1
-            if k < len(ds):
-                stack[-1] = (node, ds, k + 1)
-                stack.append((ds[k], deps(ds[k]), 0))
-            else:
-                stack.pop()
-                if node not in done:
-                    done.add(node)
-                    order.append(node)
-    # Then by height (1 + the highest neuron read this step), and within a height by
-    # arity and activation: the kernel's loops then meet long runs of neurons of one
-    # arity and activation, whose branches the processor predicts however large the
-    # genome (in post-order alone, a genome of 10^5 genes mispredicts about every neuron).
-    height: dict[int, int] = {}
-    for node in order:
-        height[node] = 1 + max((height[d] for d in deps(node)), default=0)
-    return sorted(
-        order, key=lambda i: (height[i], len(s.children[i]), genome.activation_of(i))
-    )
-
-
-def _piece(genome: Genome, columns: dict[str, int]) -> _Piece:
-    validate(genome)
-    genes = genome.genes
-    s = genome.structure
-    order = _dependency_order(genome)
-    slot = {i: k for k, i in enumerate(order)}
-    n_in = len(columns)
-    values = n_in + 1  # buffer slots: inputs, the constant 1, the values, the state
-    state = values + len(order)
-    rec: dict[int, int] = {}
-    arity, act = [], []
-    kind, source, weight = [], [], []
-    body: list[int] = []  # neuron records: arity, act, then (slot, weight) per term
-    for i in order:
-        children = s.children[i]
-        a = ACTIVATION_CODES[genome.activation_of(i)]
-        arity.append(len(children))
-        act.append(a)
-        body += (len(children), a)
-        for c in children:
-            g = genes[c]
-            t = type(g)
-            if t is Input:
-                k, src, at = INPUT, columns[g.name], columns[g.name]
-            elif t is Bias:
-                k, src, at = BIAS, 0, n_in
-            elif t is Neuron:
-                k, src = VALUE, slot[c]
-                at = values + src
-            elif t is ForwardJumper:
-                k, src = VALUE, slot[s.neurons[g.source]]
-                at = values + src
-            else:
-                k, src = RECURRENT, rec.setdefault(slot[s.neurons[g.source]], len(rec))
-                at = state + src
-            kind.append(k)
-            source.append(src)
-            weight.append(c)
-            body += (at, c)
-    n_records = len(body)
-    for i in s.outputs:
-        body += (values + slot[i], i)
-    n_outputs = len(body)
-    body += (values + r for r in sorted(rec, key=rec.__getitem__))
-    header = [n_in, len(order), len(s.outputs), len(rec), 0, n_records, n_outputs, len(genes)]
-    return _Piece(
-        np.array(header, _CODE),
-        np.array(body, _CODE),
-        np.array([arity, act], _CODE).reshape(2, -1),
-        np.array([kind, source, weight], _CODE).reshape(3, -1),
-    )
-
-
-# The pieces of recently packed genomes, by topology: the engine packs the same structures
-# with new weights every ES generation (a genome's own weights are not in its piece).  At
-# most _CACHE_CODE ints of code in all (a piece costs about 20 bytes per gene).  Before the
-# topology, a genome is looked up by identity (genomes are immutable): the engine packs the
-# very same genome objects in every ES generation of a phase.
-_CACHE: OrderedDict[tuple, _Piece] = OrderedDict()
-_CACHE_CODE = 4_000_000
-_cached_code = 0
-_BY_ID: dict[int, tuple[Genome, tuple[str, ...] | None, _Piece]] = {}
-_BY_ID_MAX = 4096
-_last: tuple[list[_Piece], Packed] | None = None
-
-
-def _gene_key(g: object) -> object:
-    t = type(g)
-    if t is Neuron:
-        return (g.id, g.arity, g.activation)  # type: ignore[attr-defined]
-    if t is Input:
-        return g.name  # type: ignore[attr-defined]
-    if t is Bias:
-        return None
-    return (t is ForwardJumper, g.source)  # type: ignore[attr-defined]
-
-
-def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
-    global _cached_code
-    seen = _BY_ID.get(id(genome))
-    if seen is not None and seen[0] is genome and seen[1] == inputs:
-        return seen[2]
-    key = (inputs, genome.inputs, genome.activation, tuple(map(_gene_key, genome.genes)))
-    piece = _CACHE.get(key)
-    if piece is not None:
-        _CACHE.move_to_end(key)
-        if not all(math.isfinite(g.weight) for g in genome.genes):
-            validate(genome)  # the one problem a genome of a cached topology can have
-    else:
-        names = genome.inputs if inputs is None else inputs
-        problem = unfed_input(genome, names, "the inputs fed are")
-        if problem is not None:
-            raise KernelError(f"kernel: {problem}")
-        piece = _piece(genome, {n: k for k, n in enumerate(names)})
-        _CACHE[key] = piece
-        _cached_code += len(piece.body)
-        while _cached_code > _CACHE_CODE and len(_CACHE) > 1:
-            _cached_code -= len(_CACHE.popitem(last=False)[1].body)
-    if len(_BY_ID) >= _BY_ID_MAX:
-        _BY_ID.clear()
-    _BY_ID[id(genome)] = (genome, inputs, piece)
-    return piece
-
-
-def pack(genomes: Sequence[Genome], inputs: Sequence[str] | None = None) -> Packed:
-    """The genomes (validated, raising :class:`~eantlang.GenomeValidationError`) as one
-    :class:`Packed` batch.
-
-    ``inputs``: the names of the input vector fed to :func:`forward` (a task's observation,
-    e.g. the crawler's ``theta1 theta2 touch``), shared by all the genomes, each of which may
-    read any of them; None: each genome is fed its own ``genome.inputs`` in order.  Packing
-    the genomes of the previous call again (the next ES generation of the same structures)
-    gives its :class:`Packed` again: a batch is never modified.
-    """
-    global _last
-    names = None if inputs is None else tuple(inputs)
-    pieces = [_cached_piece(g, names) for g in genomes]
-    last = _last
-    if (
-        last is not None
-        and len(last[0]) == len(pieces)
-        and all(a is b for a, b in zip(last[0], pieces, strict=True))
-    ):
-        return last[1]
-    packed = Packed(pieces)
-    _last = (pieces, packed)
-    return packed
 
 
 # -- the compiled step -------------------------------------------------------------------
@@ -394,55 +122,42 @@ def forward(code, g, w, x, state, buf, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def _sequences(code, genes, pairs, offsets, weights, xs, outs, n_buf, n_rec):  # pragma: no cover
+def _rows(code, genes, pairs, offsets, weights, xs, state, outs, n_buf):  # pragma: no cover
     """Pair b (genome ``pairs[b]``, weights ``weights[offsets[b]:]``) over the time steps
-    ``xs[:, b]`` from a fresh state; outputs into ``outs[:, b]``."""
+    ``xs[:, b]`` from its recurrent state ``state[b]`` (updated); outputs into
+    ``outs[:, b]``."""
     buf = np.empty(n_buf)
-    state = np.empty(n_rec)
     for b in range(len(pairs)):
         g = pairs[b]
         w = weights[offsets[b] : offsets[b] + genes[g]]
-        state[:] = 0.0
+        s = state[b]
         for t in range(xs.shape[0]):
-            forward(code, g, w, xs[t, b], state, buf, outs[t, b])
+            forward(code, g, w, xs[t, b], s, buf, outs[t, b])
 
 
 # -- helpers -----------------------------------------------------------------------------
 
 
-def flat_weights(
-    packed: Packed, weights_list: Sequence[np.ndarray]
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(pair_genome, pair_offset, weights)`` for a batch of (genome, weight vector) pairs:
-    ``weights_list[g]`` holds the rows (P_g, genes of genome g) to evaluate with genome g;
-    the pairs are genome 0's rows, then genome 1's, ...  Weights must be finite."""
-    if len(weights_list) != packed.n_genomes:
-        raise KernelError(
-            f"kernel: expected one weight array per genome ({packed.n_genomes}) but got "
-            f"{len(weights_list)}"
-        )
-    rows = []
-    parts = []
-    for g, weights in enumerate(weights_list):
-        n = int(packed.genes[g])
-        w = np.asarray(weights, dtype=np.float64)
-        if w.ndim == 1:
-            w = w[None, :]
-        if w.ndim != 2 or w.shape[1] != n:
-            raise KernelError(
-                f"kernel: expected weights of shape (P, {n}) for genome {g} of {n} genes "
-                f"but got shape {np.shape(weights)}"
-            )
-        rows.append(w.shape[0])
-        parts.append(w.reshape(-1))
-    flat = np.concatenate(parts) if parts else np.empty(0)
-    if not np.isfinite(flat).all():
-        raise KernelError("kernel: weights must be finite (no NaN or inf)")
-    pair_genome = np.repeat(np.arange(len(rows), dtype=_INT), rows)
-    sizes = packed.genes[pair_genome]
-    pair_offset = np.zeros(len(pair_genome), _INT)
-    np.cumsum(sizes[:-1], out=pair_offset[1:])
-    return pair_genome, pair_offset, np.ascontiguousarray(flat)
+def run_pairs(
+    packed: Packed,
+    pairs: tuple[np.ndarray, np.ndarray, np.ndarray],
+    xs: np.ndarray,
+    state: np.ndarray | None = None,
+) -> np.ndarray:
+    """The (genome, weight row) pairs ``pairs`` (:func:`flat_weights`' result) over the time
+    steps ``xs`` (T, pairs, n_inputs), from the recurrent state ``state`` (pairs, at least
+    :attr:`Packed.max_recurrent`), updated in place, or from 0 (None): outputs (T, pairs,
+    max outputs) (a genome of fewer outputs leaves its later columns 0)."""
+    pair_genome, pair_offset, flat = pairs
+    x = np.ascontiguousarray(xs, dtype=np.float64)
+    if state is None:
+        state = np.zeros((len(pair_genome), packed.max_recurrent))
+    outs = np.zeros((x.shape[0], len(pair_genome), packed.max_outputs))
+    _rows(
+        packed.code, packed.genes, pair_genome, pair_offset, flat, x, state, outs,
+        packed.max_buffer,
+    )  # fmt: skip
+    return outs
 
 
 def run_sequences(
@@ -453,17 +168,11 @@ def run_sequences(
     """Every (genome, weight row) pair over the same time steps ``xs`` (T, n_inputs) or
     its own ``xs`` (T, pairs, n_inputs), from a fresh state: outputs (T, pairs, max outputs)
     (a genome of fewer outputs leaves its later columns 0)."""
-    pair_genome, pair_offset, flat = flat_weights(packed, weights_list)
+    pairs = flat_weights(packed, weights_list)
     x = np.asarray(xs, dtype=np.float64)
     if x.ndim == 2:
-        x = np.broadcast_to(x[:, None, :], (x.shape[0], len(pair_genome), x.shape[1]))
-    x = np.ascontiguousarray(x)
-    outs = np.zeros((x.shape[0], len(pair_genome), packed.max_outputs))
-    _sequences(
-        packed.code, packed.genes, pair_genome, pair_offset, flat, x, outs,
-        packed.max_buffer, packed.max_recurrent,
-    )  # fmt: skip
-    return outs
+        x = np.broadcast_to(x[:, None, :], (x.shape[0], len(pairs[0]), x.shape[1]))
+    return run_pairs(packed, pairs, x)
 
 
 def evaluate(genome: Genome, xs: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:

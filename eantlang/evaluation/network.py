@@ -3,7 +3,8 @@
 Seed paper, section 2: the network's output at each time step, recurrent jumpers reading
 the previous step.  ``Network`` plans the evaluation once (:class:`.plan.Plan`) and runs one
 input row by generated straight-line Python (:mod:`.codegen`), batches of rows and
-populations of weight vectors by the numpy plan (:mod:`.vectorised`); the inputs are
+populations of weight vectors by the numpy plan (:mod:`.vectorised`); with
+``backend="compiled"``, all of them by the numba kernel (:mod:`.kernel`).  The inputs are
 checked by :mod:`.mapping`.  The contract is the "Evaluation" section of
 ``shared/spec/genome-language.md``.
 """
@@ -18,6 +19,7 @@ import numpy as np
 from ..errors import InputError, WeightsError
 from ..model import Genome
 from ..validate import validate
+from .backends import check_backend
 from .codegen import compile_step
 from .mapping import coerce_row, coerce_sequence
 from .plan import Plan
@@ -53,9 +55,23 @@ class Network:
 
     Once a batched step has fixed the number of rows, the recurrent state belongs to those
     rows; feeding another number of rows (or an unbatched row) needs a ``reset()`` first.
+
+    ``backend``: ``"numpy"`` (the default: generated Python for one row, the numpy plan for
+    batches and populations) or ``"compiled"`` (every step, row and weight vector by the
+    numba kernel, :mod:`eantlang.evaluation.kernel`; numba is imported at the first
+    step).  The same shapes, state and errors; the same bits for ``linear`` and ``relu``
+    neurons, the last bit of ``exp``/``tanh`` apart otherwise (see the kernel).  A single
+    step from Python is quicker on numpy (no compiled call to enter); ``run`` over many
+    steps, large batches and populations are quicker compiled.
     """
 
-    def __init__(self, genome: Genome, weights: Sequence[float] | np.ndarray | None = None) -> None:
+    def __init__(
+        self,
+        genome: Genome,
+        weights: Sequence[float] | np.ndarray | None = None,
+        *,
+        backend: str = "numpy",
+    ) -> None:
         if not isinstance(genome, Genome):
             raise TypeError(f"Network: expected a Genome but got genome={genome!r:.60}")
         validate(genome)
@@ -82,6 +98,7 @@ class Network:
             else:
                 population = w
         self.genome: Genome = genome
+        self.backend: str = check_backend(backend, "Network")
         self._population = population
         self._plan = Plan(genome)
         self._n_in = len(genome.inputs)
@@ -90,6 +107,7 @@ class Network:
         self._scalar: Callable[..., Any] | None = None
         self._vector: VectorPlan | None = None
         self._zero = (0.0,) * self._n_rec
+        self._kernel: Any = None  # the compiled backend's packed genome and pairs
         self.reset()
 
     # -- description ---------------------------------------------------------------------
@@ -136,11 +154,15 @@ class Network:
         self._bound: int | None = None  # the rows that the batched state belongs to
         self._r: tuple[float, ...] = self._zero  # the unbatched state (``_zero``: unused)
         self._table: np.ndarray | None = None
+        self._state: np.ndarray | None = None  # the compiled backend's state (rows, n_rec)
 
     # -- evaluation -----------------------------------------------------------------------------
 
     def step(self, x: Any) -> np.ndarray:
         """Compute one time step; see the class documentation for the shapes."""
+        if self.backend == "compiled":
+            a = coerce_row(self.inputs, x)
+            return self._compiled(a[None], a.ndim == 1)[0]
         if (
             type(x) is np.ndarray
             and x.dtype == _F64
@@ -168,6 +190,8 @@ class Network:
         seq = coerce_sequence(self.inputs, xs)
         if reset:
             self.reset()
+        if self.backend == "compiled" and isinstance(seq, np.ndarray) and len(seq):
+            return self._compiled(seq, seq.ndim == 2)
         if isinstance(seq, np.ndarray) and seq.ndim == 2 and self._population is None:
             self._claim(None)
             f = self._scalar or self._compile()
@@ -192,6 +216,44 @@ class Network:
     def _compile(self) -> Callable[..., Any]:
         self._scalar = compile_step(self._plan, [g.weight for g in self.genome.genes], self._n_in)
         return self._scalar
+
+    def _compiled(self, xs: np.ndarray, single: bool) -> np.ndarray:
+        """The time steps ``xs`` (T, n_inputs) (``single``: one row, or one row per weight
+        vector) or (T, rows, n_inputs) on the kernel, continuing the recurrent state."""
+        from . import kernel
+
+        pop = self._population
+        if pop is not None:
+            rows = len(pop)
+            if not single and xs.shape[1] != rows:
+                raise InputError(
+                    f"this network evaluates {rows} weight vectors: expected inputs of shape "
+                    f"({rows}, {self._n_in}) or ({self._n_in},) but got {xs.shape[1:]}"
+                )
+        else:
+            rows = 1 if single else xs.shape[1]
+            self._claim(None if single else rows)
+        if single:
+            xs = np.broadcast_to(xs[:, None, :], (xs.shape[0], rows, xs.shape[1]))
+        cached = self._kernel
+        if cached is None or len(cached[1][0]) != rows:
+            packed = cached[0] if cached is not None else kernel.pack([self.genome])
+            w = pop if pop is not None else self.genome.weights[None, :]
+            n = len(self.genome)
+            offsets = np.arange(len(w), dtype=np.int64) * n if pop is not None else None
+            pairs = (
+                np.zeros(rows, dtype=np.int64),
+                np.zeros(rows, dtype=np.int64) if offsets is None else offsets,
+                np.ascontiguousarray(w, dtype=np.float64).reshape(-1),
+            )
+            cached = self._kernel = (packed, pairs)
+        packed, pairs = cached
+        if self._state is None or len(self._state) != rows:
+            self._state = np.zeros((rows, packed.max_recurrent))
+        if single and pop is None and self._n_rec:
+            self._r = ()  # the unbatched state is in use (``_claim`` refuses batches)
+        outs = kernel.run_pairs(packed, pairs, xs, self._state)[:, :, : self._n_out]
+        return outs[:, 0] if single and pop is None else outs
 
     def _claim(self, rows: int | None) -> None:
         """Bind the recurrent state to ``rows`` batched rows (None: one unbatched row)."""

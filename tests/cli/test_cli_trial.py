@@ -131,3 +131,30 @@ def test_states_agree_with_the_reference(capsys):
     g = eantlang.load(LINEAR)[0]
     want = run_trial(g, steps=200)
     assert np.array_equal(np.array(rec["states"]), want.states)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ("crawler", str(EXAMPLES / "crawler_handmade.eant"), "--json"),
+        ("dpole", LINEAR, "--json", "--steps", "300"),
+        ("dpole-nv", NV, "--generalization"),
+        ("xor", str(EXAMPLES / "xor.eant")),
+    ],
+)
+def test_backend_option(capsys, argv):
+    """``--backend`` as on eval, crawl and evolve: the same record on both backends, to the
+    last bit of ``tanh`` (the double pole's output neuron) where that is computed."""
+    got = {}
+    for backend in ("compiled", "numpy"):
+        status, out, err = trial(capsys, *argv, "--backend", backend)
+        assert status == 0 and err == ""
+        got[backend] = out
+    if argv[0] == "dpole":
+        a, b = json.loads(got["compiled"]), json.loads(got["numpy"])
+        assert a["balanced"] == b["balanced"] == 300
+        np.testing.assert_allclose(a["states"], b["states"], rtol=1e-12, atol=1e-12)
+    else:
+        assert got["compiled"] == got["numpy"]
+    status, _, err = trial(capsys, *argv, "--backend", "fortran")
+    assert status == 2 and "invalid choice" in err

@@ -9,7 +9,9 @@ from hypothesis import strategies as st
 
 import eantlang
 from eantlang import Network
-from eantlang.evaluation import kernel
+from eantlang.errors import InputError
+from eantlang.evaluation import kernel, packing
+from eantlang.evaluation.backends import BackendError
 from eantlang.model import Genome, Neuron
 from eantlang.strategies import genomes
 
@@ -144,6 +146,55 @@ def test_the_packed_arrays_describe_the_genome():
     assert list(packed.arity[:4]) == [2, 2, 4, 2]
     assert list(packed.act[:4]) == [0, 0, 0, 0]
     kinds = list(packed.kind[: packed.term_off[1]])
-    assert kinds.count(kernel.RECURRENT) == 1 and kinds.count(kernel.VALUE) == 4
+    assert kinds.count(packing.RECURRENT) == 1 and kinds.count(packing.VALUE) == 4
     assert list(packed.neuron_off) == [0, 4, 8]
-    assert len(packed.code) == 2 * kernel.HEADER + 2 * (4 * 2 + 10 * 2 + 2 + 1)
+    assert len(packed.code) == 2 * packing.HEADER + 2 * (4 * 2 + 10 * 2 + 2 + 1)
+
+
+# -- Network(genome, backend="compiled"): the kernel behind the Network API ---------------
+
+
+@given(data=st.data(), genome=genomes(max_neurons=8, max_depth=4))
+@settings(max_examples=30, deadline=None)
+def test_compiled_network_agrees_with_numpy(data, genome):
+    n_in = len(genome.inputs)
+    exact = _exact(genome)
+    t = data.draw(st.integers(1, 4))
+    xs = np.array(data.draw(st.lists(VALUES, min_size=t * 3 * n_in, max_size=t * 3 * n_in)))
+    xs = xs.reshape(t, 3, n_in)
+    # One row, step by step and in one run.
+    a, b = Network(genome), Network(genome, backend="compiled")
+    _agree(np.array([b.step(x) for x in xs[:, 0]]), np.array([a.step(x) for x in xs[:, 0]]), exact)
+    _agree(b.run(xs[:, 0], reset=True), a.run(xs[:, 0], reset=True), exact)
+    # A batch of rows, each with its own state; two runs continue the state.
+    a, b = Network(genome), Network(genome, backend="compiled")
+    _agree(b.run(xs[:1]), a.run(xs[:1]), exact)
+    _agree(b.run(xs[1:]), a.run(xs[1:]), exact)
+    # A population of weight vectors.
+    w = np.array(
+        data.draw(st.lists(st.floats(-2, 2), min_size=3 * len(genome), max_size=3 * len(genome)))
+    )
+    w = w.reshape(3, len(genome))
+    a, b = Network(genome, weights=w), Network(genome, weights=w, backend="compiled")
+    _agree(b.step(xs[0, 0]), a.step(xs[0, 0]), exact)
+    _agree(b.run(xs), a.run(xs), exact)
+
+
+def test_compiled_network_shapes_state_and_errors():
+    genome = eantlang.loads(FIG5)[0]
+    net = Network(genome, backend="compiled")
+    assert net.backend == "compiled" and Network(genome).backend == "numpy"
+    first = net.step({"x": 1.0, "y": 1.0})
+    assert first.shape == (1,) and first[0] == pytest.approx(0.654, abs=1e-15)
+    assert net.step([1.0, 1.0])[0] == pytest.approx(0.68016, abs=1e-15)  # the recurrent state
+    with pytest.raises(InputError, match="reset"):
+        net.step(np.ones((2, 2)))  # the state belongs to one unbatched row
+    net.reset()
+    assert net.step(np.ones((2, 2))).shape == (2, 1)
+    assert net.run(np.ones((0, 2, 2))).shape == (0, 2, 1)
+    pop = Network(genome, weights=np.ones((3, len(genome))), backend="compiled")
+    assert pop.run(np.ones((4, 2))).shape == (4, 3, 1)
+    with pytest.raises(InputError, match="3 weight vectors"):
+        pop.step(np.ones((2, 2)))
+    with pytest.raises(BackendError, match="unknown backend"):
+        Network(genome, backend="fortran")
