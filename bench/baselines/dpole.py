@@ -193,6 +193,57 @@ def _neat_arrays(genome, config) -> tuple:
 
 
 @njit(cache=True)
+def _neat_run(
+    node, act, bias, resp, start, src, weight, out_slot, out_sigmoid, s, a, velocities, steps, ring
+):  # pragma: no cover - compiled
+    """At most ``steps`` actions of one neat network (RecurrentNetwork semantics: every node
+    reads the previous step's values ``a``) from the physical state ``s``; ``s`` and ``a``
+    are advanced in place.  Returns the actions balanced; ``ring`` gets the damping window."""
+    n_in = 6 if velocities else 3
+    obs = np.empty(n_in)
+    o = np.zeros(len(a))
+    cur = a.copy()
+    t_bal = 0
+    for t in range(steps):
+        observe(s, velocities, obs)
+        for i in range(n_in):
+            cur[i] = obs[i]
+            o[i] = obs[i]
+        for e in range(len(node)):
+            total = 0.0
+            for j in range(start[e], start[e + 1]):
+                total += cur[src[j]] * weight[j]
+            z = bias[e] + resp[e] * total
+            if act[e] == 0:
+                z = max(-60.0, min(60.0, 5.0 * z))
+                v = 1.0 / (1.0 + np.exp(-z))
+            elif act[e] == 1:
+                z = max(-60.0, min(60.0, 2.5 * z))
+                v = np.tanh(z)
+            else:
+                v = z
+            o[node[e]] = v
+        y = o[out_slot]
+        cur, o = o, cur
+        advance(s, force(y, out_sigmoid))
+        if failed(s):
+            break
+        t_bal = t + 1
+        ring[t_bal % 100] = abs(s[0]) + abs(s[1]) + abs(s[2]) + abs(s[3])
+    a[:] = cur
+    return t_bal
+
+
+@njit(cache=True)
+def _window(t_bal, ring):  # pragma: no cover - compiled
+    total = 0.0
+    if t_bal > 100:
+        for i in range(t_bal - 99, t_bal + 1):
+            total += ring[i % 100]
+    return total
+
+
+@njit(cache=True)
 def _neat_trials(
     n_slots,
     node,
@@ -209,55 +260,144 @@ def _neat_trials(
     steps,
 ):  # pragma: no cover - compiled
     """T and the damping window sum of each start, neat's RecurrentNetwork semantics."""
-    n_in = 6 if velocities else 3
     balanced = np.zeros(len(starts), dtype=np.int64)
     sums = np.zeros(len(starts))
-    obs = np.empty(n_in)
     s = np.empty(6)
     ring = np.empty(100)
     for b in range(len(starts)):
         a = np.zeros(n_slots)
-        o = np.zeros(n_slots)
         for i in range(6):
             s[i] = starts[b, i]
-        t_bal = 0
-        for t in range(steps):
-            observe(s, velocities, obs)
-            for i in range(n_in):
-                a[i] = obs[i]
-                o[i] = obs[i]
-            for e in range(len(node)):
-                total = 0.0
-                for j in range(start[e], start[e + 1]):
-                    total += a[src[j]] * weight[j]
-                z = bias[e] + resp[e] * total
-                if act[e] == 0:
-                    z = max(-60.0, min(60.0, 5.0 * z))
-                    v = 1.0 / (1.0 + np.exp(-z))
-                elif act[e] == 1:
-                    z = max(-60.0, min(60.0, 2.5 * z))
-                    v = np.tanh(z)
-                else:
-                    v = z
-                o[node[e]] = v
-            y = o[out_slot]
-            a, o = o, a
-            advance(s, force(y, out_sigmoid))
-            if failed(s):
-                break
-            t_bal = t + 1
-            ring[t_bal % 100] = abs(s[0]) + abs(s[1]) + abs(s[2]) + abs(s[3])
+        t_bal = _neat_run(
+            node,
+            act,
+            bias,
+            resp,
+            start,
+            src,
+            weight,
+            out_slot,
+            out_sigmoid,
+            s,
+            a,
+            velocities,
+            steps,
+            ring,
+        )
         balanced[b] = t_bal
-        if t_bal > 100:
-            total = 0.0
-            for i in range(t_bal - 99, t_bal + 1):
-                total += ring[i % 100]
-            sums[b] = total
+        sums[b] = _window(t_bal, ring)
+    return balanced, sums
+
+
+@njit(cache=True)
+def _neat_many(
+    n_slots,
+    node_at,
+    link_at,
+    node,
+    act,
+    bias,
+    resp,
+    start,
+    src,
+    weight,
+    out_slot,
+    out_sigmoid,
+    s0,
+    velocities,
+    steps,
+    finals,
+    values,
+):  # pragma: no cover - compiled
+    """One trial from ``s0`` of each of several neat networks (their arrays concatenated,
+    network k's nodes from ``node_at[k]``, its links from ``link_at[k]``): T, the damping
+    window sums, and where each trial ended (``finals``, ``values``)."""
+    n = len(n_slots)
+    balanced = np.zeros(n, dtype=np.int64)
+    sums = np.zeros(n)
+    s = np.empty(6)
+    ring = np.empty(100)
+    for k in range(n):
+        a = np.zeros(n_slots[k])
+        s[:] = s0
+        e0, e1 = node_at[k], node_at[k + 1]
+        l0, l1 = link_at[k], link_at[k + 1]
+        t_bal = _neat_run(
+            node[e0:e1],
+            act[e0:e1],
+            bias[e0:e1],
+            resp[e0:e1],
+            start[e0 + k : e1 + k + 1],
+            src[l0:l1],
+            weight[l0:l1],
+            out_slot[k],
+            out_sigmoid[k],
+            s,
+            a,
+            velocities,
+            steps,
+            ring,
+        )
+        balanced[k] = t_bal
+        sums[k] = _window(t_bal, ring)
+        finals[k, :] = s
+        values[k, : n_slots[k]] = a
     return balanced, sums
 
 
 def _neat_eval(arrays, starts, velocities: bool, steps: int):
     return _neat_trials(*arrays, np.ascontiguousarray(starts), velocities, steps)
+
+
+def _neat_eval_many(nets: list[tuple], velocities: bool, steps: int):
+    """One trial from s0 of each network of ``nets`` (:func:`_neat_arrays`) in one
+    compiled call: (balanced, window sums, final states, final values)."""
+    cat = [np.concatenate([np.asarray(n[i]) for n in nets]) for i in range(1, 8)]
+    n_slots = np.array([n[0] for n in nets], np.int64)
+    node_at = np.zeros(len(nets) + 1, np.int64)
+    node_at[1:] = np.cumsum([len(n[1]) for n in nets])
+    link_at = np.zeros(len(nets) + 1, np.int64)
+    link_at[1:] = np.cumsum([len(n[6]) for n in nets])
+    # Each network's start array has one more entry than it has nodes, from 0.
+    finals = np.empty((len(nets), 6))
+    values = np.zeros((len(nets), max(int(n_slots.max()), 1)))
+    balanced, sums = _neat_many(
+        n_slots,
+        node_at,
+        link_at,
+        *cat,
+        np.array([n[8] for n in nets], np.int64),
+        np.array([n[9] for n in nets], np.bool_),
+        np.array(START),
+        velocities,
+        steps,
+        finals,
+        values,
+    )
+    return balanced, sums, finals, values
+
+
+@njit(cache=True)
+def _neat_resume(
+    node, act, bias, resp, start, src, weight, out_slot, out_sigmoid, s, a, velocities, steps
+):  # pragma: no cover - compiled
+    ring = np.empty(100)
+    return _neat_run(
+        node,
+        act,
+        bias,
+        resp,
+        start,
+        src,
+        weight,
+        out_slot,
+        out_sigmoid,
+        s,
+        a,
+        velocities,
+        steps,
+        ring,
+    )
 
 
 class _Stop(Exception):
@@ -279,37 +419,45 @@ def run_neat(task_name: str, seed: int, budget: int) -> dict:
         neat.DefaultStagnation,
         str(NEAT_CONFIGS[task_name]),
     )
-    s0 = np.array([START])
     grid = generalization_starts()
     count = _Count(budget)
 
-    def test(arrays) -> tuple[bool, int | None, int]:
-        (t,), _ = _neat_eval(arrays, s0, False, 100_000)
+    def test(arrays, state, values) -> tuple[bool, int | None, int]:
+        # The evaluation's 1,000 actions are the test's first: it continues from there.
+        a = values[: arrays[0]].copy()
+        more = _neat_resume(*arrays[1:], state.copy(), a, False, 100_000 - 1000)
+        t = 1000 + int(more)
         if t < 100_000:
-            return False, None, int(t)
+            return False, None, t
         b, _ = _neat_eval(arrays, grid, False, 1000)
         score = int(np.sum(b == 1000))
-        return score >= 200, score, int(t)
+        return score >= 200, score, t
+
+    steps = 100_000 if velocities else 1000
 
     def evaluate(genomes, cfg) -> None:
         best_f, best = -np.inf, None
-        for k, (_gid, g) in enumerate(genomes):
-            if count.used >= count.budget:
-                g.fitness = 0.0
-                continue
-            arrays = _neat_arrays(g, cfg)
-            (t,), (w,) = _neat_eval(arrays, s0, velocities, 100_000 if velocities else 1000)
+        genomes = list(genomes)
+        n = max(min(len(genomes), count.budget - count.used), 0)
+        for _gid, g in genomes[n:]:
+            g.fitness = 0.0
+        nets = [_neat_arrays(g, cfg) for _gid, g in genomes[:n]]
+        if nets:
+            balanced, sums, finals, values = _neat_eval_many(nets, velocities, steps)
+        for k, (_gid, g) in enumerate(genomes[:n]):
+            arrays, t, w = nets[k], int(balanced[k]), float(sums[k])
             count.used += 1
-            f = float(t) if velocities else damping_fitness(int(t), float(w))
+            f = float(t) if velocities else damping_fitness(t, w)
             g.fitness = f
             count.best = max(count.best, f)
             if velocities and t == 100_000 and count.solved_at is None:
                 count.solved_at = count.used
                 count.winner = _neat_facts(arrays, g, task, velocities, grid)
             if f > best_f:
-                best_f, best = f, (k, g, arrays, count.used)
-        if count.solved_at is None and not velocities and best is not None:
-            ok, score, t = test(best[2])
+                best_f, best = f, (k, g, arrays, count.used, t)
+        if count.solved_at is None and not velocities and best is not None and best[4] == 1000:
+            k = best[0]
+            ok, score, t = test(best[2], finals[k], values[k])
             if ok:
                 count.solved_at = best[3]
                 count.winner = {
