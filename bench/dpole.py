@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -74,6 +75,8 @@ def run_one(method: str, task: str, seed: int, budget: int) -> dict[str, Any]:
             "test_balanced": test.get("test_balanced"),
             "genes": len(r.best),
             "neurons": sum(1 for g in r.best.genes if type(g) is Neuron),
+            # The champion itself, re-checked by tests/tasks/test_dpole_champions.py.
+            "champion": str(r.best.replace(name=f"{method}_{seed}")) if r.solved else None,
         }
     else:
         from bench.baselines.dpole import run_cmaes, run_neat
@@ -100,19 +103,24 @@ def stats(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "generalization_mean": float(np.mean(gen)) if gen else None,
         "generalization_min": int(min(gen)) if gen else None,
         "size_mean": float(np.mean([s for s in size if s is not None])) if size else None,
+        "wall_s": float(sum(r["wall_s"] for r in rows)),
     }
 
 
-def markdown(task: str, rows: list[dict[str, Any]], wall: float, command: str) -> str:
+def markdown(
+    task: str, rows: list[dict[str, Any]], wall: float, command: str, load: str = ""
+) -> str:
     """The results as markdown tables: measured rows, then the thesis' figures."""
     k = 0 if task == "dpole" else 1
+    how = f"measured by `{command}` in {wall:.0f} s{load}."
+    if load.startswith("; in parts"):
+        how = f"tabulated by `{command}` from runs of {wall:.0f} s in all{load}."
     lines = [
-        f"Task `{task}` ({'with' if k == 0 else 'without'} velocities), measured by "
-        f"`{command}` in {wall:.0f} s.",
+        f"Task `{task}` ({'with' if k == 0 else 'without'} velocities), {how}",
         "",
         "| method | solved | mean | median | p90 | generalisation (mean, min of 625) | "
-        "network size |",
-        "|---|---|---|---|---|---|---|",
+        "network size | run time (s) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for method, label in METHODS.items():
         sel = [r for r in rows if r["method"] == method]
@@ -128,7 +136,7 @@ def markdown(task: str, rows: list[dict[str, Any]], wall: float, command: str) -
         size = f"{s['size_mean']:.1f} {unit}" if s["size_mean"] is not None else "–"
         lines.append(
             f"| {label} | {s['solved']}/{s['runs']} | {s['mean']:,.0f} | {s['median']:,.0f} | "
-            f"{s['p90']:,.0f} | {gen} | {size} |"
+            f"{s['p90']:,.0f} | {gen} | {size} | {s['wall_s']:,.0f} |"
         )
     lines += ["", "Published (thesis Table 5.1, mean evaluations):", ""]
     lines += ["| method | evaluations |", "|---|---|"]
@@ -196,6 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         for s in range(args.seed0, args.seed0 + runs_for.get(m, args.runs))
     ]
     start = time.perf_counter()
+    load0 = os.getloadavg()
     rows: list[dict[str, Any]] = []
     log = ROOT / "bench" / "results" / f"{args.task}{args.tag}.rows.jsonl"
     if args.from_rows:
@@ -224,20 +233,47 @@ def main(argv: list[str] | None = None) -> int:
         for job in jobs:
             keep(run_one(*job))
     wall = time.perf_counter() - start
-    if args.from_rows:
-        wall = sum(r["wall_s"] for r in rows) / max(args.workers, 1)
     command = "bench/dpole.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    text = markdown(args.task, rows, wall, command)
+    # Other jobs share the machine: the 1-minute load average at the start and the end.
+    load = f" (load average {load0[0]:.1f} at the start, {os.getloadavg()[0]:.1f} at the end)"
+    if args.from_rows:
+        # Measured in parts: each part's command, wall time and load (its .run.json).
+        parts = [Path(f.replace(".rows.jsonl", ".run.json")) for f in args.from_rows]
+        parts = [json.loads(f.read_text()) for f in parts if f.exists()]
+        wall = sum(part["wall_s"] for part in parts)
+        load = "; in parts: " + "; ".join(
+            f"`{part['command']}` in {part['wall_s']:.0f} s ({part['load']})" for part in parts
+        )
+    else:
+        run = {"command": command, "wall_s": round(wall, 1), "load": load.strip(" ()")}
+        log.with_name(log.name.replace(".rows.jsonl", ".run.json")).write_text(
+            json.dumps(run) + "\n", encoding="utf-8"
+        )
+    text = markdown(args.task, rows, wall, command, load)
     print(text)
     if args.write_docs:
         raw = ROOT / "bench" / "results" / f"{args.task}.json"
         raw.parent.mkdir(parents=True, exist_ok=True)
-        data = {"command": command, "wall_s": round(wall, 1), "budget": budget, "rows": rows}
+        data = {
+            "command": command,
+            "wall_s": round(wall, 1),
+            "load": load.strip(" ()"),
+            "budget": budget,
+            "rows": rows,
+        }
         raw.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
         figures = ROOT / "docs" / "results"
         figures.mkdir(parents=True, exist_ok=True)
         plot(args.task, rows, figures / f"{args.task}_evaluations.png")
         raw.with_suffix(".md").write_text(text, encoding="utf-8")
+        champions = [r["champion"] for r in rows if r.get("champion")]
+        (raw.parent / f"{args.task}.champions.eant").write_text(
+            f"# The solving champions of bench/dpole.py --task {args.task} (rows in "
+            f"{raw.name}),\n# named method_seed; re-checked by "
+            "tests/tasks/test_dpole_champions.py.\n\n"
+            + "\n".join(c.rstrip("\n") + "\n" for c in champions),
+            encoding="utf-8",
+        )
     return 0
 
 

@@ -137,8 +137,9 @@ def verdict(task_name: str, strategy: str, fig: dict[str, float]) -> str:
     for name, bound in TARGETS.get((task_name, strategy), {}).items():
         if name == "solved":
             ok = fig[name] >= bound
-            parts.append(f"solved {'all' if bound == 1 else f'>={bound:.0%}'} "
-                         f"{'PASS' if ok else 'FAIL'}")
+            parts.append(
+                f"solved {'all' if bound == 1 else f'>={bound:.0%}'} {'PASS' if ok else 'FAIL'}"
+            )
         else:
             ok = fig[name] <= bound
             parts.append(f"{name}<={bound:,.0f} {'PASS' if ok else 'FAIL'}")

@@ -143,6 +143,7 @@ def _record(method: str, task: DoublePoleTask, seed: int, count: _Count, **info)
         out["generalization"] = report["generalization"]
         out["test_balanced"] = report["test_balanced"]
         out["genes"] = len(count.winner)
+        out["champion"] = str(count.winner.replace(name=f"{method}_{seed}"))
     out.update(info)
     return out
 
