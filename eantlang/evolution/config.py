@@ -28,6 +28,7 @@ __all__ = [
     "DEFAULT_WEIGHT_SCALE",
     "PRESETS",
     "STRATEGIES",
+    "TASK_FIELDS",
     "ConfigError",
     "EvolutionConfig",
     "weight_scale",
@@ -39,6 +40,16 @@ if TYPE_CHECKING:
 #: The exploitation strategies: the self-adaptive (µ,λ)-ES of EANT, CMA-ES of EANT2.
 STRATEGIES: tuple[str, ...] = ("es", "cmaes")
 _RECOMBINATIONS = ("intermediate", "discrete", "none")
+
+#: The fields a task may choose: left None in a configuration, they take the task's value
+#: (its mapping ``evolution_defaults``, :class:`eantlang.tasks.base.Task`) or else the
+#: engine's default given here (:meth:`EvolutionConfig.for_task`).
+TASK_FIELDS: dict[str, Any] = {
+    "exploitation_generations": 2,
+    "p_m": 0.05,
+    "force_mutation": True,
+    "max_structures": 6,
+}
 
 
 class ConfigError(EantError, ValueError):
@@ -53,7 +64,8 @@ class EvolutionConfig:
 
     - ``budget``: interactions (trials, episodes) the run may spend; 10,000 as GA-IS needed.
     - ``strategy``: ``"es"`` (self-adaptive (µ,λ)-ES, EANT) or ``"cmaes"`` (CMA-ES, EANT2).
-    - ``exploitation_generations``: ES generations per structure and exploration step (N).
+    - ``exploitation_generations``: ES generations per structure and exploration step (N;
+      None: the task's choice, else 2 — :data:`TASK_FIELDS`).
 
     Self-adaptive (µ,λ)-ES (thesis §5.3.4):
 
@@ -85,12 +97,14 @@ class EvolutionConfig:
     - ``subnetwork_weight_scale``: the input weights of a new sub-network are
       ``N(0, scale²)`` — large, so that the new neuron computes a feature at once (its
       link starts at 0, so the network's outputs do not change).
-    - ``p_m``: probability that a neuron is chosen for structural mutation.
+    - ``p_m``: probability that a neuron is chosen for structural mutation (None: the
+      task's choice, else 0.05).
     - ``p_crossover``: probability that an offspring is the crossover child of its parent
       and another structure (then mutated) rather than a mutant alone.
     - ``offspring``: offspring per surviving structure and exploration step (the best
       structures first, as long as the population stays within ``max_structures``).
-    - ``max_structures``: the cap on the number of structures exploited per generation.
+    - ``max_structures``: the cap on the number of structures exploited per generation
+      (None: the task's choice, else 6).
     - ``protection_age``: structures younger than this many exploration generations survive
       selection regardless of their fitness (M): the non-protected structures are cut to
       make room, never a protected one (:func:`eantlang.evolution.exploration.survivors`).
@@ -101,9 +115,10 @@ class EvolutionConfig:
       (default): the five operations, uniformly among those that apply (add-connection then
       has 2/5); :data:`eantlang.operators.THESIS_WEIGHTS` is the thesis' three at 1/3.
     - ``force_mutation``: when no neuron was chosen (probability ``(1 - p_m)^neurons``),
-      apply one mutation anyway (default True).  False is the thesis: such a child is a copy
-      of its parent's structure and weights — still a new structure of the population, with
-      its own id, age and exploitation phase (a second search from its parent's weights).
+      apply one mutation anyway (None: the task's choice, else True).  False is the
+      thesis: such a child is a copy of its parent's structure and weights — still a new
+      structure of the population, with its own id, age and exploitation phase (a second
+      search from its parent's weights).
     - ``restart_fraction``: the fraction of offspring whose weights, all but the output
       neurons' own, are redrawn ``N(0, initial_weight_scale²)`` — a fresh basin for an old
       structure (default 0: offspring keep their parent's weights).
@@ -121,7 +136,7 @@ class EvolutionConfig:
 
     budget: int = 10_000
     strategy: str = "es"
-    exploitation_generations: int = 2
+    exploitation_generations: int | None = None
     mu: int = 2
     lam: int = 6
     recombination: str = "intermediate"
@@ -134,13 +149,13 @@ class EvolutionConfig:
     initial_bias: bool | None = None
     initial_weight_scale: float | None = None
     subnetwork_weight_scale: float = 8.0
-    p_m: float = 0.05
+    p_m: float | None = None
     p_crossover: float = 0.1
     offspring: int = 1
-    max_structures: int = 6
+    max_structures: int | None = None
     protection_age: int = 1
     operation_weights: tuple[tuple[str, float], ...] | dict[str, float] | None = None
-    force_mutation: bool = True
+    force_mutation: bool | None = None
     restart_fraction: float = 0.0
     hidden_activation: str | None = None
     cmaes_runs: int = 1
@@ -152,7 +167,8 @@ class EvolutionConfig:
                 f"EvolutionConfig: expected strategy in {STRATEGIES} but got "
                 f"strategy={self.strategy!r}"
             )
-        _int(self, "exploitation_generations", 1)
+        if self.exploitation_generations is not None:
+            _int(self, "exploitation_generations", 1)
         _int(self, "mu", 1)
         _int(self, "lam", 1)
         if self.mu > self.lam:
@@ -181,13 +197,15 @@ class EvolutionConfig:
             )
         _positive(self, "initial_weight_scale", none=True)
         _positive(self, "subnetwork_weight_scale", zero=True)
-        _probability(self, "p_m")
+        if self.p_m is not None:
+            _probability(self, "p_m")
         _probability(self, "p_crossover")
         _int(self, "offspring", 1)
-        _int(self, "max_structures", 1)
+        if self.max_structures is not None:
+            _int(self, "max_structures", 1)
         _int(self, "protection_age", 0)
         _operation_weights(self)
-        if type(self.force_mutation) is not bool:
+        if self.force_mutation is not None and type(self.force_mutation) is not bool:
             raise ConfigError(
                 f"EvolutionConfig: expected bool but got force_mutation={self.force_mutation!r}"
             )
@@ -213,10 +231,16 @@ class EvolutionConfig:
         return cls(**{**PRESETS[name], **changes})
 
     def for_task(self, task: Task) -> EvolutionConfig:
-        """This configuration with the task's choices filled in for the fields left None
-        that depend on the scale of the task's weights (:func:`weight_scale`): ``sigma0``
-        and ``initial_weight_scale`` become half of it, ``cmaes_sigma0`` all of it."""
-        changes: dict[str, float] = {}
+        """This configuration with the task's choices filled in for the fields left None:
+        those that depend on the scale of the task's weights (:func:`weight_scale`):
+        ``sigma0`` and ``initial_weight_scale`` become half of it, ``cmaes_sigma0`` all of
+        it; and those of :data:`TASK_FIELDS`, the task's ``evolution_defaults`` or else the
+        engine's default."""
+        changes: dict[str, Any] = {}
+        chosen = task_defaults(task)
+        for name, engine in TASK_FIELDS.items():
+            if getattr(self, name) is None:
+                changes[name] = chosen.get(name, engine)
         if self.sigma0 is None or self.cmaes_sigma0 is None or self.initial_weight_scale is None:
             scale = weight_scale(task)
             for name, value in (
@@ -287,6 +311,20 @@ def weight_scale(task: Task) -> float:
             f"weight_scale={value!r}"
         )
     return float(value)
+
+
+def task_defaults(task: Task) -> dict[str, Any]:
+    """The task's choices of :data:`TASK_FIELDS` (its ``evolution_defaults``), checked:
+    another field is an error naming it."""
+    # A task-like object without the field (not a Task) chooses nothing.
+    chosen = dict(getattr(task, "evolution_defaults", None) or {})
+    unknown = sorted(set(chosen) - set(TASK_FIELDS))
+    if unknown:
+        raise ConfigError(
+            f"EvolutionConfig: the task's evolution_defaults name {unknown}, which a task "
+            f"cannot choose (expected fields of {tuple(TASK_FIELDS)})"
+        )
+    return chosen
 
 
 def _int(cfg: EvolutionConfig, name: str, low: int) -> None:

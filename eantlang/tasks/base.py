@@ -25,6 +25,8 @@ field                         default       meaning
                                             :class:`~eantlang.tasks.crawler.CrawlerParams`)
 ``options``                   ``{}``        ``make_task(name, **options)`` rebuilds it
 ``episodes``                  ``1``         interactions one trial costs (gym: episodes)
+``evolution_defaults``        ``{}``        the task's values of the engine's fields
+                                            that a configuration leaves None
 ============================  ============  ==========================================
 
 and its methods: :meth:`Task.evaluate` (required), :meth:`Task.evaluate_many` (batched across
@@ -40,9 +42,10 @@ name).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -97,6 +100,11 @@ class Task:
     params: Any = None
     #: Interactions (episodes) one trial costs: the engine counts ``episodes`` per row.
     episodes: int = 1
+    #: The task's own values of engine parameters, for the fields of
+    #: :data:`eantlang.evolution.config.TASK_FIELDS` that a configuration leaves None
+    #: (``exploitation_generations``, ``p_m``, ``force_mutation``, ``max_structures``);
+    #: empty: the engine's.
+    evolution_defaults: Mapping[str, Any] = MappingProxyType({})
 
     @property
     def fitness_target(self) -> float | None:
@@ -163,7 +171,7 @@ class _Adapted(Task):
         self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
         self.outputs = inner.outputs  # type: ignore[attr-defined]
         fields = ("activation", "initial_bias", "weight_scale", "optimise_outputs", "fitness_unit")
-        for field in (*fields, "episodes"):
+        for field in (*fields, "episodes", "evolution_defaults"):
             if hasattr(inner, field):
                 setattr(self, field, getattr(inner, field))
         self.target = getattr(inner, "target", None)
