@@ -43,7 +43,7 @@ PUBLISHED = {
     "ESP (Gomez & Miikkulainen)": (3_800, 169_466),
     "NEAT (Stanley & Miikkulainen)": (3_600, 33_184),
     "CMA-ES (Igel)": (895, 6_061),
-    "EANT (thesis)": (1_580, 15_762),
+    "EANT (Kassahun)": (1_580, 15_762),
 }
 METHODS = {
     "eant": "EANT (ES)",
@@ -138,10 +138,15 @@ def markdown(
             f"| {label} | {s['solved']}/{s['runs']} | {s['mean']:,.0f} | {s['median']:,.0f} | "
             f"{s['p90']:,.0f} | {gen} | {size} | {s['wall_s']:,.0f} |"
         )
-    lines += ["", "Published (thesis Table 5.1, mean evaluations):", ""]
-    lines += ["| method | evaluations |", "|---|---|"]
+    # The thesis' figures beside the measured rows (published means only).
     for label, pair in PUBLISHED.items():
-        lines.append(f"| {label} | {pair[k]:,} |")
+        lines.append(f"| *{label}, thesis Table 5.1* | – | {pair[k]:,} | – | – | – | – | – |")
+    lines += [
+        "",
+        "Evaluations to solve (an unsolved run counts its budget); generalisation: the "
+        "solving champions' scores of the 625 starts; run time: the runs' own wall time "
+        "summed.",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -244,6 +249,8 @@ def main(argv: list[str] | None = None) -> int:
         load = "; in parts: " + "; ".join(
             f"`{part['command']}` in {part['wall_s']:.0f} s ({part['load']})" for part in parts
         )
+        if not parts:  # older rows: the runs' own wall time, over the workers
+            wall, load = sum(r["wall_s"] for r in rows) / max(args.workers, 1), ""
     else:
         run = {"command": command, "wall_s": round(wall, 1), "load": load.strip(" ()")}
         log.with_name(log.name.replace(".rows.jsonl", ".run.json")).write_text(
