@@ -54,10 +54,17 @@ _OUTCOMES = 4096
 BACKENDS: tuple[str, ...] = ("compiled", "numpy")
 
 
-def _key(genome: Genome) -> tuple[Genome, bytes]:
-    """A network's identity for the kept test results: the genome (a value: equal genomes
-    have the same text) and its weights' bytes (which also tell 0.0 from -0.0)."""
-    return genome, genome.weights.tobytes()
+def _key(genome: Genome) -> tuple:
+    """A network's identity for the kept test results: what its text says but its name
+    (genes, inputs, default activation, outputs) and its weights' bytes (which also tell
+    0.0 from -0.0)."""
+    return (
+        genome.genes,
+        genome.inputs,
+        genome.activation,
+        genome.outputs,
+        genome.weights.tobytes(),
+    )
 
 
 class DoublePoleTask(Task):
@@ -92,9 +99,9 @@ class DoublePoleTask(Task):
         self.weight_scale = 2.0
         self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
         self._tested: tuple[Genome, dict[str, Any]] | None = None
-        # Test outcomes by (genome, weight bytes): see _solves and _remember.
-        self._outcomes: OrderedDict[tuple[Genome, bytes], bool] = OrderedDict()
-        self._known: OrderedDict[tuple[Genome, bytes], int] = OrderedDict()
+        # Test outcomes by network (see _key): see _solves and _remember.
+        self._outcomes: OrderedDict[tuple, bool] = OrderedDict()
+        self._known: OrderedDict[tuple, int] = OrderedDict()
 
     @property
     def options(self) -> dict[str, object]:
