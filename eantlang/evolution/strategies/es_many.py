@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ...operators import OperatorError, learning_rates
+from ...operators import OperatorError
 
 __all__ = ["ManyES", "Outcome", "run_together"]
 
@@ -76,8 +76,8 @@ class ManyES:
         s = np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in sigmas])
         self.parents_w = np.repeat(x[None, :], mu, axis=0)
         self.parents_s = np.repeat(s[None, :], mu, axis=0)
-        rates = np.array([learning_rates(int(n)) for n in self.n]).reshape(-1, 2)
-        self._rates = rates
+        n = self.n.astype(np.float64)  # learning_rates(n), as math.sqrt gives them (IEEE)
+        self._rates = np.stack([1.0 / np.sqrt(2.0 * n), 1.0 / np.sqrt(2.0 * np.sqrt(n))], 1)
         # numpy's mean of a single column (mu, 1) sums its rows pairwise, not in order.
         self._single = [int(self.offset[i]) for i in np.flatnonzero(self.n == 1)] if mu > 2 else []
         self._layouts: dict[tuple[int, ...], Layout] = {}

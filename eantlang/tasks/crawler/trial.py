@@ -197,6 +197,11 @@ def run_trial(
     return run_policy(_network_policy(network, columns), params, batch=1).row(0)
 
 
+# The genomes run_batch has checked (by identity; genomes are immutable): the engine runs
+# the same genome objects in every ES generation of a phase.
+_checked: dict[int, Genome] = {}
+
+
 def run_batch(
     genomes: Sequence[Genome],
     weights_list: Sequence[np.ndarray],
@@ -215,11 +220,15 @@ def run_batch(
     from ...evaluation.kernel import pack
     from .compiled import run_packed
 
-    for genome in genomes:
+    fresh = [g for g in genomes if _checked.get(id(g)) is not g]
+    for genome in fresh:
         _input_columns(genome)
     packed = pack(genomes, INPUTS)  # validates
-    for genome in genomes:
+    for genome in fresh:
         _check_outputs(genome)
+    if len(_checked) + len(fresh) > 4096:
+        _checked.clear()
+    _checked.update((id(g), g) for g in fresh)
     fitness, rec = run_packed(
         packed, weights_list, params, TOUCH_TOLERANCE, trajectories=trajectories
     )
