@@ -20,7 +20,8 @@ Measured (CPU time of this process, ``time.process_time``, best of a few repetit
    (:func:`eantlang.tasks.crawler.run_population`, per controller, on a subset).
 2. **Engine**: trials/s of ``eant evolve crawler --target 1.0 --budget 20000`` (the target
    is unreachable, so the whole budget is spent) on the compiled and the numpy backend,
-   and of neat-python (``bench/baselines/neat_crawler.py``) on the same physics and budget.
+   and of neat-python (``bench/baselines/neat_crawler.py``) on the same physics and budget
+   (least CPU of 3 runs compiled, 2 numpy and 2 neat-python).
 3. **Per-gene cost** of the kernel (the compiled call) from 10 to 10^5 genes (random
    controllers), which must stay linear.
 4. **Start-up**: CPU of ``eant --help`` and ``eant check examples/fig5.eant`` against
@@ -283,7 +284,7 @@ def measure_kernel(quick: bool) -> dict[str, Any]:
 # -- 2. engine ---------------------------------------------------------------------------
 
 
-def _engine(backend: str, budget: int) -> dict[str, float]:
+def _engine(backend: str, budget: int, repeat: int = 1) -> dict[str, float]:
     from eantlang.evolution import EvolutionConfig, evolve
     from eantlang.tasks.registry import make_task
 
@@ -292,34 +293,37 @@ def _engine(backend: str, budget: int) -> dict[str, float]:
     config = EvolutionConfig(budget=budget, strategy="es")
     if backend == "compiled":  # warm: numba's cache loaded outside the measurement
         evolve(task, EvolutionConfig(budget=200, strategy="es"), seed=1)
-    t = cpu()
-    result = evolve(task, config, seed=0)
-    spent = cpu() - t
-    return {
-        "trials": result.interactions,
-        "cpu_s": spent,
-        "trials_per_s": result.interactions / spent,
-    }
+    trials = []
+
+    def run() -> None:
+        trials.append(evolve(task, config, seed=0).interactions)
+
+    spent = best_of(repeat, run)
+    return {"trials": trials[0], "cpu_s": spent, "trials_per_s": trials[0] / spent}
 
 
-def _neat(budget: int) -> dict[str, float]:
+def _neat(budget: int, repeat: int = 1) -> dict[str, float]:
     from bench.baselines import neat_crawler
     from eantlang.tasks.crawler import CrawlerTask
 
     task = CrawlerTask(PARAMS, target_fraction=1.0)
-    t = cpu()
-    rec = neat_crawler.run(task, 0, budget)
-    spent = cpu() - t
-    trials = getattr(rec, "trials", budget)
-    return {"trials": trials, "cpu_s": spent, "trials_per_s": trials / spent}
+    trials = []
+
+    def run() -> None:
+        trials.append(getattr(neat_crawler.run(task, 0, budget), "trials", budget))
+
+    spent = best_of(repeat, run)
+    return {"trials": trials[0], "cpu_s": spent, "trials_per_s": trials[0] / spent}
 
 
 def measure_engine(quick: bool) -> dict[str, Any]:
+    """Each engine's least CPU over repeated runs of the same seed: 3 compiled, 2 numpy and
+    2 neat-python (1 each with ``quick``)."""
     budget = 2000 if quick else 20_000
-    out = {"budget": budget, "compiled": _engine("compiled", budget)}
-    out["numpy"] = _engine("numpy", budget)
+    out = {"budget": budget, "compiled": _engine("compiled", budget, 1 if quick else 3)}
+    out["numpy"] = _engine("numpy", budget, 1 if quick else 2)
     try:
-        out["neat"] = _neat(budget)
+        out["neat"] = _neat(budget, 1 if quick else 2)
     except ImportError:
         out["neat"] = None
     return out
@@ -409,7 +413,12 @@ def measure_startup(quick: bool) -> dict[str, Any]:
 # -- report ------------------------------------------------------------------------------
 
 
-def machine() -> dict[str, str]:
+def load_average() -> str:
+    """The 1-minute load average (the machine is shared), or "unknown"."""
+    return f"{os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else "unknown"
+
+
+def machine(load_at_start: str = "unknown") -> dict[str, str]:
     from importlib.metadata import PackageNotFoundError, version
 
     cpu_name = platform.processor() or "unknown"
@@ -426,12 +435,12 @@ def machine() -> dict[str, str]:
             versions.append(f"{pkg} {version(pkg)}")
         except PackageNotFoundError:
             versions.append(f"{pkg} not installed")
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     return {
         "cpu": f"{os.cpu_count()} × {cpu_name}",
         "python": platform.python_version(),
         "packages": ", ".join(versions),
-        "load": f"{load:.1f}",
+        "load_start": load_at_start,
+        "load": load_average(),
         "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
     }
 
@@ -469,9 +478,9 @@ def markdown(raw: dict[str, Any], r: dict[str, Any], m: dict[str, str]) -> str:
         "## Throughput: the compiled kernel (issue 13)",
         "",
         "`.venv/bin/python bench/throughput.py --write-docs` (a few minutes; every ratio from "
-        f"one process run). Machine: {m['cpu']}, shared (load average {m['load']} at the "
-        f"end); Python {m['python']}, {m['packages']}. Run on {m['date']}. CPU time "
-        "(`process_time`), least of repeated runs.",
+        f"one process run). Machine: {m['cpu']}, shared (load average {m['load_start']} at the "
+        f"start, {m['load']} at the end); Python {m['python']}, {m['packages']}. Run on "
+        f"{m['date']}. CPU time (`process_time`), least of repeated runs.",
         "",
         f"**1. Kernel**: {k['controllers']:,} crawler controllers, one trial each (50 steps), "
         "in one compiled call.",
@@ -507,7 +516,8 @@ def markdown(raw: dict[str, Any], r: dict[str, Any], m: dict[str, str]) -> str:
         f"{_verdict(r['kernel_vs_numpy_rollout'] >= 1)} ({r['kernel_vs_numpy_rollout']:.2f}x).",
         "",
         f"**2. Engine**: `eant evolve crawler --target 1.0 --budget {e['budget']:,}` "
-        "(unreachable target: the whole budget is spent), in process, seed 0.",
+        "(unreachable target: the whole budget is spent), in process, seed 0; least CPU of 3 "
+        "runs (compiled) and 2 (numpy, neat-python).",
         "",
         "| engine | trials | CPU s | trials/s |",
         "|---|---:|---:|---:|",
@@ -585,6 +595,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--write-docs", action="store_true", help="regenerate docs/performance.md")
     ap.add_argument("--quick", action="store_true", help="small sizes and budgets (smoke test)")
     args = ap.parse_args(argv)
+    load_at_start = load_average()
     raw = {
         "kernel": measure_kernel(args.quick),
         "genes": measure_genes(args.quick),
@@ -592,7 +603,7 @@ def main(argv: list[str] | None = None) -> int:
         "engine": measure_engine(args.quick),
     }
     r = ratios(raw)
-    m = machine()
+    m = machine(load_at_start)
     text = markdown(raw, r, m)
     if args.write_docs:
         write_docs(text)

@@ -234,7 +234,8 @@ _CACHE: OrderedDict[tuple, _Piece] = OrderedDict()
 _CACHE_CODE = 4_000_000
 _cached_code = 0
 _BY_ID: dict[int, tuple[Genome, tuple[str, ...] | None, _Piece]] = {}
-_BY_ID_MAX = 4096
+_BY_ID_GENES = 200_000  # the genes of the genomes kept alive by _BY_ID, at most
+_by_id_genes = 0
 _last: tuple[list[_Piece], Packed] | None = None
 
 
@@ -250,7 +251,7 @@ def _gene_key(g: object) -> object:
 
 
 def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
-    global _cached_code
+    global _cached_code, _by_id_genes
     seen = _BY_ID.get(id(genome))
     if seen is not None and seen[0] is genome and seen[1] == inputs:
         return seen[2]
@@ -270,9 +271,11 @@ def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
         _cached_code += len(piece.body)
         while _cached_code > _CACHE_CODE and len(_CACHE) > 1:
             _cached_code -= len(_CACHE.popitem(last=False)[1].body)
-    if len(_BY_ID) >= _BY_ID_MAX:
+    if _by_id_genes + len(genome.genes) > _BY_ID_GENES:
         _BY_ID.clear()
+        _by_id_genes = 0
     _BY_ID[id(genome)] = (genome, inputs, piece)
+    _by_id_genes += len(genome.genes)
     return piece
 
 

@@ -226,7 +226,7 @@ def run_batch(
     packed = pack(genomes, INPUTS)  # validates
     for genome in fresh:
         _check_outputs(genome)
-    if len(_checked) + len(fresh) > 4096:
+    if len(_checked) + len(fresh) > 256:  # the genomes of a generation or two
         _checked.clear()
     _checked.update((id(g), g) for g in fresh)
     fitness, rec = run_packed(
