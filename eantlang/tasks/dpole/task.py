@@ -25,6 +25,7 @@ import os
 from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -45,10 +46,19 @@ from .spec import (
 )
 from .trial import run_population, run_trial
 
-__all__ = ["BACKENDS", "DoublePoleTask"]
+__all__ = ["BACKENDS", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "DoublePoleTask"]
 
 #: Test outcomes a task keeps (least recently used dropped).
 _OUTCOMES = 4096
+
+#: The engine's parameters of ``dpole`` and of ``dpole-nv`` (``Task.evolution_defaults``;
+#: the values, their grids and the tuning seeds are in docs/dpole.md, "Tuning").
+DPOLE_EVOLUTION: dict[str, Any] = {
+    "exploitation_generations": 10,
+    "p_m": 0.05,
+    "force_mutation": False,
+}
+DPOLE_NV_EVOLUTION: dict[str, Any] = {}
 
 #: The ways to run trials: whole trials compiled (numba), or the numpy network.
 BACKENDS: tuple[str, ...] = ("compiled", "numpy")
@@ -90,6 +100,14 @@ class DoublePoleTask(Task):
         if not velocities:
             self.fitness_unit = "Gruau's damping fitness"
         self.weight_scale = 2.0
+        #: The engine's parameters this task chooses (tuned on seeds >= 1000, docs/dpole.md
+        #: "Tuning"): with velocities, ten ES generations per exploration step (the weights
+        #: of the linear controller that solves need a long search) and the thesis' mutation
+        #: (no forced mutation, so most children are second searches of their parent's
+        #: structure).
+        self.evolution_defaults = MappingProxyType(
+            DPOLE_EVOLUTION if velocities else DPOLE_NV_EVOLUTION
+        )
         self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
         self._tested: tuple[Genome, dict[str, Any]] | None = None
         # Test outcomes by (genome, weight bytes): see _solves and _remember.
