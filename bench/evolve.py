@@ -13,7 +13,10 @@ time, the ratio of the mean to the published figures (seed paper: EANT 3,520 and
 10,000 crawler interactions; thesis §5.4.1: EANT 1,234 and NEAT 4,755 XOR evaluations) —
 and issue 15's targets with pass or fail (:data:`TARGETS`: crawler ES mean ≤ 600, p90 ≤
 1,200, max ≤ 3,520, every run solved; crawler CMA-ES mean ≤ 800; XOR ES mean ≤ 800, every
-run solved).
+run solved; and issue 14's: ``dpole`` ES mean ≤ 895, ``dpole-nv`` ES mean ≤ 6,061, every run
+solved).  ``--task dpole`` / ``dpole-nv`` run the double pole with bench/dpole.py's budgets
+(40,000 / 100,000 evaluations, :data:`BUDGETS`) unless ``--set budget=...``; ``both`` is
+the crawler and XOR.
 
 ``--seeds A-B`` (or ``--first-seed`` and ``--runs``) gives the seeds; each run is seeded
 with its seed, so the figures are reproducible.  Tune on seeds >= 1000 only; report on
@@ -50,7 +53,11 @@ from eantlang.tasks.registry import make_task
 PUBLISHED = {
     "crawler": (("EANT (paper)", 3520), ("GA-IS", 10000)),
     "xor": (("EANT (thesis)", 1234), ("NEAT", 4755)),
+    "dpole": (("CMA-ES (Igel)", 895), ("EANT (thesis)", 1580)),
+    "dpole-nv": (("CMA-ES (Igel)", 6061), ("EANT (thesis)", 15762)),
 }
+#: The double pole's budgets (bench/dpole.py's): an unsolved run counts all of it.
+BUDGETS = {"dpole": 40_000, "dpole-nv": 100_000}
 
 #: Issue 15's targets, per (task, strategy): figure -> the most it may be ("solved": the
 #: fraction of runs solved it must reach).
@@ -58,6 +65,8 @@ TARGETS: dict[tuple[str, str], dict[str, float]] = {
     ("crawler", "es"): {"mean": 600, "p90": 1200, "max": 3520, "solved": 1.0},
     ("crawler", "cmaes"): {"mean": 800},
     ("xor", "es"): {"mean": 800, "solved": 1.0},
+    ("dpole", "es"): {"mean": 895, "solved": 1.0},
+    ("dpole-nv", "es"): {"mean": 6061, "solved": 1.0},
 }
 
 #: Fields that only one strategy reads (an ablation row changing them is left out for the
@@ -166,7 +175,9 @@ def _label(value) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--task", choices=("crawler", "xor", "both"), default="both")
+    p.add_argument(
+        "--task", choices=("crawler", "xor", "dpole", "dpole-nv", "both"), default="both"
+    )
     p.add_argument("--strategy", choices=("es", "cmaes", "both"), default="es")
     p.add_argument("--seeds", type=_seed_range, metavar="A-B", help="the seeds A..B")
     p.add_argument("--runs", type=int, default=50, help="without --seeds: this many seeds")
@@ -205,7 +216,10 @@ def main(argv=None) -> int:
     print(header + ("Δmean" if args.ablation else "targets; ratios of the mean"))
     for task_name in tasks:
         for strategy in strategies:
-            base = EvolutionConfig.preset(args.preset, **{"strategy": strategy, **overrides})
+            budget = {"budget": BUDGETS[task_name]} if task_name in BUDGETS else {}
+            base = EvolutionConfig.preset(
+                args.preset, **{"strategy": strategy, **budget, **overrides}
+            )
             rows = [(args.preset if not overrides else "given", base)]
             if args.ablation:
                 for name, _, theirs in departures(base, strategy):
