@@ -70,8 +70,8 @@ class EvolutionConfig:
     CMA-ES (EANT2, Siebel & Sommer §5.2):
 
     - ``cmaes_popsize``: offspring per generation; None for CMA-ES' default ``4 + 3 ln n``.
-    - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: the task's
-      weight scale).
+    - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: half the
+      task's weight scale; tuned on seeds 1000-1199, ``docs/evolution.md``).
 
     Structures (thesis §5.3.3, §5.3.5):
 
@@ -98,8 +98,10 @@ class EvolutionConfig:
       :data:`eantlang.operators.OPERATIONS`, or ``"add-connection"`` for a forward or a
       recurrent jumper, to weights >= 0; stored as a tuple of pairs); a chosen neuron gets
       an operation that applies to it with probability proportional to its weight.  None
-      (default): the five operations, uniformly among those that apply (add-connection then
-      has 2/5); :data:`eantlang.operators.THESIS_WEIGHTS` is the thesis' three at 1/3.
+      (default): the task's choice (its field ``operation_weights``; the crawler's:
+      add-recurrent 12, the other four 1 each), or, for a task without one, the five
+      operations uniformly among those that apply (add-connection then has 2/5);
+      :data:`eantlang.operators.THESIS_WEIGHTS` is the thesis' three at 1/3.
     - ``force_mutation``: when no neuron was chosen (probability ``(1 - p_m)^neurons``),
       apply one mutation anyway (default True).  False is the thesis: such a child is a copy
       of its parent's structure and weights — still a new structure of the population, with
@@ -117,6 +119,14 @@ class EvolutionConfig:
       the first from the structure's weights, the others from them plus ``N(0,
       cmaes_sigma0²)`` noise; every generation asks each for its population (the trials in
       run order) and the structure keeps the best weights of all.  Default 1.
+
+    Restarts:
+
+    - ``stagnation_trials``: when the best fitness of the run has not risen for this many
+      interactions (and again every this many while it does not), the run starts over:
+      the next population is ``initial_structures`` copies of the initial structure with
+      fresh weights (:func:`eantlang.evolution.exploration.restart_due`; the best
+      controller found stays the run's result).  Default 1,000; 0: never (the thesis).
     """
 
     budget: int = 10_000
@@ -144,6 +154,7 @@ class EvolutionConfig:
     restart_fraction: float = 0.0
     hidden_activation: str | None = None
     cmaes_runs: int = 1
+    stagnation_trials: int = 1000
 
     def __post_init__(self) -> None:
         _int(self, "budget", 1)
@@ -201,6 +212,7 @@ class EvolutionConfig:
                     f"but got hidden_activation={self.hidden_activation!r}"
                 )
         _int(self, "cmaes_runs", 1)
+        _int(self, "stagnation_trials", 0)
 
     @classmethod
     def preset(cls, name: str, **changes: Any) -> EvolutionConfig:
@@ -213,15 +225,20 @@ class EvolutionConfig:
         return cls(**{**PRESETS[name], **changes})
 
     def for_task(self, task: Task) -> EvolutionConfig:
-        """This configuration with the task's choices filled in for the fields left None
-        that depend on the scale of the task's weights (:func:`weight_scale`): ``sigma0``
-        and ``initial_weight_scale`` become half of it, ``cmaes_sigma0`` all of it."""
-        changes: dict[str, float] = {}
+        """This configuration with the task's choices filled in for the fields left None:
+        ``operation_weights`` becomes the task's field of that name (when it has one; the
+        crawler's favour recurrent jumpers), and the fields that depend on the scale of the
+        task's weights (:func:`weight_scale`): ``sigma0``, ``cmaes_sigma0`` and
+        ``initial_weight_scale`` become half of it."""
+        changes: dict[str, Any] = {}
+        preferred = getattr(task, "operation_weights", None)
+        if self.operation_weights is None and preferred is not None:
+            changes["operation_weights"] = dict(preferred)
         if self.sigma0 is None or self.cmaes_sigma0 is None or self.initial_weight_scale is None:
             scale = weight_scale(task)
             for name, value in (
                 ("sigma0", scale / 2),
-                ("cmaes_sigma0", scale),
+                ("cmaes_sigma0", scale / 2),
                 ("initial_weight_scale", scale / 2),
             ):
                 if getattr(self, name) is None:
@@ -352,6 +369,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "hidden_activation": None,
         "cmaes_popsize": None,
         "cmaes_runs": 3,
+        "stagnation_trials": 0,
     },
 }
 

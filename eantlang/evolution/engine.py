@@ -129,7 +129,8 @@ def evolve(
     try:
         state = initial_state(task, config, seed, initial)
         files = None if rd is None else (rd.path, settings)
-        return run_loop(task, config, state, executor, _observers(task, files, callback, observers))
+        obs = _observers(task, files, callback, observers)
+        return run_loop(task, config, state, executor, obs, initial=initial)
     finally:
         if rd is not None:
             rd.close()
@@ -213,7 +214,8 @@ def _resume(
                 f"{state.interactions} exceed the budget {config.budget})"
             )
     files = (out, settings)
-    return run_loop(task, config, state, executor, _observers(task, files, callback, observers))
+    obs = _observers(task, files, callback, observers)
+    return run_loop(task, config, state, executor, obs, initial=initial)
 
 
 def _observers(
@@ -245,14 +247,22 @@ def run_loop(
     state: RunState,
     executor: Executor | None,
     observers: Sequence[Observer],
+    *,
+    initial: Genome | None = None,
 ) -> Result:
     """Run exploration generations from ``state`` until the run is finished, telling every
-    observer; the :class:`Result`."""
+    observer; the :class:`Result`.  ``initial``: the genome the run started from, if not
+    the task's initial structure (a restart, ``stagnation_trials``, starts from it again)."""
     start = time.perf_counter()
     for ob in observers:
         ob.started(state)
+
+    def root() -> Genome:
+        # The run's initial structure (its generation-0 structure 0), replayed from its seed.
+        return initial_state(task, config, state.seed, initial).population[0].genome
+
     while not state.finished:
-        record = _generation(task, config, state, executor)
+        record = _generation(task, config, state, executor, root)
         for ob in observers:
             ob.generation(state, record)
     best = state.best
@@ -337,7 +347,11 @@ def _count(phases: list[Phase | None], generations: int) -> tuple[Trials, tuple[
 
 
 def _generation(
-    task: Task, config: EvolutionConfig, st: RunState, executor: Executor | None
+    task: Task,
+    config: EvolutionConfig,
+    st: RunState,
+    executor: Executor | None,
+    root: Callable[[], Genome],
 ) -> GenerationRecord:
     gen = st.generation
     pop = st.population
@@ -393,5 +407,5 @@ def _generation(
         st.population = pop
         st.finished = True
         return record
-    st.population = explore(ranked, config, st, gen)
+    st.population = explore(ranked, config, st, gen, root)
     return record

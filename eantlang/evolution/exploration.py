@@ -18,7 +18,7 @@ were added, which could drop a protected structure: 2 of 227 over seeds 600–60
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import numpy as np
@@ -29,8 +29,20 @@ from .records import Species
 
 if TYPE_CHECKING:
     from .checkpoint import RunState
+    from .records import GenerationRecord
 
-__all__ = ["explore", "mutation_options", "offspring_room", "restart_weights", "survivors"]
+#: A rise of the best fitness by more than this fraction of its size counts as progress for
+#: :func:`restart_due` (the crawler's plateau creeps from 0.471 to 0.473 cm/step).
+PROGRESS = 1e-3
+
+__all__ = [
+    "explore",
+    "mutation_options",
+    "offspring_room",
+    "restart_due",
+    "restart_weights",
+    "survivors",
+]
 
 
 class _Ranked(Protocol):
@@ -92,8 +104,50 @@ def restart_weights(genome: Genome, rng: np.random.Generator, scale: float) -> G
     return genome.with_weights(w)
 
 
+def restart_due(history: Sequence[GenerationRecord], trials: int) -> bool:
+    """Whether the run restarts after the last generation of ``history``: the best fitness
+    has not risen (by more than :data:`PROGRESS` of its size) for ``trials`` interactions,
+    or for another ``trials`` since the last restart.  A function of the history alone, so
+    a resumed run restarts where the uninterrupted one does."""
+    if not history:
+        return False
+
+    def level(x: float) -> float:
+        return -math.inf if math.isnan(x) else x
+
+    since = 0
+    best = -math.inf
+    for rec in history:
+        f = level(rec.best_fitness)
+        margin = PROGRESS * abs(best) if math.isfinite(best) else 0.0
+        if f > best + margin:
+            best, since = f, rec.interactions
+    now = history[-1].interactions
+    before = max(history[-2].interactions, since) if len(history) > 1 else since
+    return (now - since) // trials > (before - since) // trials
+
+
+def restarted(config: EvolutionConfig, st: RunState, gen: int, root: Genome) -> list[Species]:
+    """The population after a restart: ``initial_structures`` copies of ``root``, the
+    initial structure, with fresh weights (:func:`restart_weights`), as at the start of a
+    run.  (The run's best controller stays its result, ``st.best``.)"""
+    assert config.initial_weight_scale is not None  # filled in by for_task
+    fresh = []
+    for _ in range(config.initial_structures):
+        g = restart_weights(root, st.rng, config.initial_weight_scale)
+        sid = st.next_species
+        st.next_species += 1
+        sigmas = np.full(len(g), config.sigma0)
+        fresh.append(Species(sid, g.replace(name=f"s{sid}"), sigmas, math.nan, gen + 1))
+    return fresh
+
+
 def explore(
-    ranked: list[Species], config: EvolutionConfig, st: RunState, gen: int
+    ranked: list[Species],
+    config: EvolutionConfig,
+    st: RunState,
+    gen: int,
+    root: Callable[[], Genome] | None = None,
 ) -> list[Species]:
     """The population of generation ``gen + 1``: the survivors of ``ranked`` (best first)
     and their offspring.
@@ -105,7 +159,14 @@ def explore(
     False, is a copy of its parent — a new structure all the same); with probability
     ``restart_fraction`` its weights are redrawn (:func:`restart_weights`).  Every random
     number comes from the run's exploration generator ``st.rng``, in that order (the
-    restart draw only when ``restart_fraction > 0``)."""
+    restart draw only when ``restart_fraction > 0``).
+
+    With ``stagnation_trials`` > 0 and :func:`restart_due`, the run starts over instead:
+    fresh copies of the initial structure ``root()`` (:func:`restarted`).
+    """
+    k = config.stagnation_trials
+    if k > 0 and root is not None and restart_due(st.history, k):
+        return restarted(config, st, gen, root())
     from ..operators import IdSource, LineageError, StructureError, crossover, mutate_structure
 
     kept = survivors(ranked, gen, cap=config.max_structures, protection_age=config.protection_age)

@@ -18,6 +18,9 @@ field                         default       meaning
 ``initial_bias``              ``False``     a bias gene on each initial output neuron
 ``weight_scale``              ``2.0``       the scale of the weights the task needs
 ``optimise_outputs``          ``True``      evolve the output neurons' own weights
+``operation_weights``         ``None``      the structural operations' weights (None:
+                                            the five uniformly; the crawler's favour
+                                            recurrent jumpers)
 ``target``                    ``None``      the fitness that solves the task (None: none)
 ``fitness_target``            ``target``    the target line of ``fitness.png`` (None: none)
 ``fitness_unit``              ``None``      what the fitness measures (``fitness.png``)
@@ -40,7 +43,7 @@ name).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -83,11 +86,16 @@ class Task:
     activation: str = "linear"
     #: Give each output neuron of the initial structure a bias gene (EANT2's bias).
     initial_bias: bool = False
-    #: The scale of the weights: the ES' σ0 and the initial weights are half of it, CMA-ES'
-    #: σ0 all of it (:meth:`eantlang.evolution.EvolutionConfig.for_task`).
+    #: The scale of the weights: the ES' σ0, CMA-ES' σ0 and the initial weights are half
+    #: of it (:meth:`eantlang.evolution.EvolutionConfig.for_task`).
     weight_scale: float = DEFAULT_WEIGHT_SCALE
     #: Evolve the output neurons' own weights too (EANT2 leaves them at 1).
     optimise_outputs: bool = True
+    #: The weights of the structural operations when the configuration leaves them None
+    #: (:meth:`eantlang.evolution.EvolutionConfig.for_task`): a mapping of operation names
+    #: (``eantlang.operators.OPERATIONS`` or ``"add-connection"``) to weights; None for the
+    #: uniform choice among the five.
+    operation_weights: Mapping[str, float] | None = None
     #: The fitness that solves the task, where it has one (informational for the engine,
     #: which reads ``Evaluation.solved``).
     target: float | None = None
@@ -163,7 +171,7 @@ class _Adapted(Task):
         self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
         self.outputs = inner.outputs  # type: ignore[attr-defined]
         fields = ("activation", "initial_bias", "weight_scale", "optimise_outputs", "fitness_unit")
-        for field in (*fields, "episodes"):
+        for field in (*fields, "episodes", "operation_weights"):
             if hasattr(inner, field):
                 setattr(self, field, getattr(inner, field))
         self.target = getattr(inner, "target", None)

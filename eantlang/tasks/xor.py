@@ -38,7 +38,7 @@ class XorTask(Task):
     #: The output neuron's own weight stays 1, so the output stays in (0, 1).
     optimise_outputs = False
     #: Sigmoid neurons saturate: weights start and move at half the default scale (the
-    #: ES' σ0 and the initial weights 0.5, CMA-ES' σ0 1; ``EvolutionConfig.for_task``).
+    #: ES' σ0, CMA-ES' σ0 and the initial weights 0.5; ``EvolutionConfig.for_task``).
     #: With the crawler's, the minimal network's weights grow until it gives three right
     #: answers of four with outputs of exactly 0 and 1, where no new neuron can change
     #: the fitness any more: 38 of 300 runs, against none of 900 with this scale

@@ -61,10 +61,10 @@ def test_config_takes_step_sizes_and_initial_weights_from_the_task_scale():
     cfg = EvolutionConfig()
     assert cfg.sigma0 is None and cfg.cmaes_sigma0 is None and cfg.initial_weight_scale is None
     got = cfg.for_task(Scaled())
-    assert (got.sigma0, got.cmaes_sigma0, got.initial_weight_scale) == (1.5, 3.0, 1.5)
+    assert (got.sigma0, got.cmaes_sigma0, got.initial_weight_scale) == (1.5, 1.5, 1.5)
     assert got.for_task(Scaled()) is got  # nothing left to fill in
     # Without a weight_scale (the crawler), the default scale 2.
-    assert cfg.for_task(CRAWLER).sigma0 == 1.0 and cfg.for_task(CRAWLER).cmaes_sigma0 == 2.0
+    assert cfg.for_task(CRAWLER).sigma0 == 1.0 and cfg.for_task(CRAWLER).cmaes_sigma0 == 1.0
     # Values given are kept.
     mine = EvolutionConfig(sigma0=0.25).for_task(Scaled())
     assert mine.sigma0 == 0.25 and mine.initial_weight_scale == 1.5
@@ -80,7 +80,7 @@ def test_settings_record_the_step_sizes_used(tmp_path):
     evolve(XOR, EvolutionConfig(budget=50), seed=1, out=tmp_path / "r")
     config = json.loads((tmp_path / "r" / "settings.json").read_text())["config"]
     assert config["sigma0"] == 0.5 and config["initial_weight_scale"] == 0.5
-    assert config["cmaes_sigma0"] == 1.0 and config["subnetwork_weight_scale"] == 8.0
+    assert config["cmaes_sigma0"] == 0.5 and config["subnetwork_weight_scale"] == 8.0
 
 
 def test_new_subnetworks_get_the_configured_input_weights(monkeypatch):

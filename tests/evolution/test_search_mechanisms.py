@@ -215,3 +215,64 @@ def test_preset_thesis_round_trips_through_the_run_file(tmp_path, capsys):
 
     config = json.loads((out / "settings.json").read_text())["config"]
     assert config["budget"] == 60 and config["operation_weights"] == THESIS_WEIGHTS
+
+
+def _history(points):
+    from eantlang.evolution.records import GenerationRecord
+
+    return [GenerationRecord(g, t, f, 3, 8.0, 8) for g, (t, f) in enumerate(points)]
+
+
+def test_restart_due_counts_trials_without_progress():
+    from eantlang.evolution.exploration import restart_due
+
+    flat = [(100, 0.4), (200, 0.47), (300, 0.47), (400, 0.4702), (500, 0.47), (600, 0.47)]
+    # Progress at 200 (0.4 -> 0.47); 0.4702 is within 0.1 % of 0.47: no progress.
+    due = [restart_due(_history(flat[: n + 1]), 300) for n in range(len(flat))]
+    assert due == [False, False, False, False, True, False]
+    # Again 300 trials later, and the clock starts again at a rise.
+    more = [*flat, (700, 0.47), (800, 0.47), (900, 0.6), (1100, 0.6), (1250, 0.6)]
+    due = [restart_due(_history(more[: n + 1]), 300) for n in range(len(more))]
+    assert [t for (t, _), d in zip(more, due, strict=True) if d] == [500, 800, 1250]
+    assert not restart_due([], 300)
+    assert restart_due(_history([(50, math.nan), (400, math.nan)]), 300)
+
+
+def test_a_stagnating_run_restarts_from_the_initial_structure():
+    task = make_task("crawler")
+    config = EvolutionConfig(budget=1500, stagnation_trials=150, p_m=0.0, force_mutation=False)
+    root = initial_state(task, config.for_task(task), 3).population[0].genome
+    seen = []
+
+    class Restarts(Observer):
+        def generation(self, state, record):
+            fresh = [sp for sp in state.population if sp.born == state.generation]
+            if len(fresh) == len(state.population) == config.initial_structures:
+                seen.append([sp.genome for sp in fresh])
+
+    a = evolve(task, config, seed=3, observers=[Restarts()])
+    assert seen, "no restart happened"
+    for fresh in seen:
+        for g in fresh:
+            assert g.structure == root.structure
+            outputs = list(g.structure.outputs)
+            assert np.array_equal(g.weights[outputs], root.weights[outputs])
+            assert not np.array_equal(g.weights, root.weights)
+    with ThreadPoolExecutor(2) as pool:
+        b = evolve(task, config, seed=3, executor=pool)
+    assert (a.interactions, a.best_fitness, a.best) == (b.interactions, b.best_fitness, b.best)
+    with pytest.raises(ConfigError):
+        EvolutionConfig(stagnation_trials=-1)
+    assert EvolutionConfig.preset("thesis").stagnation_trials == 0
+
+
+def test_the_crawler_chooses_its_structural_operations():
+    from eantlang.tasks.crawler.task import OPERATION_WEIGHTS
+
+    crawler, xor = make_task("crawler"), make_task("xor")
+    assert dict(EvolutionConfig().for_task(crawler).operation_weights) == OPERATION_WEIGHTS
+    assert EvolutionConfig().for_task(xor).operation_weights is None
+    mine = EvolutionConfig(operation_weights={"add-bias": 1}).for_task(crawler)
+    assert dict(mine.operation_weights) == {"add-bias": 1.0}
+    thesis = EvolutionConfig.preset("thesis").for_task(crawler)
+    assert dict(thesis.operation_weights) == THESIS_WEIGHTS

@@ -51,7 +51,7 @@ def test_xor_starts_from_the_minimal_network_with_a_bias():
         assert g.genes[0].weight == 1.0 and g.activation == "sigmoid"
     # XOR's weights start and move at half the default scale.
     cfg = EvolutionConfig().for_task(task)
-    assert (cfg.sigma0, cfg.initial_weight_scale, cfg.cmaes_sigma0) == (0.5, 0.5, 1.0)
+    assert (cfg.sigma0, cfg.initial_weight_scale, cfg.cmaes_sigma0) == (0.5, 0.5, 0.5)
 
 
 @pytest.mark.parametrize("strategy", ["es", "cmaes"])

@@ -24,7 +24,21 @@ from .optimum import optimal_velocity
 from .physics import DEFAULT_PARAMS, INPUTS, CrawlerError, CrawlerParams
 from .trial import run_batch, run_population, run_trial
 
-__all__ = ["OPTIONS", "CrawlerTask"]
+__all__ = ["OPERATION_WEIGHTS", "OPTIONS", "CrawlerTask"]
+
+#: The crawler's structural operations (``Task.operation_weights``): a recurrent jumper
+#: 12 times as likely as each of the other four.  A reactive controller of the minimal
+#: structure mostly makes one stroke and stops (fitness ~0.47 cm/step, a plateau where the
+#: ES sees no gradient); a recurrent jumper gives an output memory, and is the operation
+#: that most often turns such a controller into a gait (docs/evolution.md, "The crawler's
+#: plateau").  Tuned on seeds 1000-1199 (grid 1, 2, 3, 6, 12, 24, recurrent alone).
+OPERATION_WEIGHTS: dict[str, float] = {
+    "add-recurrent": 12.0,
+    "add-forward": 1.0,
+    "add-subnetwork": 1.0,
+    "add-bias": 1.0,
+    "remove-connection": 1.0,
+}
 
 #: The options of ``make_task("crawler", ...)``: the :class:`CrawlerParams` fields a user
 #: may set, and ``target`` (the fraction of v* that counts as learned).
@@ -49,6 +63,9 @@ class CrawlerTask(Task):
     outputs = 2
     params: CrawlerParams
     fitness_unit = "average velocity, cm per step"
+    #: Structural operations: add-recurrent 12/16, the other four 1/16 each (see
+    #: :data:`OPERATION_WEIGHTS`).
+    operation_weights = OPERATION_WEIGHTS
 
     def __init__(
         self,
