@@ -28,6 +28,7 @@ __all__ = [
     "DEFAULT_WEIGHT_SCALE",
     "PRESETS",
     "STRATEGIES",
+    "TASK_FIELDS",
     "ConfigError",
     "EvolutionConfig",
     "weight_scale",
@@ -39,6 +40,18 @@ if TYPE_CHECKING:
 #: The exploitation strategies: the self-adaptive (µ,λ)-ES of EANT, CMA-ES of EANT2.
 STRATEGIES: tuple[str, ...] = ("es", "cmaes")
 _RECOMBINATIONS = ("intermediate", "discrete", "none")
+
+#: The fields a task may choose: left None in a configuration, they take the task's value
+#: (its mapping ``evolution_defaults``, :class:`eantlang.tasks.base.Task`) or else the
+#: engine's default given here (:meth:`EvolutionConfig.for_task`).
+TASK_FIELDS: dict[str, Any] = {
+    "exploitation_generations": 2,
+    "p_m": 0.05,
+    "force_mutation": True,
+    "max_structures": 6,
+    "operation_weights": None,
+    "stagnation_trials": 0,
+}
 
 
 class ConfigError(EantError, ValueError):
@@ -53,7 +66,8 @@ class EvolutionConfig:
 
     - ``budget``: interactions (trials, episodes) the run may spend; 10,000 as GA-IS needed.
     - ``strategy``: ``"es"`` (self-adaptive (µ,λ)-ES, EANT) or ``"cmaes"`` (CMA-ES, EANT2).
-    - ``exploitation_generations``: ES generations per structure and exploration step (N).
+    - ``exploitation_generations``: ES generations per structure and exploration step (N;
+      None: the task's choice, else 2 — :data:`TASK_FIELDS`).
 
     Self-adaptive (µ,λ)-ES (thesis §5.3.4):
 
@@ -70,8 +84,8 @@ class EvolutionConfig:
     CMA-ES (EANT2, Siebel & Sommer §5.2):
 
     - ``cmaes_popsize``: offspring per generation; None for CMA-ES' default ``4 + 3 ln n``.
-    - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: half the
-      task's weight scale; tuned on seeds 1000-1199, ``docs/evolution.md``).
+    - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: the task's
+      weight scale; the grid on seeds 1000-1199 is in ``docs/evolution.md``).
 
     Structures (thesis §5.3.3, §5.3.5):
 
@@ -85,12 +99,14 @@ class EvolutionConfig:
     - ``subnetwork_weight_scale``: the input weights of a new sub-network are
       ``N(0, scale²)`` — large, so that the new neuron computes a feature at once (its
       link starts at 0, so the network's outputs do not change).
-    - ``p_m``: probability that a neuron is chosen for structural mutation.
+    - ``p_m``: probability that a neuron is chosen for structural mutation (None: the
+      task's choice, else 0.05).
     - ``p_crossover``: probability that an offspring is the crossover child of its parent
       and another structure (then mutated) rather than a mutant alone.
     - ``offspring``: offspring per surviving structure and exploration step (the best
       structures first, as long as the population stays within ``max_structures``).
-    - ``max_structures``: the cap on the number of structures exploited per generation.
+    - ``max_structures``: the cap on the number of structures exploited per generation
+      (None: the task's choice, else 6).
     - ``protection_age``: structures younger than this many exploration generations survive
       selection regardless of their fitness (M): the non-protected structures are cut to
       make room, never a protected one (:func:`eantlang.evolution.exploration.survivors`).
@@ -98,14 +114,15 @@ class EvolutionConfig:
       :data:`eantlang.operators.OPERATIONS`, or ``"add-connection"`` for a forward or a
       recurrent jumper, to weights >= 0; stored as a tuple of pairs); a chosen neuron gets
       an operation that applies to it with probability proportional to its weight.  None
-      (default): the task's choice (its field ``operation_weights``; the crawler's:
-      add-recurrent 12, the other four 1 each), or, for a task without one, the five
-      operations uniformly among those that apply (add-connection then has 2/5);
+      (default): the task's choice (:data:`TASK_FIELDS`; the crawler's: add-recurrent 12,
+      the other four 1 each), or, for a task without one, the five operations uniformly
+      among those that apply (add-connection then has 2/5);
       :data:`eantlang.operators.THESIS_WEIGHTS` is the thesis' three at 1/3.
     - ``force_mutation``: when no neuron was chosen (probability ``(1 - p_m)^neurons``),
-      apply one mutation anyway (default True).  False is the thesis: such a child is a copy
-      of its parent's structure and weights — still a new structure of the population, with
-      its own id, age and exploitation phase (a second search from its parent's weights).
+      apply one mutation anyway (None: the task's choice, else True).  False is the
+      thesis: such a child is a copy of its parent's structure and weights — still a new
+      structure of the population, with its own id, age and exploitation phase (a second
+      search from its parent's weights).
     - ``restart_fraction``: the fraction of offspring whose weights, all but the output
       neurons' own, are redrawn ``N(0, initial_weight_scale²)`` — a fresh basin for an old
       structure (default 0: offspring keep their parent's weights).
@@ -126,12 +143,13 @@ class EvolutionConfig:
       interactions (and again every this many while it does not), the run starts over:
       the next population is ``initial_structures`` copies of the initial structure with
       fresh weights (:func:`eantlang.evolution.exploration.restart_due`; the best
-      controller found stays the run's result).  Default 1,000; 0: never (the thesis).
+      controller found stays the run's result); 0: never (the thesis).  None (default):
+      the task's choice (:data:`TASK_FIELDS`; the crawler and XOR: 1,000), else 0.
     """
 
     budget: int = 10_000
     strategy: str = "es"
-    exploitation_generations: int = 2
+    exploitation_generations: int | None = None
     mu: int = 2
     lam: int = 6
     recombination: str = "intermediate"
@@ -144,17 +162,17 @@ class EvolutionConfig:
     initial_bias: bool | None = None
     initial_weight_scale: float | None = None
     subnetwork_weight_scale: float = 8.0
-    p_m: float = 0.05
+    p_m: float | None = None
     p_crossover: float = 0.1
     offspring: int = 1
-    max_structures: int = 6
+    max_structures: int | None = None
     protection_age: int = 1
     operation_weights: tuple[tuple[str, float], ...] | dict[str, float] | None = None
-    force_mutation: bool = True
+    force_mutation: bool | None = None
     restart_fraction: float = 0.0
     hidden_activation: str | None = None
     cmaes_runs: int = 1
-    stagnation_trials: int = 1000
+    stagnation_trials: int | None = None
 
     def __post_init__(self) -> None:
         _int(self, "budget", 1)
@@ -163,7 +181,8 @@ class EvolutionConfig:
                 f"EvolutionConfig: expected strategy in {STRATEGIES} but got "
                 f"strategy={self.strategy!r}"
             )
-        _int(self, "exploitation_generations", 1)
+        if self.exploitation_generations is not None:
+            _int(self, "exploitation_generations", 1)
         _int(self, "mu", 1)
         _int(self, "lam", 1)
         if self.mu > self.lam:
@@ -192,13 +211,15 @@ class EvolutionConfig:
             )
         _positive(self, "initial_weight_scale", none=True)
         _positive(self, "subnetwork_weight_scale", zero=True)
-        _probability(self, "p_m")
+        if self.p_m is not None:
+            _probability(self, "p_m")
         _probability(self, "p_crossover")
         _int(self, "offspring", 1)
-        _int(self, "max_structures", 1)
+        if self.max_structures is not None:
+            _int(self, "max_structures", 1)
         _int(self, "protection_age", 0)
         _operation_weights(self)
-        if type(self.force_mutation) is not bool:
+        if self.force_mutation is not None and type(self.force_mutation) is not bool:
             raise ConfigError(
                 f"EvolutionConfig: expected bool but got force_mutation={self.force_mutation!r}"
             )
@@ -212,7 +233,8 @@ class EvolutionConfig:
                     f"but got hidden_activation={self.hidden_activation!r}"
                 )
         _int(self, "cmaes_runs", 1)
-        _int(self, "stagnation_trials", 0)
+        if self.stagnation_trials is not None:
+            _int(self, "stagnation_trials", 0)
 
     @classmethod
     def preset(cls, name: str, **changes: Any) -> EvolutionConfig:
@@ -226,19 +248,22 @@ class EvolutionConfig:
 
     def for_task(self, task: Task) -> EvolutionConfig:
         """This configuration with the task's choices filled in for the fields left None:
-        ``operation_weights`` becomes the task's field of that name (when it has one; the
-        crawler's favour recurrent jumpers), and the fields that depend on the scale of the
-        task's weights (:func:`weight_scale`): ``sigma0``, ``cmaes_sigma0`` and
-        ``initial_weight_scale`` become half of it."""
+        those that depend on the scale of the task's weights (:func:`weight_scale`):
+        ``sigma0`` and ``initial_weight_scale`` become half of it, ``cmaes_sigma0`` all of
+        it; and those of :data:`TASK_FIELDS`, the task's ``evolution_defaults`` or else the
+        engine's default."""
         changes: dict[str, Any] = {}
-        preferred = getattr(task, "operation_weights", None)
-        if self.operation_weights is None and preferred is not None:
-            changes["operation_weights"] = dict(preferred)
+        chosen = task_defaults(task)
+        for name, engine in TASK_FIELDS.items():
+            value = chosen.get(name, engine)
+            if getattr(self, name) is None and value is not None:
+                # (operation_weights None: the uniform choice, nothing to fill in)
+                changes[name] = value
         if self.sigma0 is None or self.cmaes_sigma0 is None or self.initial_weight_scale is None:
             scale = weight_scale(task)
             for name, value in (
                 ("sigma0", scale / 2),
-                ("cmaes_sigma0", scale / 2),
+                ("cmaes_sigma0", scale),
                 ("initial_weight_scale", scale / 2),
             ):
                 if getattr(self, name) is None:
@@ -304,6 +329,20 @@ def weight_scale(task: Task) -> float:
             f"weight_scale={value!r}"
         )
     return float(value)
+
+
+def task_defaults(task: Task) -> dict[str, Any]:
+    """The task's choices of :data:`TASK_FIELDS` (its ``evolution_defaults``), checked:
+    another field is an error naming it."""
+    # A task-like object without the field (not a Task) chooses nothing.
+    chosen = dict(getattr(task, "evolution_defaults", None) or {})
+    unknown = sorted(set(chosen) - set(TASK_FIELDS))
+    if unknown:
+        raise ConfigError(
+            f"EvolutionConfig: the task's evolution_defaults name {unknown}, which a task "
+            f"cannot choose (expected fields of {tuple(TASK_FIELDS)})"
+        )
+    return chosen
 
 
 def _int(cfg: EvolutionConfig, name: str, low: int) -> None:

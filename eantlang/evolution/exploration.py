@@ -165,7 +165,7 @@ def explore(
     fresh copies of the initial structure ``root()`` (:func:`restarted`).
     """
     k = config.stagnation_trials
-    if k > 0 and root is not None and restart_due(st.history, k):
+    if k and root is not None and restart_due(st.history, k):
         return restarted(config, st, gen, root())
     from ..operators import IdSource, LineageError, StructureError, crossover, mutate_structure
 

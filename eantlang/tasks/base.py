@@ -18,9 +18,6 @@ field                         default       meaning
 ``initial_bias``              ``False``     a bias gene on each initial output neuron
 ``weight_scale``              ``2.0``       the scale of the weights the task needs
 ``optimise_outputs``          ``True``      evolve the output neurons' own weights
-``operation_weights``         ``None``      the structural operations' weights (None:
-                                            the five uniformly; the crawler's favour
-                                            recurrent jumpers)
 ``target``                    ``None``      the fitness that solves the task (None: none)
 ``fitness_target``            ``target``    the target line of ``fitness.png`` (None: none)
 ``fitness_unit``              ``None``      what the fitness measures (``fitness.png``)
@@ -28,6 +25,8 @@ field                         default       meaning
                                             :class:`~eantlang.tasks.crawler.CrawlerParams`)
 ``options``                   ``{}``        ``make_task(name, **options)`` rebuilds it
 ``episodes``                  ``1``         interactions one trial costs (gym: episodes)
+``evolution_defaults``        ``{}``        the task's values of the engine's fields
+                                            that a configuration leaves None
 ============================  ============  ==========================================
 
 and its methods: :meth:`Task.evaluate` (required), :meth:`Task.evaluate_many` (batched across
@@ -46,6 +45,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -86,16 +86,11 @@ class Task:
     activation: str = "linear"
     #: Give each output neuron of the initial structure a bias gene (EANT2's bias).
     initial_bias: bool = False
-    #: The scale of the weights: the ES' σ0, CMA-ES' σ0 and the initial weights are half
-    #: of it (:meth:`eantlang.evolution.EvolutionConfig.for_task`).
+    #: The scale of the weights: the ES' σ0 and the initial weights are half of it, CMA-ES'
+    #: σ0 all of it (:meth:`eantlang.evolution.EvolutionConfig.for_task`).
     weight_scale: float = DEFAULT_WEIGHT_SCALE
     #: Evolve the output neurons' own weights too (EANT2 leaves them at 1).
     optimise_outputs: bool = True
-    #: The weights of the structural operations when the configuration leaves them None
-    #: (:meth:`eantlang.evolution.EvolutionConfig.for_task`): a mapping of operation names
-    #: (``eantlang.operators.OPERATIONS`` or ``"add-connection"``) to weights; None for the
-    #: uniform choice among the five.
-    operation_weights: Mapping[str, float] | None = None
     #: The fitness that solves the task, where it has one (informational for the engine,
     #: which reads ``Evaluation.solved``).
     target: float | None = None
@@ -105,6 +100,11 @@ class Task:
     params: Any = None
     #: Interactions (episodes) one trial costs: the engine counts ``episodes`` per row.
     episodes: int = 1
+    #: The task's own values of engine parameters, for the fields of
+    #: :data:`eantlang.evolution.config.TASK_FIELDS` that a configuration leaves None
+    #: (``exploitation_generations``, ``p_m``, ``force_mutation``, ``max_structures``);
+    #: empty: the engine's.
+    evolution_defaults: Mapping[str, Any] = MappingProxyType({})
 
     @property
     def fitness_target(self) -> float | None:
@@ -171,7 +171,7 @@ class _Adapted(Task):
         self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
         self.outputs = inner.outputs  # type: ignore[attr-defined]
         fields = ("activation", "initial_bias", "weight_scale", "optimise_outputs", "fitness_unit")
-        for field in (*fields, "episodes", "operation_weights"):
+        for field in (*fields, "episodes", "evolution_defaults"):
             if hasattr(inner, field):
                 setattr(self, field, getattr(inner, field))
         self.target = getattr(inner, "target", None)

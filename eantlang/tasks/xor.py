@@ -15,6 +15,8 @@ reports EANT needing 1,234 evaluations on average over 100 runs (NEAT: 4,755).
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 
 from ..model import Genome
@@ -38,7 +40,7 @@ class XorTask(Task):
     #: The output neuron's own weight stays 1, so the output stays in (0, 1).
     optimise_outputs = False
     #: Sigmoid neurons saturate: weights start and move at half the default scale (the
-    #: ES' σ0, CMA-ES' σ0 and the initial weights 0.5; ``EvolutionConfig.for_task``).
+    #: ES' σ0 and the initial weights 0.5, CMA-ES' σ0 1; ``EvolutionConfig.for_task``).
     #: With the crawler's, the minimal network's weights grow until it gives three right
     #: answers of four with outputs of exactly 0 and 1, where no new neuron can change
     #: the fitness any more: 38 of 300 runs, against none of 900 with this scale
@@ -47,6 +49,10 @@ class XorTask(Task):
     #: The initial structure is the minimal network of the thesis — one output neuron
     #: reading ``a`` and ``b`` — with a bias gene, as EANT2's networks have.
     initial_bias = True
+    #: A restart after 1,000 evaluations without progress (``stagnation_trials``): a run
+    #: whose minimal network saturated at three right answers of four starts over
+    #: (docs/evolution.md; seeds 1200-1799: 599/600 solved without, 600/600 with).
+    evolution_defaults = MappingProxyType({"stagnation_trials": 1000})
     #: The fitness of a perfect network (solving needs only the right side of 0.5).
     target = 4.0
     #: No fitness solves XOR (the four answers' sides of 0.5 do): no target line in plots.

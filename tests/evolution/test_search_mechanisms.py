@@ -264,10 +264,14 @@ def test_a_stagnating_run_restarts_from_the_initial_structure():
     with pytest.raises(ConfigError):
         EvolutionConfig(stagnation_trials=-1)
     assert EvolutionConfig.preset("thesis").stagnation_trials == 0
+    assert EvolutionConfig().for_task(task).stagnation_trials == 1000
+    assert EvolutionConfig().for_task(make_task("dpole")).stagnation_trials == 0
 
 
 def test_the_crawler_chooses_its_structural_operations():
-    from eantlang.tasks.crawler.task import OPERATION_WEIGHTS
+    from eantlang.tasks.crawler import task as crawler_task
+
+    OPERATION_WEIGHTS = crawler_task.OPERATION_WEIGHTS
 
     crawler, xor = make_task("crawler"), make_task("xor")
     assert dict(EvolutionConfig().for_task(crawler).operation_weights) == OPERATION_WEIGHTS

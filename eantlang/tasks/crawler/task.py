@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -63,9 +64,12 @@ class CrawlerTask(Task):
     outputs = 2
     params: CrawlerParams
     fitness_unit = "average velocity, cm per step"
-    #: Structural operations: add-recurrent 12/16, the other four 1/16 each (see
-    #: :data:`OPERATION_WEIGHTS`).
-    operation_weights = OPERATION_WEIGHTS
+    #: The engine's fields the crawler chooses (``EvolutionConfig.for_task``): its
+    #: structural operations (:data:`OPERATION_WEIGHTS`) and a restart after 1,000 trials
+    #: without progress (``stagnation_trials``; docs/evolution.md, "The crawler's plateau").
+    evolution_defaults = MappingProxyType(
+        {"operation_weights": OPERATION_WEIGHTS, "stagnation_trials": 1000}
+    )
 
     def __init__(
         self,
