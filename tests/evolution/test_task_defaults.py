@@ -21,12 +21,20 @@ class _ShortXor(XorTask):
     )
 
 
+class _Plain(XorTask):
+    evolution_defaults = MappingProxyType({})
+
+
 def test_engine_defaults_fill_the_fields_a_task_leaves():
     cfg = EvolutionConfig()
     assert all(getattr(cfg, name) is None for name in TASK_FIELDS)
-    filled = cfg.for_task(make_task("crawler"))
+    plain = _Plain()  # a task that chooses none of them
+    filled = cfg.for_task(plain)
     assert {name: getattr(filled, name) for name in TASK_FIELDS} == TASK_FIELDS
-    assert filled.for_task(make_task("crawler")) is filled  # nothing left to fill in
+    assert filled.for_task(plain) is filled  # nothing left to fill in
+    crawler = cfg.for_task(make_task("crawler"))  # the crawler chooses two (issue 15)
+    assert crawler.stagnation_trials == 1000 and crawler.operation_weights is not None
+    assert crawler.for_task(make_task("crawler")) is crawler
 
 
 def test_a_task_chooses_and_a_given_value_wins():
