@@ -49,6 +49,8 @@ TASK_FIELDS: dict[str, Any] = {
     "p_m": 0.05,
     "force_mutation": True,
     "max_structures": 6,
+    "operation_weights": None,
+    "stagnation_trials": 0,
 }
 
 
@@ -83,7 +85,7 @@ class EvolutionConfig:
 
     - ``cmaes_popsize``: offspring per generation; None for CMA-ES' default ``4 + 3 ln n``.
     - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: the task's
-      weight scale).
+      weight scale; the grid on seeds 1000-1199 is in ``docs/evolution.md``).
 
     Structures (thesis §5.3.3, §5.3.5):
 
@@ -112,8 +114,10 @@ class EvolutionConfig:
       :data:`eantlang.operators.OPERATIONS`, or ``"add-connection"`` for a forward or a
       recurrent jumper, to weights >= 0; stored as a tuple of pairs); a chosen neuron gets
       an operation that applies to it with probability proportional to its weight.  None
-      (default): the five operations, uniformly among those that apply (add-connection then
-      has 2/5); :data:`eantlang.operators.THESIS_WEIGHTS` is the thesis' three at 1/3.
+      (default): the task's choice (:data:`TASK_FIELDS`; the crawler's: add-recurrent 12,
+      the other four 1 each), or, for a task without one, the five operations uniformly
+      among those that apply (add-connection then has 2/5);
+      :data:`eantlang.operators.THESIS_WEIGHTS` is the thesis' three at 1/3.
     - ``force_mutation``: when no neuron was chosen (probability ``(1 - p_m)^neurons``),
       apply one mutation anyway (None: the task's choice, else True).  False is the
       thesis: such a child is a copy of its parent's structure and weights — still a new
@@ -132,6 +136,15 @@ class EvolutionConfig:
       the first from the structure's weights, the others from them plus ``N(0,
       cmaes_sigma0²)`` noise; every generation asks each for its population (the trials in
       run order) and the structure keeps the best weights of all.  Default 1.
+
+    Restarts:
+
+    - ``stagnation_trials``: when the best fitness of the run has not risen for this many
+      interactions (and again every this many while it does not), the run starts over:
+      the next population is ``initial_structures`` copies of the initial structure with
+      fresh weights (:func:`eantlang.evolution.exploration.restart_due`; the best
+      controller found stays the run's result); 0: never (the thesis).  None (default):
+      the task's choice (:data:`TASK_FIELDS`; the crawler and XOR: 1,000), else 0.
     """
 
     budget: int = 10_000
@@ -159,6 +172,7 @@ class EvolutionConfig:
     restart_fraction: float = 0.0
     hidden_activation: str | None = None
     cmaes_runs: int = 1
+    stagnation_trials: int | None = None
 
     def __post_init__(self) -> None:
         _int(self, "budget", 1)
@@ -219,6 +233,8 @@ class EvolutionConfig:
                     f"but got hidden_activation={self.hidden_activation!r}"
                 )
         _int(self, "cmaes_runs", 1)
+        if self.stagnation_trials is not None:
+            _int(self, "stagnation_trials", 0)
 
     @classmethod
     def preset(cls, name: str, **changes: Any) -> EvolutionConfig:
@@ -239,8 +255,10 @@ class EvolutionConfig:
         changes: dict[str, Any] = {}
         chosen = task_defaults(task)
         for name, engine in TASK_FIELDS.items():
-            if getattr(self, name) is None:
-                changes[name] = chosen.get(name, engine)
+            value = chosen.get(name, engine)
+            if getattr(self, name) is None and value is not None:
+                # (operation_weights None: the uniform choice, nothing to fill in)
+                changes[name] = value
         if self.sigma0 is None or self.cmaes_sigma0 is None or self.initial_weight_scale is None:
             scale = weight_scale(task)
             for name, value in (
@@ -390,6 +408,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "hidden_activation": None,
         "cmaes_popsize": None,
         "cmaes_runs": 3,
+        "stagnation_trials": 0,
     },
 }
 

@@ -15,6 +15,8 @@ reports EANT needing 1,234 evaluations on average over 100 runs (NEAT: 4,755).
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 
 from ..model import Genome
@@ -47,6 +49,10 @@ class XorTask(Task):
     #: The initial structure is the minimal network of the thesis — one output neuron
     #: reading ``a`` and ``b`` — with a bias gene, as EANT2's networks have.
     initial_bias = True
+    #: A restart after 1,000 evaluations without progress (``stagnation_trials``): a run
+    #: whose minimal network saturated at three right answers of four starts over
+    #: (docs/evolution.md; seeds 1200-1799: 599/600 solved without, 600/600 with).
+    evolution_defaults = MappingProxyType({"stagnation_trials": 1000})
     #: The fitness of a perfect network (solving needs only the right side of 0.5).
     target = 4.0
     #: No fitness solves XOR (the four answers' sides of 0.5 do): no target line in plots.
