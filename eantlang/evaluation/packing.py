@@ -89,22 +89,23 @@ class Packed:
     def __init__(self, pieces: list[_Piece]) -> None:
         n = len(pieces)
         headers = (
-            pieces[0].header.reshape(1, HEADER).copy()
-            if n == 1
-            else np.array([p.header for p in pieces], _CODE).reshape(n, HEADER)
+            np.concatenate([p.header for p in pieces]).reshape(n, HEADER)
+            if n
+            else np.zeros((0, HEADER), _CODE)
         )
         sizes = [len(p.body) for p in pieces]
         if HEADER * n + sum(sizes) >= 2**31:
             raise KernelError("kernel: the genomes are too large to pack at once")
-        at = HEADER * n + np.cumsum([0, *sizes[:-1]]) if n else np.empty(0, np.int64)
-        headers[:, 4:7] += np.asarray(at, _CODE)[:, None]
+        if n:
+            headers[:, 4:7] += np.cumsum([HEADER * n, *sizes[:-1]], dtype=_CODE)[:, None]
         self.code: np.ndarray = np.concatenate([headers.reshape(-1), *(p.body for p in pieces)])
-        self.genes: np.ndarray = headers[:, 7].astype(np.int64)
-        self.n_inputs: np.ndarray = headers[:, 0].astype(np.int64)
-        self.n_outputs: np.ndarray = headers[:, 2].astype(np.int64)
-        self.max_outputs = int(headers[:, 2].max(initial=0))
-        self.max_recurrent = int(headers[:, 3].max(initial=0))
-        self.max_buffer = int((headers[:, 0] + 1 + headers[:, 1] + headers[:, 3]).max(initial=0))
+        h = headers.astype(np.int64)
+        self.genes: np.ndarray = h[:, 7]
+        self.n_inputs: np.ndarray = h[:, 0]
+        self.n_outputs: np.ndarray = h[:, 2]
+        top = h.max(axis=0) if n else np.zeros(HEADER, np.int64)
+        self.max_outputs, self.max_recurrent = int(top[2]), int(top[3])
+        self.max_buffer = int((h[:, 0] + h[:, 1] + h[:, 3]).max()) + 1 if n else 0
         self._pieces = pieces
 
     @property
@@ -317,9 +318,12 @@ def flat_weights(
         )
     rows = []
     parts = []
+    genes = packed.genes.tolist()
     for g, weights in enumerate(weights_list):
-        n = int(packed.genes[g])
-        w = np.asarray(weights, dtype=np.float64)
+        n = genes[g]
+        w = weights
+        if type(w) is not np.ndarray or w.dtype != np.float64:
+            w = np.asarray(weights, dtype=np.float64)
         if w.ndim == 1:
             w = w[None, :]
         if w.ndim != 2 or w.shape[1] != n:
@@ -333,7 +337,6 @@ def flat_weights(
     if not np.isfinite(flat).all():
         raise KernelError("kernel: weights must be finite (no NaN or inf)")
     pair_genome = np.repeat(np.arange(len(rows), dtype=_INT), rows)
-    sizes = packed.genes[pair_genome]
     pair_offset = np.zeros(len(pair_genome), _INT)
-    np.cumsum(sizes[:-1], out=pair_offset[1:])
+    np.cumsum(packed.genes[pair_genome][:-1], out=pair_offset[1:])
     return pair_genome, pair_offset, np.ascontiguousarray(flat)
