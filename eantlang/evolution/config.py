@@ -246,14 +246,21 @@ class EvolutionConfig:
             )
         return cls(**{**PRESETS[name], **changes})
 
-    def for_task(self, task: Task) -> EvolutionConfig:
+    def for_task(self, task: Task, *, recorded: bool = False) -> EvolutionConfig:
         """This configuration with the task's choices filled in for the fields left None:
         those that depend on the scale of the task's weights (:func:`weight_scale`):
         ``sigma0`` and ``initial_weight_scale`` become half of it, ``cmaes_sigma0`` all of
         it; and those of :data:`TASK_FIELDS`, the task's ``evolution_defaults`` or else the
-        engine's default."""
+        engine's default.
+
+        ``recorded``: the configuration is one a run recorded (its ``settings.json``), which
+        holds every choice made when it started: a field of :data:`TASK_FIELDS` it leaves
+        None or lacks takes the *engine's* default — what it meant when it was recorded,
+        before tasks chose such fields (``operation_weights`` None: the uniform choice;
+        ``stagnation_trials`` missing: no restarts) — so that a run started by an older
+        eantlang resumes to the files it would have written."""
         changes: dict[str, Any] = {}
-        chosen = task_defaults(task)
+        chosen = {} if recorded else task_defaults(task)
         for name, engine in TASK_FIELDS.items():
             value = chosen.get(name, engine)
             if getattr(self, name) is None and value is not None:

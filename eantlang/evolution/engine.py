@@ -186,7 +186,7 @@ def _resume(
             f"{where}: the run is of task {settings['task']!r}, not {task.name!r}"
         )
     try:
-        config = EvolutionConfig.from_dict(settings["config"]).for_task(task)
+        config = EvolutionConfig.from_dict(settings["config"]).for_task(task, recorded=True)
     except ConfigError as exc:
         raise CheckpointError(f"{where}: corrupt settings: {exc}") from None
     seed = settings["seed"]
