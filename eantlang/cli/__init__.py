@@ -10,12 +10,14 @@ a traceback.  Nothing else in eantlang imports this package.
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import importlib
 import os
 import pkgutil
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from .. import __version__
 from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
@@ -154,6 +156,41 @@ def _prefixed(exc: CliError, prefix: str) -> CliError:
     return CliError(f"{prefix}: error: {message}", exc.status)
 
 
-def run() -> None:  # pragma: no cover - the console script
-    """Entry point of the ``eant`` console script."""
-    sys.exit(main())
+def run() -> NoReturn:  # pragma: no cover - the console script (tests/cli/test_exit.py)
+    """Entry point of the ``eant`` console script (and ``python -m eantlang``): :func:`main`,
+    then :func:`leave`."""
+    leave(main())
+
+
+def leave(status: int) -> NoReturn:
+    """End the process with ``status`` once its output is flushed and its ``atexit``
+    functions have run, without the interpreter's finalisation.
+
+    Finalisation frees every object of every module one by one: after ``eant evolve`` has
+    written its results that cost 0.25–0.4 s of CPU (numpy, numba's compiled code,
+    matplotlib, networkx), a fifth of the README's main command, for memory the operating
+    system takes back at once.  Nothing is lost by skipping it: every file eant writes is
+    closed before the command returns (run files are fsynced and renamed into place,
+    :mod:`eantlang.fileio`), a process pool is shut down by the command that made it, and
+    what libraries register with :mod:`atexit` (logging's flush, multiprocessing's and
+    concurrent.futures' joins) still runs.  Where :mod:`atexit` cannot run its functions
+    on request (not CPython), or while a thread other than the main one still runs (the
+    interpreter would wait for it), the interpreter exits as usual."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except BrokenPipeError:
+            if stream is sys.stdout:
+                _silence_stdout()
+        except (OSError, ValueError):  # a closed or failing stream: nothing more to say
+            pass
+    run_exit_functions = getattr(atexit, "_run_exitfuncs", None)
+    threading = sys.modules.get("threading")
+    others = threading is not None and any(
+        t is not threading.main_thread() and not t.daemon and t.is_alive()
+        for t in threading.enumerate()
+    )
+    if run_exit_functions is None or others:
+        sys.exit(status)
+    run_exit_functions()
+    os._exit(status)
