@@ -333,17 +333,34 @@ def _run_phases(
 def _count(phases: list[Phase | None], generations: int) -> tuple[Trials, tuple[int, int] | None]:
     """The trials of a generation's phases in the counting order (ES generation, structure,
     row), up to the first solving one; and that one as (structure, trial index in its
-    phase), or None."""
-    trials = Trials()
+    phase), or None.  The trials are counted as one batch, in that order (the same count,
+    best and first solver as batch by batch, for a fraction of the numpy calls)."""
+    parts_f: list[np.ndarray] = []
+    parts_s: list[np.ndarray] = []
+    # Where each part comes from: (its first position in the order, structure, its first
+    # trial's index in that structure's phase).
+    origin: list[tuple[int, int, int]] = []
+    at = 0
     for g in range(generations):
         for s, ph in enumerate(phases):
             if ph is None or g >= len(ph.sizes):
                 continue
-            start = trials.used
-            trials.add(*ph.generation(g))
-            if trials.solved_at is not None:
-                return trials, (s, sum(ph.sizes[:g]) + trials.solved_at - 1 - start)
-    return trials, None
+            f, solved = ph.generation(g)
+            if not len(f):
+                continue
+            parts_f.append(f)
+            parts_s.append(solved)
+            origin.append((at, s, sum(ph.sizes[:g])))
+            at += len(f)
+    trials = Trials()
+    if not parts_f:
+        return trials, None
+    trials.add(np.concatenate(parts_f), np.concatenate(parts_s))
+    if trials.solved_at is None:
+        return trials, None
+    hit = trials.solved_at - 1
+    start, s, first = max(o for o in origin if o[0] <= hit)
+    return trials, (s, first + hit - start)
 
 
 def _generation(
