@@ -41,7 +41,14 @@ import numpy as np
 from ..errors import ConfigurationError, EantError
 from ..fileio import atomic_write
 from ..model import Genome
-from .records import HISTORY_FIELDS, GenerationRecord, Species, nan_to_none, none_to_nan
+from .records import (
+    HISTORY_FIELDS,
+    GenerationRecord,
+    ProgressScan,
+    Species,
+    nan_to_none,
+    none_to_nan,
+)
 
 __all__ = [
     "CHECKPOINT",
@@ -250,6 +257,8 @@ class RunState:
         self.best_fitness = math.nan
         self.solved = False
         self.finished = False
+        # restart_due's reading of the history (not checkpointed: rebuilt from it).
+        self.progress = ProgressScan()
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``checkpoint.json`` (without format and version)."""

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..model import Genome
 from .config import EvolutionConfig
-from .records import Species
+from .records import ProgressScan, Species
 
 if TYPE_CHECKING:
     from .checkpoint import RunState
@@ -104,24 +104,27 @@ def restart_weights(genome: Genome, rng: np.random.Generator, scale: float) -> G
     return genome.with_weights(w)
 
 
-def restart_due(history: Sequence[GenerationRecord], trials: int) -> bool:
+def restart_due(
+    history: Sequence[GenerationRecord], trials: int, scan: ProgressScan | None = None
+) -> bool:
     """Whether the run restarts after the last generation of ``history``: the best fitness
     has not risen (by more than :data:`PROGRESS` of its size) for ``trials`` interactions,
     or for another ``trials`` since the last restart.  A function of the history alone, so
-    a resumed run restarts where the uninterrupted one does."""
+    a resumed run restarts where the uninterrupted one does; ``scan`` (kept by the caller
+    between calls on one growing history) reads only the records added since the last
+    call, and the whole history again if it is not the one read before."""
     if not history:
         return False
-
-    def level(x: float) -> float:
-        return -math.inf if math.isnan(x) else x
-
-    since = 0
-    best = -math.inf
-    for rec in history:
-        f = level(rec.best_fitness)
-        margin = PROGRESS * abs(best) if math.isfinite(best) else 0.0
-        if f > best + margin:
-            best, since = f, rec.interactions
+    scan = ProgressScan() if scan is None else scan
+    if scan.seen > len(history) or (scan.seen and history[scan.seen - 1] is not scan.last):
+        scan.__init__()  # another history: read it from the start
+    for rec in history[scan.seen :]:
+        f = -math.inf if math.isnan(rec.best_fitness) else rec.best_fitness
+        margin = PROGRESS * abs(scan.best) if math.isfinite(scan.best) else 0.0
+        if f > scan.best + margin:
+            scan.best, scan.since = f, rec.interactions
+    scan.seen, scan.last = len(history), history[-1]
+    since = scan.since
     now = history[-1].interactions
     before = max(history[-2].interactions, since) if len(history) > 1 else since
     return (now - since) // trials > (before - since) // trials
@@ -165,7 +168,7 @@ def explore(
     fresh copies of the initial structure ``root()`` (:func:`restarted`).
     """
     k = config.stagnation_trials
-    if k and root is not None and restart_due(st.history, k):
+    if k and root is not None and restart_due(st.history, k, st.progress):
         return restarted(config, st, gen, root())
     from ..operators import IdSource, LineageError, StructureError, crossover, mutate_structure
 

@@ -24,6 +24,7 @@ from .config import EvolutionConfig
 __all__ = [
     "HISTORY_FIELDS",
     "GenerationRecord",
+    "ProgressScan",
     "Result",
     "Species",
     "nan_to_none",
@@ -129,3 +130,19 @@ class Result:
             "best_neurons": sum(1 for g in self.best.genes if type(g) is Neuron),
             **(self.test or {}),
         }
+
+
+class ProgressScan:
+    """The reading of a history by :func:`eantlang.evolution.exploration.restart_due`,
+    carried from one generation to the next so that each record is read once (a run's cost
+    stays linear in its generations): the records read, the last of them, the best level so
+    far and the interactions when it was reached.  Not part of a checkpoint: a resumed run
+    reads its history once, anew."""
+
+    __slots__ = ("best", "last", "seen", "since")
+
+    def __init__(self) -> None:
+        self.seen = 0
+        self.last: GenerationRecord | None = None
+        self.best = -math.inf
+        self.since = 0
