@@ -25,7 +25,7 @@ from ._common import (
 )
 from ._options import add_crawler_options, crawler_params
 
-__all__ = ["add_task_options", "register", "run", "task_params"]
+__all__ = ["add_task_options", "register", "run", "run_and_report", "task_params"]
 
 def add_task_options(parser: argparse.ArgumentParser) -> None:
     """Add the crawler's TASK OPTIONS (``--delta-max``, ``--steps``, ``--theta0``)."""
@@ -114,7 +114,12 @@ def run(args: argparse.Namespace) -> int:
     if args.file is None:
         raise CliError("eant crawl: error: give a genome FILE, or --optimum", USAGE)
     params = task_params(args)
-    genome = read_genome(args.file, args.genome)
+    return run_and_report(args, read_genome(args.file, args.genome), params)
+
+
+def run_and_report(args: argparse.Namespace, genome, params: CrawlerParams) -> int:
+    """One crawler trial of ``genome`` on ``args.backend`` (eant crawl, eant trial): its
+    ``--plot`` and ``--animate`` files, then its fitness, or its record with ``--json``."""
     from ..tasks.crawler import run_trial
 
     try:
@@ -122,15 +127,12 @@ def run(args: argparse.Namespace) -> int:
     except CrawlerError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
     # Files first: when one cannot be written, stdout holds nothing half-done.
-    write_trial_files(args, trial, genome, params)
-    if args.json:
-        print(json.dumps(trial.to_json()))
-    else:
-        print(repr(float(trial.fitness)))
+    _write_trial_files(args, trial, genome, params)
+    print(json.dumps(trial.to_json()) if args.json else repr(float(trial.fitness)))
     return OK
 
 
-def write_trial_files(args: argparse.Namespace, trial, genome, params) -> None:
+def _write_trial_files(args: argparse.Namespace, trial, genome, params) -> None:
     """The crawler trial's ``--plot`` and ``--animate`` files (eant crawl, eant trial)."""
     if args.plot:
         from ..tasks.crawler import plot_waveforms

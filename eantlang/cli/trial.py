@@ -178,7 +178,7 @@ def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
 
 
 def _crawler(args: argparse.Namespace) -> int:
-    from ..tasks.crawler import CrawlerError, CrawlerParams, run_trial
+    from ..tasks.crawler import CrawlerError, CrawlerParams
 
     changes: dict[str, object] = {}
     if args.steps is not None:
@@ -195,16 +195,9 @@ def _crawler(args: argparse.Namespace) -> int:
         params = CrawlerParams(**changes)
     except CrawlerError as exc:
         raise CliError(f"eant trial: error: {str(exc).removeprefix('CrawlerParams: ')}") from None
-    genome = read_genome(args.file, args.genome)
-    try:
-        trial = run_trial(genome, params, backend=args.backend)
-    except CrawlerError as exc:
-        raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
-    from .crawl import write_trial_files
+    from .crawl import run_and_report
 
-    write_trial_files(args, trial, genome, params)
-    print(json.dumps(trial.to_json()) if args.json else repr(float(trial.fitness)))
-    return OK
+    return run_and_report(args, read_genome(args.file, args.genome), params)
 
 
 def _xor(args: argparse.Namespace) -> int:

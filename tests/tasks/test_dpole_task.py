@@ -179,7 +179,7 @@ def test_a_resumed_trial_is_the_uninterrupted_trial():
 def test_the_batch_champions_outcome_is_the_champion_test():
     """The shortcuts of the non-Markov task's batch test (not running again a trial that
     failed in its evaluation, continuing one that did not, deciding the generalisation
-    early, keeping outcomes) give champion_test's outcome."""
+    early) give champion_test's outcome."""
     rng = np.random.default_rng(3)
     w = NV.weights * (1 + 0.05 * rng.standard_normal((40, len(NV))))
     w[:5] *= 0.2
@@ -187,8 +187,6 @@ def test_the_batch_champions_outcome_is_the_champion_test():
     outcomes = [bool(task.evaluate(NV, row[None, :], 0).solved[0]) for row in w]
     assert outcomes == [task.champion_test(NV.with_weights(row))["solved"] for row in w]
     assert 0 < sum(outcomes) < len(outcomes)
-    again = [bool(task.evaluate(NV, row[None, :], 0).solved[0]) for row in w]
-    assert again == outcomes and len(task._outcomes) == len(w)
 
 
 def test_early_generalisation_decides_as_the_full_test():

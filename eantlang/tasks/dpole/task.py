@@ -48,8 +48,8 @@ from .trial import run_population, run_trial
 
 __all__ = ["BACKENDS", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "DoublePoleTask"]
 
-#: Test outcomes a task keeps (least recently used dropped).
-_OUTCOMES = 4096
+#: Solving Markov trials a task keeps for their champion tests (the oldest dropped).
+_KNOWN = 4096
 
 #: The engine's parameters of ``dpole`` and of ``dpole-nv`` (``Task.evolution_defaults``;
 #: the values, their grids and the tuning seeds are in docs/dpole.md, "Tuning").
@@ -117,8 +117,7 @@ class DoublePoleTask(Task):
         )
         self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
         self._tested: tuple[Genome, dict[str, Any]] | None = None
-        # Test outcomes by network (see _key): see _solves and _remember.
-        self._outcomes: OrderedDict[tuple, bool] = OrderedDict()
+        # The T of solving Markov trials by network (see _key and _remember).
         self._known: OrderedDict[tuple, int] = OrderedDict()
 
     @property
@@ -230,31 +229,20 @@ class DoublePoleTask(Task):
     def _solves(self, genome: Genome, balanced: int, state: np.ndarray, net: np.ndarray) -> bool:
         """``champion_test(genome)["solved"]`` of a batch's best without velocities, whose
         evaluation (1,000 actions from s0, the test's first 1,000) balanced ``balanced``
-        actions and ended in ``state`` and the recurrent state ``net``: the test continues
-        from there instead of starting again, a trial that failed is not run again, and the
-        outcome of each (genome, weights) is kept (the best of a batch is often the last
-        batch's again).  The same outcome as ``champion_test``, at less cost."""
-        key = _key(genome)
-        cached = self._outcomes.get(key)
-        if cached is not None:
-            self._outcomes.move_to_end(key)
-            return cached
+        actions and ended in ``state`` and the recurrent state ``net``: a trial that failed
+        is not run again, and one that did not continues from there instead of starting
+        again.  The same outcome as ``champion_test``, at less cost."""
         if balanced < self.steps:
-            solved = False  # it fails the 100,000-action test where it failed its trial
-        elif self.backend != "compiled":
-            solved = self.champion_test(genome)["solved"]
-        else:
-            from .compiled import resume
+            return False  # it fails the 100,000-action test where it failed its trial
+        if self.backend != "compiled":
+            return self.champion_test(genome)["solved"]
+        from .compiled import resume
 
-            more, _ = resume(genome, state, net, velocities=False, steps=TEST_STEPS - self.steps)
-            solved = more == TEST_STEPS - self.steps
-            if solved:
-                score, _ = self.generalization(genome, early=True)
-                solved = score >= GENERALIZATION_TARGET
-        self._outcomes[key] = solved
-        if len(self._outcomes) > _OUTCOMES:
-            self._outcomes.popitem(last=False)
-        return solved
+        more, _ = resume(genome, state, net, velocities=False, steps=TEST_STEPS - self.steps)
+        if more != TEST_STEPS - self.steps:
+            return False
+        score, _ = self.generalization(genome, early=True)
+        return score >= GENERALIZATION_TARGET
 
     # -- the protocol ----------------------------------------------------------------------
 
@@ -313,7 +301,7 @@ class DoublePoleTask(Task):
     def _remember(self, genome: Genome, balanced: int) -> None:
         """Keep the T of ``genome``'s trial of the Markov task from s0 (its fitness)."""
         self._known[_key(genome)] = balanced
-        if len(self._known) > _OUTCOMES:
+        if len(self._known) > _KNOWN:
             self._known.popitem(last=False)
 
     def test(self, best: Genome, seed: int = 0) -> dict[str, Any]:
