@@ -331,14 +331,32 @@ class Genome:
         return np.fromiter((g.weight for g in self.genes), dtype=np.float64, count=len(self.genes))
 
     def with_weights(self, weights: Sequence[float] | np.ndarray) -> Genome:
-        """A new genome with the same structure and the given weights, one per gene."""
-        ws = [float(w) for w in weights]
+        """A new genome with the same structure and the given weights, one per gene.
+
+        The new genome shares this one's checked fields and derived :attr:`structure`
+        (weights change neither), so it is made without checking them again."""
+        kind = getattr(getattr(weights, "dtype", None), "char", None)
+        if kind in ("d", "f") and weights.ndim == 1:  # type: ignore[union-attr]
+            ws = weights.tolist()  # type: ignore[union-attr]  # the same floats, quicker
+        else:
+            ws = [float(w) for w in weights]
         if len(ws) != len(self.genes):
             raise ValueError(
                 f"with_weights: expected {len(self.genes)} weights (one per gene) but got {len(ws)}"
             )
         genes = tuple(g.with_weight(w) for g, w in zip(self.genes, ws, strict=True))
-        return Genome(genes, self.inputs, self.name, self.activation, self.outputs, self.source)
+        new = object.__new__(Genome)
+        for name, value in (
+            ("genes", genes),
+            ("inputs", self.inputs),
+            ("name", self.name),
+            ("activation", self.activation),
+            ("outputs", self.outputs),
+            ("source", self.source),
+            ("_structure", self._structure),
+        ):
+            object.__setattr__(new, name, value)
+        return new
 
     def replace(self, **changes: object) -> Genome:
         """A copy with some fields changed (``genes``, ``inputs``, ``name``, ...).

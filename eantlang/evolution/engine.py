@@ -5,10 +5,11 @@ structures (species) evolves on two time-scales:
 
 1. *Exploitation* (small time-scale): the weights of every structure are optimised by an
    evolution strategy for ``exploitation_generations`` generations
-   (:mod:`eantlang.evolution.exploitation`).  The structures' phases are independent jobs,
-   run through any ``concurrent.futures.Executor``; in this process they run side by side,
-   each ES generation of every structure in one ``Task.evaluate_many`` call (one compiled
-   call for the crawler), with the same result.
+   (:mod:`eantlang.evolution.exploitation`).  The structures' phases are independent jobs
+   that run side by side, each ES generation of the structures in one
+   ``Task.evaluate_all`` call (one compiled call for the crawler): in this process, or
+   through any ``concurrent.futures.Executor`` in one chunk of structures per worker
+   (:mod:`.parallel`), with the same result.
 2. *Structural selection*: the structures are ranked by fitness; the better half survives,
    and so does every structure younger than ``protection_age`` exploration generations —
    always: the worst non-protected survivors make room (:mod:`.exploration`).
@@ -52,9 +53,10 @@ from ..tasks.base import Task, as_task
 from . import rundir
 from .checkpoint import SETTINGS, CheckpointError, RunState, read_checkpoint, read_settings
 from .config import ConfigError, EvolutionConfig
-from .exploitation import Phase, exploit, exploit_side_by_side
+from .exploitation import Phase
 from .exploration import explore
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
+from .parallel import run_phases
 from .population import check_initial, initial_state
 from .records import GenerationRecord, Result, Species
 from .rundir import RunError
@@ -319,15 +321,12 @@ def _run_phases(
     left = (config.budget - st.interactions) // task.episodes
     rows = _schedule(sizes, config.exploitation_generations, left)
     jobs = [
-        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r)
+        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r) if r else None
         for sp, r in zip(pop, rows, strict=True)
     ]
-    if executor is None:
-        # Side by side: every ES generation of all structures in one evaluate_many call.
-        return exploit_side_by_side(task, [job if job[-1] else None for job in jobs]), rows
-    futures = [executor.submit(exploit, *job) if job[-1] else None for job in jobs]
-    # Results are taken in submission order: completion order never matters.
-    return [f.result() if f is not None else None for f in futures], rows
+    # Side by side (each ES generation of the structures one evaluate_all call), in this
+    # process or in one chunk of the structures per worker.
+    return run_phases(task, jobs, executor), rows
 
 
 def _count(phases: list[Phase | None], generations: int) -> tuple[Trials, tuple[int, int] | None]:

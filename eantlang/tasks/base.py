@@ -27,10 +27,13 @@ field                         default       meaning
 ``episodes``                  ``1``         interactions one trial costs (gym: episodes)
 ``evolution_defaults``        ``{}``        the task's values of the engine's fields
                                             that a configuration leaves None
+``ignores_seeds``             ``False``     ``evaluate`` ignores its seed (a deterministic
+                                            task): the engine draws none and passes 0
 ============================  ============  ==========================================
 
 and its methods: :meth:`Task.evaluate` (required), :meth:`Task.evaluate_many` (batched across
-structures; by default a loop over ``evaluate``), :meth:`Task.initial` (the initial
+structures; by default a loop over ``evaluate``) and :meth:`Task.evaluate_all` (the same,
+concatenated), :meth:`Task.initial` (the initial
 structure; None for the engine's minimal network), :meth:`Task.test` (a held-out test of the
 champion; None by default) and :meth:`Task.artifacts` (the task's own result files, e.g.
 the crawler's waveforms).
@@ -105,6 +108,9 @@ class Task:
     #: (``exploitation_generations``, ``p_m``, ``force_mutation``, ``max_structures``);
     #: empty: the engine's.
     evolution_defaults: Mapping[str, Any] = MappingProxyType({})
+    #: True for a deterministic task, whose :meth:`evaluate` ignores ``seed``: the engine
+    #: then draws no task seeds (it passes 0), which changes no result of such a task.
+    ignores_seeds: bool = False
 
     @property
     def fitness_target(self) -> float | None:
@@ -143,6 +149,28 @@ class Task:
             self.evaluate(g, w, s) for g, w, s in zip(genomes, weights_list, seeds, strict=True)
         ]
 
+    def evaluate_all(
+        self,
+        genomes: Sequence[Genome],
+        weights_list: Sequence[np.ndarray],
+        seeds: Sequence[int],
+    ) -> Evaluation:
+        """Every trial of :meth:`evaluate_many` in one flat :class:`Evaluation`: genome 0's
+        rows, then genome 1's, ... (by default :meth:`evaluate_many`, concatenated).  A task
+        with a compiled backend overrides it to skip the splitting; the same result."""
+        evaluations = self.evaluate_many(genomes, weights_list, seeds)
+        fitness = [
+            np.asarray(ev.fitness, dtype=np.float64).reshape(len(w))
+            for ev, w in zip(evaluations, weights_list, strict=True)
+        ]
+        solved = [
+            np.asarray(ev.solved, dtype=bool).reshape(len(w))
+            for ev, w in zip(evaluations, weights_list, strict=True)
+        ]
+        if not fitness:
+            return Evaluation(np.zeros(0), np.zeros(0, dtype=bool))
+        return Evaluation(np.concatenate(fitness), np.concatenate(solved))
+
     def initial(self, ids: IdSource, rng: np.random.Generator) -> Genome | None:
         """The initial structure of a run, drawing new gene ids from ``ids`` and random
         numbers from ``rng``; None (the default) for the engine's minimal network: one
@@ -171,7 +199,7 @@ class _Adapted(Task):
         self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
         self.outputs = inner.outputs  # type: ignore[attr-defined]
         fields = ("activation", "initial_bias", "weight_scale", "optimise_outputs", "fitness_unit")
-        for field in (*fields, "episodes", "evolution_defaults"):
+        for field in (*fields, "episodes", "evolution_defaults", "ignores_seeds"):
             if hasattr(inner, field):
                 setattr(self, field, getattr(inner, field))
         self.target = getattr(inner, "target", None)

@@ -58,6 +58,8 @@ class XorTask(Task):
     #: No fitness solves XOR (the four answers' sides of 0.5 do): no target line in plots.
     fitness_target = None
     fitness_unit = "4 − sum of squared errors"
+    #: Deterministic: the engine draws no task seeds for it.
+    ignores_seeds = True
 
     def __repr__(self) -> str:
         return "XorTask()"

@@ -131,6 +131,30 @@ def test_with_weights():
     assert g.with_weights(w) == g
 
 
+@pytest.mark.parametrize(
+    "weights",
+    [
+        np.linspace(-2, 2, 11),
+        np.linspace(-2, 2, 11).astype(np.float32),
+        list(range(11)),
+        np.arange(11),
+        [np.float64(0.5)] * 11,
+    ],
+)
+def test_with_weights_is_the_genome_built_anew(weights):
+    # The quick path (no checks again, the structure shared) gives the genome the
+    # constructor gives, with every weight a float.
+    g = fig5().replace(name="g")
+    assert g.with_weights(weights).structure == g.structure  # derived anew (none yet)
+    h = g.with_weights(weights)  # now the structure is shared
+    new = [x.with_weight(float(v)) for x, v in zip(g.genes, weights, strict=True)]
+    built = Genome(tuple(new), g.inputs, g.name, g.activation, g.outputs, g.source)
+    assert h == built and repr(h) == repr(built)
+    assert all(type(x.weight) is float for x in h.genes)
+    assert h.structure == built.structure and h.structure is g.structure
+    assert h.source is g.source and h.name == "g"
+
+
 def test_gene_with_weight():
     n = Neuron(3, 2, 0.5, "tanh")
     assert n.with_weight(2) == Neuron(3, 2, 2.0, "tanh")

@@ -12,6 +12,7 @@ from eantlang.model import Genome, Neuron
 from eantlang.strategies import genomes
 from eantlang.tasks import crawler
 from eantlang.tasks.crawler import run_batch
+from eantlang.tasks.registry import make_task
 
 CONTROLLERS = genomes(
     inputs=crawler.INPUTS, min_outputs=2, max_outputs=2, max_neurons=8, max_depth=4
@@ -94,3 +95,21 @@ def test_errors():
     alien = eantlang.loads("N0/1 Ispeed N1/1 Itheta1")[0]
     with pytest.raises(crawler.CrawlerError, match="reads input 'speed'"):
         run_batch([alien], [alien.weights])
+
+
+@pytest.mark.parametrize("name", ["crawler", "xor"])
+def test_evaluate_all_is_evaluate_many_concatenated(name):
+    from eantlang.evolution import EvolutionConfig
+    from eantlang.evolution.population import initial_state
+
+    task = make_task(name)
+    pop = initial_state(task, EvolutionConfig().for_task(task), 3).population
+    rng = np.random.default_rng(1)
+    genomes = [sp.genome for sp in pop]
+    weights = [rng.normal(0, 3, (k + 1, len(g))) for k, g in enumerate(genomes)]
+    seeds = [0] * len(genomes)
+    many = task.evaluate_many(genomes, weights, seeds)
+    flat = task.evaluate_all(genomes, weights, seeds)
+    assert flat.fitness.tobytes() == np.concatenate([e.fitness for e in many]).tobytes()
+    assert flat.solved.tolist() == np.concatenate([e.solved for e in many]).tolist()
+    assert task.ignores_seeds  # deterministic: the engine draws no task seeds for it

@@ -49,6 +49,8 @@ class Layout(NamedTuple):
     param: np.ndarray
     owner: np.ndarray
     col: np.ndarray
+    #: (structure, start, stop) of each active structure's normal numbers in the draws.
+    draws: tuple[tuple[int, int, int], ...]
 
 
 class ManyES:
@@ -116,6 +118,7 @@ class ManyES:
             param=self.offset[idx][p_owner] + p_col,
             owner=p_owner,
             col=p_col,
+            draws=tuple(zip(active, draws[:-1].tolist(), draws[1:].tolist(), strict=True)),
         )
 
     def _mean(self, parents: np.ndarray) -> np.ndarray:
@@ -134,8 +137,10 @@ class ManyES:
             raise OperatorError("self_adaptive_mutation: weights must be finite")
         if not (np.isfinite(s).all() and (s > 0).all()):
             raise OperatorError("self_adaptive_mutation: sigmas must be finite and > 0")
-        lam, n, rngs = self.lam, self.n, self.rngs
-        d = np.concatenate([rngs[i].standard_normal(lam * (1 + 2 * int(n[i]))) for i in active])
+        rngs = self.rngs
+        d = np.empty(lay.draws[-1][2] if lay.draws else 0)
+        for i, a, b in lay.draws:  # what standard_normal(b - a) gives, in place
+            rngs[i].standard_normal(out=d[a:b])
         e = np.exp(lay.tau_prime * d[lay.common] + lay.tau * d[lay.own])
         new_s = np.maximum(s * e, self.eps0)
         new_w = w + new_s * d[lay.step]
@@ -172,7 +177,7 @@ class Outcome(NamedTuple):
 
 
 Evaluate = Callable[
-    [tuple[int, ...], list[np.ndarray], list[int], int], list[tuple[np.ndarray, np.ndarray]]
+    [tuple[int, ...], list[np.ndarray], list[int], int], tuple[np.ndarray, np.ndarray]
 ]
 
 
@@ -183,8 +188,9 @@ def run_together(
     :func:`eantlang.evolution.exploitation.drive_steps` drives one with its own
     :class:`~eantlang.evolution.trials.Trials`: each generation, ``evaluate(active,
     candidates, rows, g)`` gives the (fitness, solved flags) of the first ``rows[j]``
-    candidates of each structure ``active[j]``; a structure stops after its schedule, a
-    short generation (not selected from) or a generation with a solving trial.  The best
+    candidates of each structure ``active[j]``, concatenated (flat); a structure stops
+    after its schedule, a short generation (not selected from) or a generation with a
+    solving trial.  The best
     candidate is the first of the highest fitness (NaN the worst), kept when strictly
     better than the best before."""
     k, lam = len(schedules), es.lam
@@ -200,15 +206,21 @@ def run_together(
         lay = es.layout(active)
         xs = [es.block(a, lay, w) for a in range(len(active))]
         rows = [int(schedules[j][g]) for j in active]
-        answers = evaluate(active, xs, rows, g)
+        f_flat, ok_flat = evaluate(active, xs, rows, g)
         if all(r == lam for r in rows):
-            f_all = np.concatenate([a[0] for a in answers]).reshape(-1, lam)
-            ok_all = np.concatenate([a[1] for a in answers]).reshape(-1, lam)
+            f_all = f_flat.reshape(-1, lam)
+            ok_all = ok_flat.reshape(-1, lam)
+            answers = list(zip(f_all, ok_all, strict=True))
         else:  # short rows padded with NaN, the worst: the best stays among the real ones
             f_all = np.full((len(active), lam), np.nan)
             ok_all = np.zeros((len(active), lam), dtype=bool)
-            for a, (f, ok) in enumerate(answers):
-                f_all[a, : len(f)], ok_all[a, : len(ok)] = f, ok
+            answers = []
+            at = 0
+            for a, r in enumerate(rows):
+                f, ok = f_flat[at : at + r], ok_flat[at : at + r]
+                at += r
+                f_all[a, :r], ok_all[a, :r] = f, ok
+                answers.append((f, ok))
         ranks = np.argsort(-np.where(np.isnan(f_all), -np.inf, f_all), axis=1, kind="stable")
         top = ranks[:, 0]
         f_top = f_all[np.arange(len(active)), top]

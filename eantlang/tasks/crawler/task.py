@@ -64,6 +64,8 @@ class CrawlerTask(Task):
     outputs = 2
     params: CrawlerParams
     fitness_unit = "average velocity, cm per step"
+    #: Deterministic (``seed`` is ignored): the engine draws no task seeds for it.
+    ignores_seeds = True
     #: The engine's fields the crawler chooses (``EvolutionConfig.for_task``): its
     #: structural operations (:data:`OPERATION_WEIGHTS`) and a restart after 1,000 trials
     #: without progress (``stagnation_trials``; docs/evolution.md, "The crawler's plateau").
@@ -136,6 +138,16 @@ class CrawlerTask(Task):
             start += len(w)
             out.append(Evaluation(f, f >= self.target))
         return out
+
+    def evaluate_all(
+        self, genomes: Sequence[Genome], weights_list: Sequence[np.ndarray], seeds: Sequence[int]
+    ) -> Evaluation:
+        """:meth:`evaluate_many`'s trials concatenated; on the compiled backend as the one
+        compiled call gives them."""
+        if self.backend != "compiled" or not len(genomes) == len(weights_list) == len(seeds):
+            return super().evaluate_all(genomes, weights_list, seeds)
+        fitness = np.asarray(run_batch(genomes, weights_list, self.params))
+        return Evaluation(fitness, fitness >= self.target)
 
     def artifacts(self, best: Genome, out: str | Path) -> list[str]:
         """Figure 9(c) for the best controller: ``waveforms.png``, the joint angles and the
