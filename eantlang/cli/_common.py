@@ -191,10 +191,7 @@ def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
     from ._report import report
 
     text, genomes = read_genomes(path)
-    try:
-        genome = select(genomes, name, file=path)
-    except EantError as exc:
-        raise CliError(str(exc), USAGE) from None
+    genome = select_genome(genomes, name, path)
     found = diagnose(genome, text)
     if found:
         report(found, text)

@@ -153,6 +153,17 @@ def test_cross_picks_blocks(capsys, tmp_path):
     assert child.neuron_ids == (0, 1) and child.inputs == ("x", "y", "z")
 
 
+@pytest.mark.parametrize("command", ["mutate", "cross"])
+def test_a_file_of_several_genomes_asks_for_genome(capsys, tmp_path, command):
+    f = tmp_path / "pop.eant"
+    f.write_text("genome p { N0/2 Ix Iy }\ngenome q { N0/3 Ix Iy N1/1 Iz }\n")
+    files = [str(f)] * (2 if command == "cross" else 1)
+    status, out, err = run(capsys, command, *files, "--seed", "0")
+    assert status == 2 and out == ""
+    hint = "holds 2 genomes (p, q); pick one with --genome NAME"
+    assert err == f"eant {command}: error: {f}: {hint}\n"
+
+
 def test_cross_not_of_one_lineage(capsys, tmp_path):
     a = tmp_path / "a.eant"
     b = tmp_path / "b.eant"
