@@ -203,17 +203,12 @@ class CrawlerEnv(gym.Env):
 
 
 def register_envs() -> None:
-    """Register eantlang's environments with Gymnasium (idempotent); also the package's
-    ``gymnasium.envs`` plugin entry point, which Gymnasium < 1.0 calls at import."""
-    if ENV_ID not in gym.registry:
-        gym.register(
-            id=ENV_ID,
-            entry_point="eantlang.envs:CrawlerEnv",
-            max_episode_steps=CrawlerParams().steps,
-        )
-    from .envs_dpole import register as register_dpole
+    """Register eantlang's environments with Gymnasium (idempotent,
+    :func:`eantlang.tasks.gym.register_own`); also the package's ``gymnasium.envs`` plugin
+    entry point, which Gymnasium < 1.0 calls at import."""
+    from .tasks.gym import register_own
 
-    register_dpole()
+    register_own()
 
 
 register_envs()

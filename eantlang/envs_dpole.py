@@ -28,70 +28,20 @@ The environment is the compiled simulation of :mod:`eantlang.tasks.dpole.physics
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .frames import BODY, EDGE, FAILED, GROUND_MARK, SKY, segment_mask
 from .tasks.dpole import physics
+from .tasks.dpole.render import render_frame
 from .tasks.dpole.spec import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
 
 __all__ = ["ENV_ID", "DoublePoleEnv", "register", "render_frame"]
 
 #: The id the environment is registered under.
 ENV_ID = "eantlang/DoublePole-v0"
-
-_LIMIT = np.array([200, 60, 60], dtype=np.uint8)
-_POLE1 = np.array([40, 40, 40], dtype=np.uint8)
-_POLE2 = np.array([230, 140, 30], dtype=np.uint8)
-
-
-def render_frame(state: Any, *, width: int = 360, height: int = 200) -> np.ndarray:
-    """A picture of the cart and poles in ``state`` (x, ẋ, θ1, θ̇1, θ2, θ̇2), shape
-    ``(height, width, 3)`` uint8: the track between its limits ±2.4 m (red marks), the
-    cart, the long pole (1 m) and the short one (0.1 m) at their angles, red once failed."""
-    s = np.asarray(state, dtype=np.float64).reshape(-1)
-    if s.shape != (6,):
-        raise DoublePoleError(f"render_frame: expected a state of 6 values, got shape {s.shape}")
-    span = 2 * physics.X_LIMIT + 0.6  # metres shown
-    scale = width / span
-    left = -span / 2
-    track_y = height * 0.78
-    cart_w, cart_h = 0.4 * scale, 0.2 * scale
-
-    def px_of(x: float) -> float:
-        return (x - left) * scale
-
-    px, py = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
-    img = np.empty((height, width, 3), dtype=np.uint8)
-    img[:] = SKY
-    img[np.abs(py - track_y) <= 1.0] = GROUND_MARK
-    for x_lim in (-physics.X_LIMIT, physics.X_LIMIT):
-        img[(np.abs(px - px_of(x_lim)) <= 1.0) & (py >= track_y - 12) & (py <= track_y + 6)] = (
-            _LIMIT
-        )
-    failed = bool(physics.failed(s.copy()))
-    cx = px_of(float(s[0])) if math.isfinite(s[0]) else width / 2
-    top = track_y - cart_h
-    inside = (np.abs(px - cx) <= cart_w / 2) & (py >= top) & (py <= track_y)
-    img[inside] = FAILED if failed else BODY
-    edge = inside & ~((np.abs(px - cx) <= cart_w / 2 - 1) & (py >= top + 1) & (py <= track_y - 1))
-    img[edge] = EDGE
-    pivot = (cx, top)
-    for theta, half, colour, r in (
-        (s[2], physics.LENGTH_1, _POLE1, max(1.5, 0.02 * scale)),
-        (s[4], physics.LENGTH_2, _POLE2, max(1.5, 0.02 * scale)),
-    ):
-        th = float(theta) if math.isfinite(theta) else 0.0
-        length = 2 * half * scale
-        tip = (pivot[0] + length * math.sin(th), pivot[1] - length * math.cos(th))
-        img[segment_mask(px, py, pivot, tip, r)] = FAILED if failed else colour
-    img[segment_mask(px, py, pivot, pivot, 2.5)] = EDGE
-    return img
-
 
 class DoublePoleEnv(gym.Env):
     """Double pole balancing as a Gymnasium environment (see the module documentation)."""
@@ -175,9 +125,10 @@ class DoublePoleEnv(gym.Env):
 
 
 def register() -> None:
-    """Register ``eantlang/DoublePole-v0`` with Gymnasium (idempotent)."""
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="eantlang.envs_dpole:DoublePoleEnv")
+    """Register ``eantlang/DoublePole-v0`` (with the crawler's) with Gymnasium (idempotent)."""
+    from .tasks.gym import register_own
+
+    register_own()
 
 
 register()

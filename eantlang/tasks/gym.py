@@ -33,7 +33,14 @@ from ..errors import EantError
 from ..model import Genome
 from .base import Evaluation, Task
 
-__all__ = ["DEFAULT_EPISODES", "TEST_EPISODES", "GymTask", "GymTaskError"]
+__all__ = [
+    "DEFAULT_EPISODES",
+    "OWN_ENVS",
+    "TEST_EPISODES",
+    "GymTask",
+    "GymTaskError",
+    "register_own",
+]
 
 #: Episodes per trial unless given (``--episodes``).
 DEFAULT_EPISODES = 5
@@ -41,8 +48,31 @@ DEFAULT_EPISODES = 5
 TEST_EPISODES = 100
 
 
+#: eantlang's own environments, id -> entry point.  They are registered by name, as
+#: Gymnasium registers its own: the module is imported by ``gym.make``, not here.
+OWN_ENVS = {
+    "eantlang/Crawler-v0": "eantlang.envs:CrawlerEnv",
+    "eantlang/DoublePole-v0": "eantlang.envs_dpole:DoublePoleEnv",
+}
+
+
 class GymTaskError(EantError, ValueError):
     """The environment is unknown or its spaces do not fit the mapping."""
+
+
+def register_own() -> None:
+    """Register eantlang's environments (:data:`OWN_ENVS`) with Gymnasium; idempotent.
+
+    Gymnasium >= 1.0 loads no plugin entry points, so a ``gym:eantlang/...`` task calls this
+    before making its environment, and ``import eantlang.envs`` calls it too."""
+    import gymnasium as gym
+
+    from .crawler import CrawlerParams
+
+    steps = {"eantlang/Crawler-v0": CrawlerParams().steps}
+    for env_id, entry_point in OWN_ENVS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=entry_point, max_episode_steps=steps.get(env_id))
 
 
 def _check_id(env_id: str, allow_imports: bool) -> None:
@@ -59,8 +89,8 @@ def _check_id(env_id: str, allow_imports: bool) -> None:
         )
     import gymnasium as gym
 
-    if env_id.startswith("eantlang/"):
-        import eantlang.envs  # noqa: F401  (a fixed module of this package)
+    if env_id in OWN_ENVS:
+        register_own()
     if env_id not in gym.registry:
         raise GymTaskError(
             f"gym: cannot make environment {env_id!r}: not a registered environment id"
@@ -151,10 +181,8 @@ class GymTask(Task):
         import gymnasium as gym
 
         kwargs = {} if self.max_steps is None else {"max_episode_steps": self.max_steps}
-        if self.env_id.startswith("eantlang/"):
-            # eantlang's own environments (a fixed module of this package, never a name read
-            # from data); Gymnasium >= 1.0 has no plugin entry points to register them.
-            import eantlang.envs  # noqa: F401
+        if self.env_id in OWN_ENVS:
+            register_own()
         try:
             return gym.make(self.env_id, **kwargs)
         except Exception as exc:  # gymnasium raises several kinds for unknown ids

@@ -104,3 +104,20 @@ def test_plugin_registers_without_importing_eantlang():
     code = "import gymnasium, sys; gymnasium.make('eantlang/Crawler-v0'); print('ok')"
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
+
+
+def test_own_environments_are_registered_by_name():
+    """The tasks register eantlang's environments by entry-point name: the environment
+    modules are imported by ``gym.make``, not by the registration."""
+    code = (
+        "import sys, gymnasium\n"
+        "from eantlang.tasks.gym import OWN_ENVS, register_own\n"
+        "register_own(); register_own()\n"
+        "print(any(m in sys.modules for m in ('eantlang.envs', 'eantlang.envs_dpole')))\n"
+        "print(gymnasium.spec('eantlang/Crawler-v0').max_episode_steps)\n"
+        "envs = [gymnasium.make(i) for i in OWN_ENVS]\n"
+        "print(sorted(type(e.unwrapped).__name__ for e in envs))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split("\n")[:3] == ["False", "50", "['CrawlerEnv', 'DoublePoleEnv']"]

@@ -3,7 +3,7 @@
 :func:`plot_trial` draws what the thesis' figures of the task show (Kassahun's thesis
 §5.4.2): θ1, θ2 in degrees and x in metres against time (0.02 s per action), with the
 failure limits.  :func:`animate` writes the trial as a GIF from the frames of
-:func:`eantlang.envs_dpole.render_frame`.  matplotlib and PIL are imported when called.
+:func:`eantlang.tasks.dpole.render.render_frame`.  matplotlib and PIL are imported when called.
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def animate(
     the simulated speed: 0.02 s per action)."""
     from PIL import Image
 
-    from ...envs_dpole import render_frame
+    from .render import render_frame
 
     states = trial.states[: actions + 1 : every]
     last = len(trial.states) - 1
