@@ -48,6 +48,12 @@ def _check_weight(owner: str, gene: object, value: object) -> None:
         object.__setattr__(gene, "weight", float(value))  # type: ignore[arg-type]
 
 
+#: A gene's quick copy with another float weight (``with_weight``): its other fields were
+#: checked when it was made, so the copy skips ``__post_init__``.
+_blank = object.__new__
+_set = object.__setattr__
+
+
 def _check_name(owner: str, name: str, value: object) -> None:
     if not isinstance(value, str):
         raise TypeError(f"{owner}: expected str but got {name}={value!r}")
@@ -139,7 +145,14 @@ class Neuron:
 
     def with_weight(self, weight: float) -> Neuron:
         """The same neuron with another weight."""
-        return Neuron(self.id, self.arity, weight, self.activation)
+        if type(weight) is not float:
+            return Neuron(self.id, self.arity, weight, self.activation)
+        new = _blank(Neuron)  # the other fields are this neuron's, checked already
+        _set(new, "id", self.id)
+        _set(new, "arity", self.arity)
+        _set(new, "weight", weight)
+        _set(new, "activation", self.activation)
+        return new
 
 
 @dataclass(frozen=True, slots=True)
@@ -168,7 +181,12 @@ class Input:
 
     def with_weight(self, weight: float) -> Input:
         """The same input gene with another weight."""
-        return Input(self.name, weight)
+        if type(weight) is not float:
+            return Input(self.name, weight)
+        new = _blank(Input)
+        _set(new, "name", self.name)
+        _set(new, "weight", weight)
+        return new
 
 
 @dataclass(frozen=True, slots=True)
@@ -190,7 +208,11 @@ class Bias:
 
     def with_weight(self, weight: float) -> Bias:
         """The same bias gene with another weight."""
-        return Bias(weight)
+        if type(weight) is not float:
+            return Bias(weight)
+        new = _blank(Bias)
+        _set(new, "weight", weight)
+        return new
 
 
 @dataclass(frozen=True, slots=True)
@@ -220,7 +242,12 @@ class _Jumper:
 
     def with_weight(self, weight: float) -> Self:
         """The same jumper with another weight."""
-        return type(self)(self.source, weight)
+        if type(weight) is not float:
+            return type(self)(self.source, weight)
+        new = _blank(type(self))
+        _set(new, "source", self.source)
+        _set(new, "weight", weight)
+        return new
 
 
 @dataclass(frozen=True, slots=True)

@@ -328,7 +328,7 @@ class Genome:
         """The weight of every gene, in gene order, as a float64 array."""
         import numpy as np
 
-        return np.fromiter((g.weight for g in self.genes), dtype=np.float64, count=len(self.genes))
+        return np.array([g.weight for g in self.genes], dtype=np.float64)
 
     def with_weights(self, weights: Sequence[float] | np.ndarray) -> Genome:
         """A new genome with the same structure and the given weights, one per gene.

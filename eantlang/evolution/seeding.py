@@ -19,12 +19,13 @@ other entropy goes to numpy's ``SeedSequence``.  The tests hold both to numpy's 
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.random.bit_generator import ISeedSequence
 
-__all__ = ["generator", "state"]
+__all__ = ["generator", "generators", "state"]
 
 _M = 0xFFFFFFFF
 _U64 = np.dtype(np.uint64)
@@ -82,15 +83,29 @@ _spawned: dict[int, tuple[int, int, int, int]] = {}
 _A3, _A13, _A14, _A15 = _A[3], _A[13], _A[14], _A[15]
 
 
-def _pool(words: Sequence[int], spawn: int) -> tuple[int, int, int, int]:
-    """The pool of ``SeedSequence(words, spawn_key=(spawn,))`` (the mixing written out:
-    this runs once per structure and generation)."""
+def _shared(words: Sequence[int]) -> tuple[int, ...]:
+    """:func:`_prefix` of the first three words (kept for the last prefix seen)."""
     global _last
     key = (words[0], words[1], words[2])
     last = _last
     if last is None or last[0] != key:
         last = _last = (key, _prefix(*key))
-    p0, p1, p2, h0, h1, h2 = last[1]
+    return last[1]
+
+
+def _spawn_hashes(spawn: int) -> tuple[int, ...]:
+    s = _spawned.get(spawn)
+    if s is None:
+        if len(_spawned) > 16:
+            _spawned.clear()
+        s = _spawned[spawn] = tuple(_hash(spawn, 16 + i) for i in range(4))  # type: ignore[assignment]
+    return s
+
+
+def _pool(words: Sequence[int], spawn: int) -> tuple[int, int, int, int]:
+    """The pool of ``SeedSequence(words, spawn_key=(spawn,))`` (the mixing written out:
+    this runs once per structure and generation)."""
+    p0, p1, p2, h0, h1, h2 = _shared(words)
     m, ml, mr = _M, _MIX_L, _MIX_R
     x, k = _A3
     v = ((words[3] ^ x) * k) & m
@@ -110,11 +125,7 @@ def _pool(words: Sequence[int], spawn: int) -> tuple[int, int, int, int]:
     v = ((p3 ^ x) * k) & m
     r = (ml * p2 - mr * (v ^ (v >> 16))) & m
     p2 = r ^ (r >> 16)
-    s = _spawned.get(spawn)
-    if s is None:
-        if len(_spawned) > 16:
-            _spawned.clear()
-        s = _spawned[spawn] = tuple(_hash(spawn, 16 + i) for i in range(4))  # type: ignore[assignment]
+    s = _spawn_hashes(spawn)
     r = (ml * p0 - mr * s[0]) & m
     p0 = r ^ (r >> 16)
     r = (ml * p1 - mr * s[1]) & m
@@ -178,3 +189,29 @@ def generator(words: Sequence[int], spawn: int) -> np.random.Generator:
         [w[0] | w[1] << 32, w[2] | w[3] << 32, w[4] | w[5] << 32, w[6] | w[7] << 32], _U64
     )
     return np.random.Generator(np.random.PCG64(_State(seed)))
+
+
+_A_STEPS = np.array([_A[3], _A[13], _A[14], _A[15]], _U64)
+_B_PCG = np.array(_B[:8], _U64)
+
+
+def generators(seeds: Sequence[Sequence[int]], spawn: int) -> list[np.random.Generator]:
+    """``[generator(words, spawn) for words in seeds]``.  When numba is loaded already and
+    the seeds share their first three words (the structures of one generation), the
+    per-structure mixing runs as one compiled call (:func:`eantlang.evolution.compiled.
+    states`): the same states."""
+    if (
+        len(seeds) < 2
+        or "numba" not in sys.modules
+        or sys.byteorder != "little"
+        or not all(_fast(w, spawn) for w in seeds)
+        or len({(w[0], w[1], w[2]) for w in seeds}) != 1
+    ):
+        return [generator(w, spawn) for w in seeds]
+    from .compiled import states
+
+    prefix = np.array(_shared(seeds[0]), _U64)
+    hashes = np.array(_spawn_hashes(spawn), _U64)
+    words = states(prefix, hashes, [w[3] for w in seeds], _A_STEPS, _B_PCG)
+    # Pairs of 32-bit words as numpy's generate_state(4, uint64) joins them (little-endian).
+    return [np.random.Generator(np.random.PCG64(_State(row))) for row in words.view(_U64)]

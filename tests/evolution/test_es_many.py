@@ -91,3 +91,29 @@ def test_es_together_equals_one_by_one(name, options, schedules):
             assert bits(a.solved_weights) == bits(b.solved_weights)
     if options:
         assert any(p is not None and p.solved_weights is not None for p in together)
+
+
+def test_the_compiled_layout_is_numpys():
+    pytest.importorskip("numba")
+    rng = np.random.default_rng(3)
+    for _ in range(60):
+        k = int(rng.integers(1, 9))
+        sizes = [int(x) for x in rng.integers(1, 20, size=k)]
+        lam = int(rng.integers(1, 12))
+        es = ManyES(
+            [np.zeros(n) for n in sizes],
+            [np.ones(n) for n in sizes],
+            [np.random.default_rng(i) for i in range(k)],
+            mu=1,
+            lam=lam,
+            eps0=1e-3,
+        )
+        some = tuple(sorted({int(x) for x in rng.integers(0, k, size=k)}))
+        for active in (tuple(range(k)), some):
+            a, b = es._compiled_layout(active), es._numpy_layout(active)
+            for field in a._fields:
+                x, y = getattr(a, field), getattr(b, field)
+                if isinstance(x, np.ndarray):
+                    assert (x.dtype, x.shape, x.tobytes()) == (y.dtype, y.shape, y.tobytes())
+                else:
+                    assert x == y, field

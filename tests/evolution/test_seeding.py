@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -40,3 +41,19 @@ def test_one_generation_of_structures_shares_the_prefix():
         for spawn in (0, 1):
             ref = np.random.SeedSequence(words, spawn_key=(spawn,)).generate_state(8)
             assert seeding.state(words, spawn, 8).tolist() == ref.tolist()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=WORD,
+    generation=st.one_of(SMALL, WORD),
+    ids=st.lists(st.one_of(SMALL, WORD), min_size=1, max_size=8),
+    spawn=st.one_of(SMALL, WORD),
+)
+def test_a_generations_generators_are_default_rngs(seed, generation, ids, spawn):
+    pytest.importorskip("numba")  # loaded: one compiled call for the structures
+    seeds = [(seed, 1, generation, i) for i in ids]
+    for got, words in zip(seeding.generators(seeds, spawn), seeds, strict=True):
+        ref = np.random.default_rng(np.random.SeedSequence(list(words), spawn_key=(spawn,)))
+        assert got.bit_generator.state == ref.bit_generator.state
+        assert got.standard_normal(3).tobytes() == ref.standard_normal(3).tobytes()

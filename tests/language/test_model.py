@@ -155,6 +155,20 @@ def test_with_weights_is_the_genome_built_anew(weights):
     assert h.source is g.source and h.name == "g"
 
 
+def test_gene_with_weight_copies_what_the_constructor_makes():
+    genes = [Neuron(3, 2, 0.5, "tanh"), Neuron(1, 1), Input("x", 2.0), Bias(-1.0)]
+    genes += [ForwardJumper(4, 0.1), RecurrentJumper(5)]
+    for g in genes:
+        for w in (0.25, -0.0, 3, np.float64(1.5), 7.0):
+            h = g.with_weight(w)
+            fields = [f.name for f in dataclasses.fields(g)]
+            made = type(g)(*[getattr(g, f) if f != "weight" else w for f in fields])
+            assert h == made and hash(h) == hash(made) and repr(h) == repr(made)
+            assert type(h.weight) is float
+    with pytest.raises(TypeError):
+        Input("x").with_weight("1")
+
+
 def test_gene_with_weight():
     n = Neuron(3, 2, 0.5, "tanh")
     assert n.with_weight(2) == Neuron(3, 2, 2.0, "tanh")

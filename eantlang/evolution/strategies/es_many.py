@@ -18,6 +18,9 @@ structure by structure.
 
 from __future__ import annotations
 
+import itertools
+import math
+import sys
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
@@ -28,6 +31,12 @@ from ...operators import OperatorError
 __all__ = ["ManyES", "Outcome", "run_together"]
 
 _INT = np.int64
+
+
+def _flat(v: np.ndarray) -> np.ndarray:
+    if type(v) is np.ndarray and v.dtype == np.float64 and v.ndim == 1:
+        return v
+    return np.asarray(v, dtype=np.float64).reshape(-1)
 
 
 class Layout(NamedTuple):
@@ -51,6 +60,8 @@ class Layout(NamedTuple):
     col: np.ndarray
     #: (structure, start, stop) of each active structure's normal numbers in the draws.
     draws: tuple[tuple[int, int, int], ...]
+    #: Per free weight of the active structures, its structure's number of free weights.
+    n_param: np.ndarray
 
 
 class ManyES:
@@ -69,19 +80,22 @@ class ManyES:
         eps0: float,
     ) -> None:
         self.mu, self.lam, self.eps0, self.rngs = mu, lam, eps0, list(rngs)
-        self.n = np.array([np.size(x) for x in x0s], _INT)
-        if (self.n < 1).any():
+        sizes = [np.size(x) for x in x0s]
+        if min(sizes, default=1) < 1:
             raise OperatorError("self_adaptive_mutation: expected weights of shape (..., n)")
-        self.offset = np.zeros(len(self.n) + 1, _INT)
-        np.cumsum(self.n, out=self.offset[1:])
-        x = np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in x0s])
-        s = np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in sigmas])
+        self.n = np.array(sizes, _INT)
+        self.offset = np.array([0, *itertools.accumulate(sizes)], _INT)
+        x = np.concatenate([_flat(v) for v in x0s]) if sizes else np.zeros(0)
+        s = np.concatenate([_flat(v) for v in sigmas]) if sizes else np.zeros(0)
         self.parents_w = np.repeat(x[None, :], mu, axis=0)
         self.parents_s = np.repeat(s[None, :], mu, axis=0)
-        n = self.n.astype(np.float64)  # learning_rates(n), as math.sqrt gives them (IEEE)
-        self._rates = np.stack([1.0 / np.sqrt(2.0 * n), 1.0 / np.sqrt(2.0 * np.sqrt(n))], 1)
+        # learning_rates(n), as math.sqrt gives them (IEEE): 1/sqrt(2n), 1/sqrt(2 sqrt(n)).
+        self._rates = [
+            (1.0 / math.sqrt(2.0 * n), 1.0 / math.sqrt(2.0 * math.sqrt(n))) for n in sizes
+        ]
         # numpy's mean of a single column (mu, 1) sums its rows pairwise, not in order.
-        self._single = [int(self.offset[i]) for i in np.flatnonzero(self.n == 1)] if mu > 2 else []
+        at = self.offset.tolist()
+        self._single = [at[i] for i, n in enumerate(sizes) if n == 1] if mu > 2 else []
         self._layouts: dict[tuple[int, ...], Layout] = {}
 
     def layout(self, active: tuple[int, ...]) -> Layout:
@@ -92,33 +106,66 @@ class ManyES:
         return got
 
     def _layout(self, active: tuple[int, ...]) -> Layout:
+        if "numba" in sys.modules:  # loaded already (a compiled backend): one call
+            return self._compiled_layout(active)
+        return self._numpy_layout(active)
+
+    def _numpy_layout(self, active: tuple[int, ...]) -> Layout:
         lam = self.lam
-        idx = np.asarray(active, _INT)
-        n = self.n[idx]
+        sizes = self.n.tolist()
+        n_list = [sizes[i] for i in active]
+        starts = [0, *itertools.accumulate(lam * n for n in n_list)]
+        draws = [0, *itertools.accumulate(lam * (1 + 2 * n) for n in n_list)]
+        n = np.array(n_list, _INT)
+        start = np.array(starts, _INT)
         size = lam * n
-        start = np.zeros(len(idx) + 1, _INT)
-        np.cumsum(size, out=start[1:])
-        draws = np.zeros(len(idx) + 1, _INT)
-        np.cumsum(lam * (1 + 2 * n), out=draws[1:])
-        owner = np.repeat(np.arange(len(idx)), size)  # structure position of each element
-        within = np.arange(start[-1]) - start[owner]  # r * n + c inside its block
+        owner = np.repeat(np.arange(len(active)), size)  # structure position of each element
+        within = np.arange(starts[-1]) - start[owner]  # r * n + c inside its block
         n_e = n[owner]
-        row, col = within // n_e, within % n_e
-        at = draws[owner]
-        p_owner = np.repeat(np.arange(len(idx)), n)
-        p_col = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+        row, col = np.divmod(within, n_e)
+        at = np.repeat(np.array(draws[:-1], _INT), size)
+        own = at + lam + within
+        p_owner = np.repeat(np.arange(len(active)), n)
+        firsts = [0, *itertools.accumulate(n_list)][:-1]
+        p_col = np.arange(sum(n_list)) - np.repeat(np.array(firsts, _INT), n)
+        offset = self.offset[list(active)]
+        rates = self._rates
         return Layout(
             start=start,
-            column=self.offset[idx][owner] + col,
-            tau_prime=self._rates[idx, 0][owner],
-            tau=self._rates[idx, 1][owner],
+            column=np.repeat(offset, size) + col,
+            tau_prime=np.repeat(np.array([rates[i][0] for i in active]), size),
+            tau=np.repeat(np.array([rates[i][1] for i in active]), size),
             common=at + row,
-            own=at + lam + within,
-            step=at + lam + lam * n_e + within,
-            param=self.offset[idx][p_owner] + p_col,
+            own=own,
+            step=own + lam * n_e,
+            param=np.repeat(offset, n) + p_col,
             owner=p_owner,
             col=p_col,
-            draws=tuple(zip(active, draws[:-1].tolist(), draws[1:].tolist(), strict=True)),
+            draws=tuple(zip(active, draws[:-1], draws[1:], strict=True)),
+            n_param=n[p_owner],
+        )
+
+    def _compiled_layout(self, active: tuple[int, ...]) -> Layout:
+        from ..compiled import layout_arrays
+
+        idx = list(active)
+        got = layout_arrays(self.n[idx], self.offset[idx], self.lam)
+        start, draws, column, common, own, step, elem, param, owner, col, n_param = got
+        rates = self._rates
+        marks = draws.tolist()
+        return Layout(
+            start=start,
+            column=column,
+            tau_prime=np.array([rates[i][0] for i in active])[elem],
+            tau=np.array([rates[i][1] for i in active])[elem],
+            common=common,
+            own=own,
+            step=step,
+            param=param,
+            owner=owner,
+            col=col,
+            draws=tuple(zip(active, marks[:-1], marks[1:], strict=True)),
+            n_param=n_param,
         )
 
     def _mean(self, parents: np.ndarray) -> np.ndarray:
@@ -154,8 +201,7 @@ class ManyES:
         ``w``, ``s`` are the candidates of :meth:`ask`."""
         lay = self.layout(active)
         best = ranks[:, : self.mu].T[:, lay.owner]  # (mu, free weights of the active)
-        n = self.n[np.asarray(active, _INT)][lay.owner]
-        at = lay.start[:-1][lay.owner] + best * n + lay.col
+        at = lay.start[:-1][lay.owner] + best * lay.n_param + lay.col
         self.parents_w[:, lay.param] = w[at]
         self.parents_s[:, lay.param] = s[at]
 

@@ -20,6 +20,7 @@ of a chaotic-free but discontinuous physics: the touch sensor switches at a thre
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -32,7 +33,10 @@ from .physics import TOUCH_TOLERANCE, CrawlerParams
 __all__ = ["run_packed"]
 
 
+@functools.lru_cache(maxsize=16)
 def _physics(params: CrawlerParams, touch_tolerance: float = TOUCH_TOLERANCE) -> np.ndarray:
+    """The parameters as the compiled loop reads them (made once per parameter record; the
+    array is never written)."""
     (lo1, hi1), (lo2, hi2) = params.theta1_range, params.theta2_range
     return np.array(
         [
