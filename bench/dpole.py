@@ -56,6 +56,7 @@ METHODS = {
 def run_one(method: str, task: str, seed: int, budget: int) -> dict[str, Any]:
     """One seeded run of ``method`` on ``task``; the facts of the run as a dict."""
     start = time.perf_counter()
+    cpu = time.process_time()
     if method in ("eant", "eant2"):
         from eantlang.evolution import EvolutionConfig, evolve
         from eantlang.model import Neuron
@@ -86,6 +87,8 @@ def run_one(method: str, task: str, seed: int, budget: int) -> dict[str, Any]:
             row["generalization"] = None
     row["task"] = task
     row["wall_s"] = round(time.perf_counter() - start, 3)
+    # The run's own CPU time (this process): less dependent on the machine's load.
+    row["cpu_s"] = round(time.process_time() - cpu, 3)
     return row
 
 

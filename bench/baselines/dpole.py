@@ -346,6 +346,46 @@ def _neat_many(
     return balanced, sums
 
 
+@njit(cache=True)
+def _neat_grid(
+    n_slots,
+    node,
+    act,
+    bias,
+    resp,
+    start,
+    src,
+    weight,
+    out_slot,
+    out_sigmoid,
+    starts,
+    order,
+    steps,
+    target,
+):  # pragma: no cover - compiled
+    """The generalisation score of one neat network without velocities, its starts run in
+    the order ``order`` and stopped once the score is decided against ``target`` (reached,
+    or out of reach); the starts not run get T = -1."""
+    balanced = np.full(len(starts), -1, dtype=np.int64)
+    s = np.empty(6)
+    ring = np.empty(100)
+    score = 0
+    n = len(order)
+    for k in range(n):
+        b = order[k]
+        a = np.zeros(n_slots)
+        for i in range(6):
+            s[i] = starts[b, i]
+        net = (node, act, bias, resp, start, src, weight, out_slot, out_sigmoid)
+        t_bal = _neat_run(*net, s, a, False, steps, ring)
+        balanced[b] = t_bal
+        if t_bal == steps:
+            score += 1
+        if score >= target or score + n - 1 - k < target:
+            break
+    return score, balanced
+
+
 def _neat_eval(arrays, starts, velocities: bool, steps: int):
     return _neat_trials(*arrays, np.ascontiguousarray(starts), velocities, steps)
 
@@ -423,16 +463,35 @@ def run_neat(task_name: str, seed: int, budget: int) -> dict:
     grid = generalization_starts()
     count = _Count(budget)
 
+    # Each start's T in the latest generalisation test that ran it: the starts that failed
+    # soonest run first, so that a failing score is decided early (the order changes the
+    # cost, never the decision), and whether the grid goes first (see DoublePoleTask._solves).
+    key = np.zeros(len(grid))
+    first = [False]
+
+    def generalizes(arrays) -> bool:
+        order = np.argsort(key, kind="stable")
+        score, b = _neat_grid(*arrays, grid, order, 1000, 200)
+        ran = b >= 0
+        key[ran] = b[ran]
+        return score >= 200
+
     def test(arrays, state, values) -> tuple[bool, int | None, int]:
         # The evaluation's 1,000 actions are the test's first: it continues from there.
+        if first[0] and not generalizes(arrays):
+            return False, None, -1
         a = values[: arrays[0]].copy()
         more = _neat_resume(*arrays[1:], state.copy(), a, False, 100_000 - 1000)
         t = 1000 + int(more)
         if t < 100_000:
+            first[0] = False
             return False, None, t
+        if not first[0] and not generalizes(arrays):
+            first[0] = True
+            return False, None, t
+        # Solved: the winner's whole score of 625.
         b, _ = _neat_eval(arrays, grid, False, 1000)
-        score = int(np.sum(b == 1000))
-        return score >= 200, score, t
+        return True, int(np.sum(b == 1000)), t
 
     steps = 100_000 if velocities else 1000
 

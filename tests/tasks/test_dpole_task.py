@@ -198,3 +198,35 @@ def test_early_generalisation_decides_as_the_full_test():
         assert (early >= 200) == (full >= 200)
         ran = part >= 0
         assert np.array_equal(part[ran], balanced[ran])
+
+
+def test_the_order_of_the_grid_changes_its_cost_not_its_decision():
+    from eantlang.tasks.dpole.compiled import grid
+    from eantlang.tasks.dpole.spec import generalization_starts
+
+    starts = generalization_starts()
+    order = np.random.default_rng(5).permutation(len(starts))
+    for factor in (1.0, 0.8, 1.2):
+        genome = NV.with_weights(NV.weights * factor)
+        full, balanced = grid(genome, starts, velocities=False, steps=1000)
+        again, same = grid(genome, starts, velocities=False, steps=1000, order=order)
+        assert again == full and np.array_equal(same, balanced)
+        early, part = grid(genome, starts, velocities=False, steps=1000, target=200, order=order)
+        assert (early >= 200) == (full >= 200)
+        ran = part >= 0
+        assert np.array_equal(part[ran], balanced[ran])
+    with pytest.raises(DoublePoleError):
+        grid(NV, starts, velocities=False, steps=1000, order=order[:-1])
+
+
+def test_the_batch_champions_outcome_does_not_depend_on_which_test_runs_first():
+    """After a best that balances the 100,000 actions but fails the generalisation, the
+    next is tried on the grid first: the same outcomes as champion_test."""
+    rng = np.random.default_rng(4)
+    w = NV.weights * (1 + 0.15 * rng.standard_normal((30, len(NV))))
+    task = DoublePoleTask(False)
+    expected = [task.champion_test(NV.with_weights(row)) for row in w]
+    for first in (False, True):
+        task._grid_first = first
+        outcomes = [bool(task.evaluate(NV, row[None, :], 0).solved[0]) for row in w]
+        assert outcomes == [e["solved"] for e in expected]

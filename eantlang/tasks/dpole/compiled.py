@@ -116,12 +116,13 @@ def _resume(code, sizes, w, sigmoid, s, state, velocities, steps):  # pragma: no
 
 @njit(cache=True, error_model="numpy")
 def _grid(
-    code, sizes, w, sigmoid, starts, velocities, steps, target, balanced
+    code, sizes, w, sigmoid, starts, order, velocities, steps, target, balanced
 ):  # pragma: no cover - compiled
     values, state, out, obs, s, ring = _scratch(sizes, velocities)
     score = 0
-    n = len(starts)
-    for b in range(n):
+    n = len(order)
+    for k in range(n):
+        b = order[k]
         state[:] = 0.0
         for i in range(6):
             s[i] = starts[b, i]
@@ -129,7 +130,7 @@ def _grid(
         balanced[b] = t_bal
         if t_bal == steps:
             score += 1
-        if target >= 0 and (score >= target or score + n - 1 - b < target):
+        if target >= 0 and (score >= target or score + n - 1 - k < target):
             break
     return score
 
@@ -229,21 +230,36 @@ def resume(
 
 
 def grid(
-    genome: Genome, starts: np.ndarray, *, velocities: bool, steps: int, target: int = -1
+    genome: Genome,
+    starts: np.ndarray,
+    *,
+    velocities: bool,
+    steps: int,
+    target: int = -1,
+    order: np.ndarray | None = None,
 ) -> tuple[int, np.ndarray]:
-    """Trials of ``genome`` (its own weights) from each row of ``starts`` in order, for at
-    most ``steps`` actions: the number balanced throughout, and each start's T.  With
+    """Trials of ``genome`` (its own weights) from each row of ``starts`` in order (or in
+    the order of the row indices ``order``, a permutation), for at most ``steps`` actions:
+    the number balanced throughout, and each start's T (in the rows' order).  With
     ``target`` ≥ 0, stops as soon as the score is decided against it (reached, or out of
-    reach): the starts not run get T = -1."""
+    reach): the starts not run get T = -1.  The order changes only which starts an early
+    stop leaves out, never whether the score reaches the target."""
     packed, w, sigmoid = _one(genome, velocities)
     starts = np.ascontiguousarray(starts, dtype=np.float64)
-    balanced = np.full(len(starts), -1, dtype=np.int64)
+    n = len(starts)
+    if order is None:
+        order = np.arange(n, dtype=np.int64)
+    order = np.ascontiguousarray(order, dtype=np.int64)
+    if sorted(order.tolist()) != list(range(n)):
+        raise DoublePoleError(f"double pole: order must be a permutation of range({n})")
+    balanced = np.full(n, -1, dtype=np.int64)
     score = _grid(
         packed.code,
         _sizes(packed),
         w,
         sigmoid,
         starts,
+        order,
         velocities,
         int(steps),
         int(target),

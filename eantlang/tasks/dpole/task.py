@@ -119,6 +119,10 @@ class DoublePoleTask(Task):
         self._tested: tuple[Genome, dict[str, Any]] | None = None
         # The T of solving Markov trials by network (see _key and _remember).
         self._known: OrderedDict[tuple, int] = OrderedDict()
+        # The order of the batch champions' tests (_solves): only what they cost depends
+        # on it.  Each start's T in the latest test that ran it, and which test goes first.
+        self._grid_key = np.zeros(len(generalization_starts()))
+        self._grid_first = False
 
     @property
     def options(self) -> dict[str, object]:
@@ -238,10 +242,39 @@ class DoublePoleTask(Task):
             return self.champion_test(genome)["solved"]
         from .compiled import resume
 
+        # The outcome is the conjunction of two tests; the cheaper one to fail goes first.
+        # After a best that balanced the 100,000 actions but failed the generalisation
+        # (a search converged near such a controller) the next best is tried on the grid
+        # first, until one fails the long test again.
+        if self._grid_first and not self._generalizes(genome):
+            return False
         more, _ = resume(genome, state, net, velocities=False, steps=TEST_STEPS - self.steps)
         if more != TEST_STEPS - self.steps:
+            self._grid_first = False
             return False
-        score, _ = self.generalization(genome, early=True)
+        if self._grid_first:
+            return True
+        ok = self._generalizes(genome)
+        self._grid_first = not ok
+        return ok
+
+    def _generalizes(self, genome: Genome) -> bool:
+        """Whether ``genome`` scores at least 200 of the 625 starts, decided early, the starts
+        that failed soonest in the earlier tests run first (the order changes only where an
+        early decision comes, not the decision)."""
+        from .compiled import grid
+
+        order = np.argsort(self._grid_key, kind="stable")
+        score, balanced = grid(
+            genome,
+            generalization_starts(),
+            velocities=False,
+            steps=GENERALIZATION_STEPS,
+            target=GENERALIZATION_TARGET,
+            order=order,
+        )
+        ran = balanced >= 0
+        self._grid_key[ran] = balanced[ran]
         return score >= GENERALIZATION_TARGET
 
     # -- the protocol ----------------------------------------------------------------------
