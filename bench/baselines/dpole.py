@@ -467,7 +467,7 @@ def run_neat(task_name: str, seed: int, budget: int) -> dict:
     # soonest run first, so that a failing score is decided early (the order changes the
     # cost, never the decision), and whether the grid goes first (see DoublePoleTask._solves).
     key = np.zeros(len(grid))
-    first = [False]
+    first = [0]
 
     def generalizes(arrays) -> bool:
         order = np.argsort(key, kind="stable")
@@ -478,16 +478,19 @@ def run_neat(task_name: str, seed: int, budget: int) -> dict:
 
     def test(arrays, state, values) -> tuple[bool, int | None, int]:
         # The evaluation's 1,000 actions are the test's first: it continues from there.
-        if first[0] and not generalizes(arrays):
+        c = first[0]
+        grid_first = c > 0 and c % 16 != 0  # every 16th long test first, as the task does
+        if grid_first and not generalizes(arrays):
+            first[0] = c + 1
             return False, None, -1
         a = values[: arrays[0]].copy()
         more = _neat_resume(*arrays[1:], state.copy(), a, False, 100_000 - 1000)
         t = 1000 + int(more)
         if t < 100_000:
-            first[0] = False
+            first[0] = 0
             return False, None, t
-        if not first[0] and not generalizes(arrays):
-            first[0] = True
+        if not grid_first and not generalizes(arrays):
+            first[0] = c + 1
             return False, None, t
         # Solved: the winner's whole score of 625.
         b, _ = _neat_eval(arrays, grid, False, 1000)

@@ -226,7 +226,7 @@ def test_the_batch_champions_outcome_does_not_depend_on_which_test_runs_first():
     w = NV.weights * (1 + 0.15 * rng.standard_normal((30, len(NV))))
     task = DoublePoleTask(False)
     expected = [task.champion_test(NV.with_weights(row)) for row in w]
-    for first in (False, True):
+    for first in (0, 1, 16):
         task._grid_first = first
         outcomes = [bool(task.evaluate(NV, row[None, :], 0).solved[0]) for row in w]
         assert outcomes == [e["solved"] for e in expected]

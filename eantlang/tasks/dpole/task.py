@@ -50,6 +50,9 @@ __all__ = ["BACKENDS", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "DoublePoleTask"
 
 #: Solving Markov trials a task keeps for their champion tests (the oldest dropped).
 _KNOWN = 4096
+#: While the batch champions are tested on the grid first, every this many is tested on
+#: the long test first (to notice when the long test fails sooner again).
+_PROBE = 16
 
 #: The engine's parameters of ``dpole`` and of ``dpole-nv`` (``Task.evolution_defaults``;
 #: the values, their grids and the tuning seeds are in docs/dpole.md, "Tuning").
@@ -122,7 +125,7 @@ class DoublePoleTask(Task):
         # The order of the batch champions' tests (_solves): only what they cost depends
         # on it.  Each start's T in the latest test that ran it, and which test goes first.
         self._grid_key = np.zeros(len(generalization_starts()))
-        self._grid_first = False
+        self._grid_first = 0
 
     @property
     def options(self) -> dict[str, object]:
@@ -244,18 +247,22 @@ class DoublePoleTask(Task):
 
         # The outcome is the conjunction of two tests; the cheaper one to fail goes first.
         # After a best that balanced the 100,000 actions but failed the generalisation
-        # (a search converged near such a controller) the next best is tried on the grid
-        # first, until one fails the long test again.
-        if self._grid_first and not self._generalizes(genome):
+        # (a search converged near such a controller) the next bests are tried on the grid
+        # first, every _PROBE-th on the long test first, until one fails the long test.
+        c = self._grid_first
+        grid_first = c > 0 and c % _PROBE != 0
+        if grid_first and not self._generalizes(genome):
+            self._grid_first = c + 1
             return False
         more, _ = resume(genome, state, net, velocities=False, steps=TEST_STEPS - self.steps)
         if more != TEST_STEPS - self.steps:
-            self._grid_first = False
+            self._grid_first = 0
             return False
-        if self._grid_first:
+        if grid_first:
             return True
         ok = self._generalizes(genome)
-        self._grid_first = not ok
+        if not ok:
+            self._grid_first = c + 1
         return ok
 
     def _generalizes(self, genome: Genome) -> bool:
