@@ -97,6 +97,8 @@ def stats(rows: list[dict[str, Any]]) -> dict[str, Any]:
     ev = np.array([r["evaluations"] for r in rows], dtype=float)
     gen = [r["generalization"] for r in rows if r["solved"] and r["generalization"] is not None]
     size = [r.get("genes", r.get("connections")) for r in rows if r["solved"]]
+    # The runs' own CPU seconds (rows measured before they were recorded have none).
+    cpu = [r["cpu_s"] for r in rows if "cpu_s" in r]
     return {
         "runs": len(rows),
         "solved": sum(r["solved"] for r in rows),
@@ -107,6 +109,8 @@ def stats(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "generalization_min": int(min(gen)) if gen else None,
         "size_mean": float(np.mean([s for s in size if s is not None])) if size else None,
         "wall_s": float(sum(r["wall_s"] for r in rows)),
+        "cpu_runs": len(cpu),
+        "cpu_mean": float(np.mean(cpu)) if cpu else None,
     }
 
 
@@ -122,8 +126,8 @@ def markdown(
         f"Task `{task}` ({'with' if k == 0 else 'without'} velocities), {how}",
         "",
         "| method | solved | mean | median | p90 | generalisation (mean, min of 625) | "
-        "network size | run time (s) |",
-        "|---|---|---|---|---|---|---|---|",
+        "network size | run time (s) | CPU per run (s) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for method, label in METHODS.items():
         sel = [r for r in rows if r["method"] == method]
@@ -137,18 +141,22 @@ def markdown(
         )
         unit = "connections" if method == "neat" else "genes"
         size = f"{s['size_mean']:.1f} {unit}" if s["size_mean"] is not None else "–"
+        cpu = "–" if s["cpu_mean"] is None else f"{s['cpu_mean']:,.1f}"
+        if s["cpu_mean"] is not None and s["cpu_runs"] < s["runs"]:
+            cpu += f" ({s['cpu_runs']} runs)"
         lines.append(
             f"| {label} | {s['solved']}/{s['runs']} | {s['mean']:,.0f} | {s['median']:,.0f} | "
-            f"{s['p90']:,.0f} | {gen} | {size} | {s['wall_s']:,.0f} |"
+            f"{s['p90']:,.0f} | {gen} | {size} | {s['wall_s']:,.0f} | {cpu} |"
         )
     # The thesis' figures beside the measured rows (published means only).
     for label, pair in PUBLISHED.items():
-        lines.append(f"| *{label}, thesis Table 5.1* | – | {pair[k]:,} | – | – | – | – | – |")
+        lines.append(f"| *{label}, thesis Table 5.1* | – | {pair[k]:,} | – | – | – | – | – | – |")
     lines += [
         "",
         "Evaluations to solve (an unsolved run counts its budget); generalisation: the "
         "solving champions' scores of the 625 starts; run time: the runs' own wall time "
-        "summed.",
+        "summed; CPU per run: the mean of the runs' own CPU time (of the runs that recorded "
+        "it, when not all did).",
     ]
     return "\n".join(lines) + "\n"
 

@@ -348,21 +348,9 @@ def _neat_many(
 
 @njit(cache=True)
 def _neat_grid(
-    n_slots,
-    node,
-    act,
-    bias,
-    resp,
-    start,
-    src,
-    weight,
-    out_slot,
-    out_sigmoid,
-    starts,
-    order,
-    steps,
-    target,
-):  # pragma: no cover - compiled
+    n_slots, node, act, bias, resp, start, src, weight, out_slot, out_sigmoid,
+    starts, order, steps, target,
+):  # pragma: no cover - compiled  # fmt: skip
     """The generalisation score of one neat network without velocities, its starts run in
     the order ``order`` and stopped once the score is decided against ``target`` (reached,
     or out of reach); the starts not run get T = -1."""
