@@ -38,7 +38,8 @@ one-row path of ``Network`` (generated Python, ``math.exp``) uses the C library 
 computes ``sigmoid`` of a negative sum as ``e^s / (1 + e^s)``: it may differ from both in
 the last bit.
 
-Only this module and the tasks' compiled loops import numba (the numpy backend never does).
+Only this module, the tasks' compiled loops and ``eantlang.evolution.compiled`` (used only
+when numba is loaded already) import numba: the numpy backend never does.
 numba caches the machine code in ``__pycache__`` beside the sources, so only the first call
 after an install compiles (a few seconds; then about 0.2 s to load).  The cache of a
 compiled caller is keyed by its own source file: after editing this module, touch the

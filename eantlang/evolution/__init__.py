@@ -7,6 +7,9 @@
 - :mod:`~eantlang.evolution.exploitation`: the small time-scale — the free weights, the one
   evaluate-and-count loop (:func:`~eantlang.evolution.exploitation.drive`), one phase of one
   structure;
+- :mod:`~eantlang.evolution.parallel`: a generation's phases, in process or one chunk of
+  structures per worker; :mod:`~eantlang.evolution.seeding` (and, when numba is loaded,
+  :mod:`~eantlang.evolution.compiled`): the jobs' random streams;
 - :mod:`~eantlang.evolution.engine`: the meta-level loop, :func:`evolve` and :func:`resume`;
 - :mod:`~eantlang.evolution.records`: :class:`Species`, :class:`GenerationRecord`,
   :class:`Result`;
