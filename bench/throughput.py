@@ -21,7 +21,7 @@ Measured (CPU time of this process, ``time.process_time``, best of a few repetit
 2. **Engine**: trials/s of ``eant evolve crawler --target 1.0 --budget 20000`` (the target
    is unreachable, so the whole budget is spent) on the compiled and the numpy backend,
    and of neat-python (``bench/baselines/neat_crawler.py``) on the same physics and budget
-   (least CPU of 3 runs compiled, 2 numpy and 2 neat-python).
+   (least CPU of 5 runs compiled, 2 numpy and 2 neat-python).
 3. **Per-gene cost** of the kernel (the compiled call) from 10 to 10^5 genes (random
    controllers), which must stay linear.
 4. **Start-up**: CPU of ``eant --help`` and ``eant check examples/fig5.eant`` against
@@ -317,10 +317,11 @@ def _neat(budget: int, repeat: int = 1) -> dict[str, float]:
 
 
 def measure_engine(quick: bool) -> dict[str, Any]:
-    """Each engine's least CPU over repeated runs of the same seed: 3 compiled, 2 numpy and
-    2 neat-python (1 each with ``quick``)."""
+    """Each engine's least CPU over repeated runs of the same seed: 5 compiled (a run takes
+    about 0.3 s: 3 would span one second, which a burst of another process's work on a
+    shared machine can cover), 2 numpy and 2 neat-python (1 each with ``quick``)."""
     budget = 2000 if quick else 20_000
-    out = {"budget": budget, "compiled": _engine("compiled", budget, 1 if quick else 3)}
+    out = {"budget": budget, "compiled": _engine("compiled", budget, 1 if quick else 5)}
     out["numpy"] = _engine("numpy", budget, 1 if quick else 2)
     try:
         out["neat"] = _neat(budget, 1 if quick else 2)
@@ -516,7 +517,7 @@ def markdown(raw: dict[str, Any], r: dict[str, Any], m: dict[str, str]) -> str:
         f"{_verdict(r['kernel_vs_numpy_rollout'] >= 1)} ({r['kernel_vs_numpy_rollout']:.2f}x).",
         "",
         f"**2. Engine**: `eant evolve crawler --target 1.0 --budget {e['budget']:,}` "
-        "(unreachable target: the whole budget is spent), in process, seed 0; least CPU of 3 "
+        "(unreachable target: the whole budget is spent), in process, seed 0; least CPU of 5 "
         "runs (compiled) and 2 (numpy, neat-python).",
         "",
         "| engine | trials | CPU s | trials/s |",

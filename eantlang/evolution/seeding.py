@@ -200,18 +200,31 @@ def generators(seeds: Sequence[Sequence[int]], spawn: int) -> list[np.random.Gen
     the seeds share their first three words (the structures of one generation), the
     per-structure mixing runs as one compiled call (:func:`eantlang.evolution.compiled.
     states`): the same states."""
-    if (
-        len(seeds) < 2
-        or "numba" not in sys.modules
-        or sys.byteorder != "little"
-        or not all(_fast(w, spawn) for w in seeds)
-        or len({(w[0], w[1], w[2]) for w in seeds}) != 1
-    ):
+    lasts = _lasts(seeds, spawn)
+    if lasts is None:
         return [generator(w, spawn) for w in seeds]
     from .compiled import states
 
     prefix = np.array(_shared(seeds[0]), _U64)
     hashes = np.array(_spawn_hashes(spawn), _U64)
-    words = states(prefix, hashes, [w[3] for w in seeds], _A_STEPS, _B_PCG)
+    words = states(prefix, hashes, lasts, _A_STEPS, _B_PCG)
     # Pairs of 32-bit words as numpy's generate_state(4, uint64) joins them (little-endian).
     return [np.random.Generator(np.random.PCG64(_State(row))) for row in words.view(_U64)]
+
+
+def _lasts(seeds: Sequence[Sequence[int]], spawn: int) -> list[int] | None:
+    """The fourth words of ``seeds`` when :func:`generators` may take its compiled path:
+    numba loaded, several seeds of four 32-bit ints that share their first three; else
+    None."""
+    if len(seeds) < 2 or "numba" not in sys.modules or sys.byteorder != "little":
+        return None
+    first = seeds[0]
+    if not _fast(first, spawn):
+        return None
+    a, b, c = first[0], first[1], first[2]
+    lasts = []
+    for w in seeds:
+        if len(w) != 4 or w[0] != a or w[1] != b or w[2] != c or type(w[3]) is not int:
+            return None
+        lasts.append(w[3])
+    return lasts if min(lasts) >= 0 and max(lasts) <= _M else None

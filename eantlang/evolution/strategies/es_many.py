@@ -240,7 +240,7 @@ def run_together(
     candidate is the first of the highest fitness (NaN the worst), kept when strictly
     better than the best before."""
     k, lam = len(schedules), es.lam
-    best = np.full(k, np.nan)
+    best = [math.nan] * k
     best_x: list[np.ndarray | None] = [None] * k
     best_s: list[np.ndarray | None] = [None] * k
     solved: list[np.ndarray | None] = [None] * k
@@ -269,16 +269,16 @@ def run_together(
                 answers.append((f, ok))
         ranks = np.argsort(-np.where(np.isnan(f_all), -np.inf, f_all), axis=1, kind="stable")
         top = ranks[:, 0]
-        f_top = f_all[np.arange(len(active)), top]
-        old = best[list(active)]
-        better = ~np.isnan(f_top) & (np.isnan(old) | (f_top > old))
-        hit = ok_all.any(axis=1)
-        first = ok_all.argmax(axis=1)
+        f_top = f_all[np.arange(len(active)), top].tolist()  # the same doubles, as floats
+        top = top.tolist()
+        hit = ok_all.any(axis=1).tolist()
+        first = ok_all.argmax(axis=1).tolist() if any(hit) else hit
         going = []
         for a, j in enumerate(active):
             batches[j].append(answers[a])
-            if better[a]:
-                best[j] = f_top[a]
+            f, before = f_top[a], best[j]
+            if f == f and (before != before or f > before):  # not NaN, and better (or first)
+                best[j] = f
                 best_x[j] = xs[a][top[a]].copy()
                 best_s[j] = es.block(a, lay, s)[top[a]].copy()
             if hit[a]:

@@ -150,5 +150,5 @@ def run_packed(
         packed.code, packed.genes, pair_genome, pair_offset, flat, sizes, physics, n, rewards,
         trajectories, rec,
     )  # fmt: skip
-    fitness = rewards.mean(axis=1)  # numpy's pairwise sum, as run_policy
+    fitness = np.add.reduce(rewards, axis=1) / n  # mean(axis=1): numpy's pairwise sum
     return fitness, (rec if trajectories else None)
