@@ -5,6 +5,7 @@
     .venv/bin/python bench/evolve.py --seeds 1000-1019 --task crawler --set p_m=0.1
     .venv/bin/python bench/evolve.py --seeds 1000-1049 --preset thesis
     .venv/bin/python bench/evolve.py --seeds 1000-1049 --task crawler --ablation
+    .venv/bin/python bench/evolve.py --seeds 0-49 --task crawler --task-option delta_max=5
 
 Prints, per task and strategy: runs solved, mean / median / p90 / max trials to learn
 (interactions until the target, or the whole budget for an unsolved run), mean size of the
@@ -22,7 +23,9 @@ the crawler and XOR.
 with its seed, so the figures are reproducible.  Tune on seeds >= 1000 only; report on
 0–49 and, separately, on 500–549.  ``--preset NAME`` starts from
 :data:`eantlang.evolution.config.PRESETS` (``thesis``: the thesis' algorithm as written),
-``--set FIELD=VALUE`` (a JSON value) changes a field over it.
+``--set FIELD=VALUE`` (a JSON value) changes a field over it.  ``--task-option KEY=VALUE``
+(a JSON value) is an option of ``make_task`` — the crawler's variants: ``delta_max=5``,
+``delta_max=15``, ``theta0=[60,100]``.
 
 ``--ablation``: the configuration (``--preset``/``--set``, by default the default) and,
 one row each, that configuration with one of its departures from the thesis undone — every
@@ -103,24 +106,25 @@ def _seed_range(text: str) -> list[int]:
 
 
 def one_run(
-    task_name: str, config: EvolutionConfig, seed: int
+    task_name: str, config: EvolutionConfig, seed: int, options: dict | None = None
 ) -> tuple[bool, int, int, int, float]:
-    """One seeded run: (solved, interactions, size of the best, its hidden neurons, seconds)."""
+    """One seeded run of the task ``make_task(task_name, **options)``: (solved,
+    interactions, size of the best, its hidden neurons, seconds)."""
     t0 = time.perf_counter()
-    r = evolve(make_task(task_name), config, seed=seed)
+    r = evolve(make_task(task_name, **(options or {})), config, seed=seed)
     neurons = sum(1 for g in r.best.genes if type(g) is Neuron)
     hidden = neurons - r.best.n_outputs
     return r.solved, r.interactions, len(r.best), hidden, time.perf_counter() - t0
 
 
-def bench(task_name, config, seeds, workers):
+def bench(task_name, config, seeds, workers, options=None):
     t0 = time.perf_counter()
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            futures = [pool.submit(one_run, task_name, config, s) for s in seeds]
+            futures = [pool.submit(one_run, task_name, config, s, options) for s in seeds]
             rows = [f.result() for f in futures]
     else:
-        rows = [one_run(task_name, config, s) for s in seeds]
+        rows = [one_run(task_name, config, s, options) for s in seeds]
     wall = time.perf_counter() - t0
     solved = np.array([r[0] for r in rows])
     trials = np.array([r[1] for r in rows], dtype=float)
@@ -192,6 +196,13 @@ def main(argv=None) -> int:
         help="override an EvolutionConfig field (JSON value)",
     )
     p.add_argument(
+        "--task-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an option of make_task (JSON value), e.g. delta_max=5 or theta0=[60,100]",
+    )
+    p.add_argument(
         "--ablation",
         action="store_true",
         help="also the configuration with each departure from the thesis undone, one a row",
@@ -202,12 +213,17 @@ def main(argv=None) -> int:
     for item in args.set:
         key, _, value = item.partition("=")
         overrides[key] = _parse_value(value)
+    options = {}
+    for item in args.task_option:
+        key, _, value = item.partition("=")
+        options[key] = _parse_value(value)
     tasks = ("crawler", "xor") if args.task == "both" else (args.task,)
     strategies = ("es", "cmaes") if args.strategy == "both" else (args.strategy,)
     seeds = args.seeds or list(range(args.first_seed, args.first_seed + args.runs))
     print(
         f"seeds {seeds[0]}..{seeds[-1]} ({len(seeds)} runs), {args.workers} worker(s), "
         f"preset {args.preset}, overrides {overrides}"
+        + (f", task options {options}" if options else "")
     )
     header = (
         f"{'task':8} {'strategy':8} {'config':34} {'solved':>7} {'mean':>7} {'median':>7} "
@@ -227,7 +243,9 @@ def main(argv=None) -> int:
                 rows.append(("thesis", EvolutionConfig.preset("thesis", strategy=strategy)))
             first_mean = None
             for label, config in rows:
-                solved, trials, sizes, hidden, wall = bench(task_name, config, seeds, args.workers)
+                solved, trials, sizes, hidden, wall = bench(
+                    task_name, config, seeds, args.workers, options
+                )
                 fig = figures(solved, trials)
                 line = (
                     f"{task_name:8} {strategy:8} {label[:34]:34} "
@@ -245,7 +263,9 @@ def main(argv=None) -> int:
                     ratios = ", ".join(
                         f"{fig['mean'] / v:.2f}× {k} ({v})" for k, v in PUBLISHED[task_name]
                     )
-                    line += f"{verdict(task_name, strategy, fig)}; {ratios}"
+                    # issue 15's targets are the default task's, not a variant's
+                    judged = "a variant" if options else verdict(task_name, strategy, fig)
+                    line += f"{judged}; {ratios}"
                 print(line, flush=True)
                 if not args.quiet_runs and not solved.all():
                     bad = [s for s, ok in zip(seeds, solved, strict=True) if not ok]

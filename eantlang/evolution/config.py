@@ -51,6 +51,7 @@ TASK_FIELDS: dict[str, Any] = {
     "max_structures": 6,
     "operation_weights": None,
     "stagnation_trials": 0,
+    "stagnation_growth": 1.0,
 }
 
 
@@ -140,11 +141,14 @@ class EvolutionConfig:
     Restarts:
 
     - ``stagnation_trials``: when the best fitness of the run has not risen for this many
-      interactions (and again every this many while it does not), the run starts over:
-      the next population is ``initial_structures`` copies of the initial structure with
-      fresh weights (:func:`eantlang.evolution.exploration.restart_due`; the best
-      controller found stays the run's result); 0: never (the thesis).  None (default):
-      the task's choice (:data:`TASK_FIELDS`; the crawler and XOR: 1,000), else 0.
+      interactions (and again at the end of each next window while it does not), the run
+      starts over: the next population is ``initial_structures`` copies of the initial
+      structure with fresh weights (:func:`eantlang.evolution.exploration.restart_due`;
+      the best controller found stays the run's result); 0: never (the thesis).  None:
+      the task's choice (:data:`TASK_FIELDS`; the crawler 500, XOR 1,000), else 0.
+    - ``stagnation_growth``: each restart without progress since multiplies the window by
+      this (windows K, gK, g²K, ...: a fresh start has longer to beat the run's best); None:
+      the task's choice (the crawler 2), else 1 (every window ``stagnation_trials``).
     """
 
     budget: int = 10_000
@@ -173,6 +177,7 @@ class EvolutionConfig:
     hidden_activation: str | None = None
     cmaes_runs: int = 1
     stagnation_trials: int | None = None
+    stagnation_growth: float | None = None
 
     def __post_init__(self) -> None:
         _int(self, "budget", 1)
@@ -235,6 +240,11 @@ class EvolutionConfig:
         _int(self, "cmaes_runs", 1)
         if self.stagnation_trials is not None:
             _int(self, "stagnation_trials", 0)
+        g = self.stagnation_growth
+        if g is not None and not (type(g) in (int, float) and 1 <= g < math.inf):
+            raise ConfigError(
+                f"EvolutionConfig: expected a number >= 1 but got stagnation_growth={g!r}"
+            )
 
     @classmethod
     def preset(cls, name: str, **changes: Any) -> EvolutionConfig:
@@ -257,7 +267,8 @@ class EvolutionConfig:
         holds every choice made when it started: a field of :data:`TASK_FIELDS` it leaves
         None or lacks takes the *engine's* default — what it meant when it was recorded,
         before tasks chose such fields (``operation_weights`` None: the uniform choice;
-        ``stagnation_trials`` missing: no restarts) — so that a run started by an older
+        ``stagnation_trials`` missing: no restarts; ``stagnation_growth`` missing: fixed
+        windows) — so that a run started by an older
         eantlang resumes to the files it would have written."""
         changes: dict[str, Any] = {}
         chosen = {} if recorded else task_defaults(task)

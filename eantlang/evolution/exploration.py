@@ -42,6 +42,7 @@ __all__ = [
     "restart_due",
     "restart_weights",
     "survivors",
+    "windows",
 ]
 
 
@@ -104,15 +105,32 @@ def restart_weights(genome: Genome, rng: np.random.Generator, scale: float) -> G
     return genome.with_weights(w)
 
 
+def windows(elapsed: int, trials: int, growth: float = 1.0) -> int:
+    """How many restart windows have ended ``elapsed`` interactions after the last
+    progress: the first is ``trials`` long, each next one ``growth`` times the one before
+    (ends at K, K + gK, K + gK + g²K, ...; ``growth`` 1: every K)."""
+    if growth == 1:
+        return elapsed // trials
+    n, end, width = 0, 0.0, float(trials)
+    while end + width <= elapsed:
+        end, width, n = end + width, width * growth, n + 1
+    return n
+
+
 def restart_due(
-    history: Sequence[GenerationRecord], trials: int, scan: ProgressScan | None = None
+    history: Sequence[GenerationRecord],
+    trials: int,
+    scan: ProgressScan | None = None,
+    growth: float = 1.0,
 ) -> bool:
     """Whether the run restarts after the last generation of ``history``: the best fitness
     has not risen (by more than :data:`PROGRESS` of its size) for ``trials`` interactions,
-    or for another ``trials`` since the last restart.  A function of the history alone, so
-    a resumed run restarts where the uninterrupted one does; ``scan`` (kept by the caller
-    between calls on one growing history) reads only the records added since the last
-    call, and the whole history again if it is not the one read before."""
+    or for another window since the last restart, each window ``growth`` times the one
+    before (:func:`windows`; a fresh start must beat the run's best, not only its own).  A
+    function of the history alone, so a resumed run restarts where the uninterrupted one
+    does; ``scan`` (kept by the caller between calls on one growing history) reads only the
+    records added since the last call, and the whole history again if it is not the one
+    read before."""
     if not history:
         return False
     scan = ProgressScan() if scan is None else scan
@@ -127,7 +145,7 @@ def restart_due(
     since = scan.since
     now = history[-1].interactions
     before = max(history[-2].interactions, since) if len(history) > 1 else since
-    return (now - since) // trials > (before - since) // trials
+    return windows(now - since, trials, growth) > windows(before - since, trials, growth)
 
 
 def restarted(config: EvolutionConfig, st: RunState, gen: int, root: Genome) -> list[Species]:
@@ -164,11 +182,13 @@ def explore(
     number comes from the run's exploration generator ``st.rng``, in that order (the
     restart draw only when ``restart_fraction > 0``).
 
-    With ``stagnation_trials`` > 0 and :func:`restart_due`, the run starts over instead:
-    fresh copies of the initial structure ``root()`` (:func:`restarted`).
+    With ``stagnation_trials`` > 0 and :func:`restart_due` (windows growing by
+    ``stagnation_growth``), the run starts over instead: fresh copies of the initial
+    structure ``root()`` (:func:`restarted`).
     """
     k = config.stagnation_trials
-    if k and root is not None and restart_due(st.history, k, st.progress):
+    growth = 1.0 if config.stagnation_growth is None else config.stagnation_growth
+    if k and root is not None and restart_due(st.history, k, st.progress, growth):
         return restarted(config, st, gen, root())
     from ..operators import IdSource, LineageError, StructureError, crossover, mutate_structure
 

@@ -25,12 +25,14 @@ def _history(steps: list[tuple[int, float]]) -> list[GenerationRecord]:
 @given(
     st.lists(st.tuples(st.integers(1, 400), fitness), min_size=1, max_size=40),
     st.integers(1, 1500),
+    st.sampled_from([1.0, 1.5, 2.0]),
 )
-def test_carried_scan_equals_a_fresh_reading(steps, trials):
+def test_carried_scan_equals_a_fresh_reading(steps, trials, growth):
     history = _history(steps)
     scan = ProgressScan()
     for n in range(1, len(history) + 1):
-        assert restart_due(history[:n], trials, scan) == restart_due(history[:n], trials)
+        fresh = restart_due(history[:n], trials, None, growth)
+        assert restart_due(history[:n], trials, scan, growth) == fresh
 
 
 def test_another_history_is_read_from_the_start():

@@ -264,7 +264,7 @@ def test_a_stagnating_run_restarts_from_the_initial_structure():
     with pytest.raises(ConfigError):
         EvolutionConfig(stagnation_trials=-1)
     assert EvolutionConfig.preset("thesis").stagnation_trials == 0
-    assert EvolutionConfig().for_task(task).stagnation_trials == 1000
+    assert EvolutionConfig().for_task(task).stagnation_trials == 500
     assert EvolutionConfig().for_task(make_task("dpole")).stagnation_trials == 0
 
 

@@ -65,10 +65,15 @@ class CrawlerTask(Task):
     params: CrawlerParams
     fitness_unit = "average velocity, cm per step"
     #: The engine's fields the crawler chooses (``EvolutionConfig.for_task``): its
-    #: structural operations (:data:`OPERATION_WEIGHTS`) and a restart after 1,000 trials
-    #: without progress (``stagnation_trials``; docs/evolution.md, "The crawler's plateau").
+    #: structural operations (:data:`OPERATION_WEIGHTS`) and a restart after 500 trials
+    #: without progress, then after 1,000, 2,000, ... while none comes (``stagnation_trials``,
+    #: ``stagnation_growth``; docs/evolution.md, "The crawler's plateau").
     evolution_defaults = MappingProxyType(
-        {"operation_weights": OPERATION_WEIGHTS, "stagnation_trials": 1000}
+        {
+            "operation_weights": OPERATION_WEIGHTS,
+            "stagnation_trials": 500,
+            "stagnation_growth": 2.0,
+        }
     )
 
     def __init__(
