@@ -64,3 +64,34 @@ def test_the_crawler_chooses_growing_windows_and_older_runs_keep_fixed_ones():
     for bad in (0.5, 0, float("nan"), float("inf"), True, "2"):
         with pytest.raises(ConfigError, match="stagnation_growth"):
             EvolutionConfig(stagnation_growth=bad)
+
+
+def test_a_run_with_growing_windows_resumes_to_the_uninterrupted_files(tmp_path):
+    from eantlang.evolution import evolve, resume
+    from eantlang.evolution.observers import Observer
+
+    task = make_task("crawler", target=1.2)  # never learned: the whole budget is spent
+    cfg = EvolutionConfig(budget=1500, stagnation_trials=100, stagnation_growth=2.0)
+    at = []
+
+    class Restarts(Observer):
+        def generation(self, state, record):
+            if all(sp.born == state.generation for sp in state.population):
+                at.append(record.interactions)
+
+    evolve(task, cfg, seed=21, out=tmp_path / "whole", observers=[Restarts()])
+    assert len(at) >= 3 and at[2] - at[1] > at[1] - at[0], at  # the windows grow
+
+    class Stop(Exception):
+        pass
+
+    def stop(record):
+        if record.interactions >= at[0]:
+            raise Stop
+
+    with pytest.raises(Stop):
+        evolve(task, cfg, seed=21, out=tmp_path / "cut", callback=stop)
+    resume(tmp_path / "cut")
+    files = ("best.eant", "history.csv", "checkpoint.json", "settings.json", "summary.json")
+    for name in files:
+        assert (tmp_path / "whole" / name).read_bytes() == (tmp_path / "cut" / name).read_bytes()
