@@ -104,8 +104,8 @@ class Task:
     #: Interactions (episodes) one trial costs: the engine counts ``episodes`` per row.
     episodes: int = 1
     #: The task's own values of engine parameters, for the fields of
-    #: :data:`eantlang.evolution.config.TASK_FIELDS` that a configuration leaves None
-    #: (``exploitation_generations``, ``p_m``, ``force_mutation``, ``max_structures``);
+    #: :data:`eantlang.evolution.config.TASK_FIELDS` that a configuration leaves None (any
+    #: key of that table, e.g. ``exploitation_generations`` or ``stagnation_trials``);
     #: empty: the engine's.
     evolution_defaults: Mapping[str, Any] = MappingProxyType({})
     #: True for a deterministic task, whose :meth:`evaluate` ignores ``seed``: the engine
