@@ -57,8 +57,10 @@ DPOLE_EVOLUTION: dict[str, Any] = {
     "exploitation_generations": 10,
     "p_m": 0.05,
     "force_mutation": False,
+    "max_structures": 3,
+    "stagnation_trials": 500,
 }
-DPOLE_NV_EVOLUTION: dict[str, Any] = {}
+DPOLE_NV_EVOLUTION: dict[str, Any] = {"stagnation_trials": 2000}
 
 #: The ways to run trials: whole trials compiled (numba), or the numpy network.
 BACKENDS: tuple[str, ...] = ("compiled", "numpy")
@@ -109,9 +111,12 @@ class DoublePoleTask(Task):
         self.weight_scale = 2.0
         #: The engine's parameters this task chooses (tuned on seeds >= 1000, docs/dpole.md
         #: "Tuning"): with velocities, ten ES generations per exploration step (the weights
-        #: of the linear controller that solves need a long search) and the thesis' mutation
+        #: of the linear controller that solves need a long search), the thesis' mutation
         #: (no forced mutation, so most children are second searches of their parent's
-        #: structure).
+        #: structure), at most three structures (a short median) and a restart after 500
+        #: evaluations without progress (which cuts the tail a small population makes);
+        #: without velocities, a restart after 2,000 evaluations without progress (a run
+        #: whose damping fitness is stuck on a plateau starts over).
         self.evolution_defaults = MappingProxyType(
             DPOLE_EVOLUTION if velocities else DPOLE_NV_EVOLUTION
         )
