@@ -18,6 +18,9 @@ structure by structure.
 
 from __future__ import annotations
 
+import itertools
+import math
+import sys
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
@@ -28,6 +31,12 @@ from ...operators import OperatorError
 __all__ = ["ManyES", "Outcome", "run_together"]
 
 _INT = np.int64
+
+
+def _flat(v: np.ndarray) -> np.ndarray:
+    if type(v) is np.ndarray and v.dtype == np.float64 and v.ndim == 1:
+        return v
+    return np.asarray(v, dtype=np.float64).reshape(-1)
 
 
 class Layout(NamedTuple):
@@ -49,6 +58,10 @@ class Layout(NamedTuple):
     param: np.ndarray
     owner: np.ndarray
     col: np.ndarray
+    #: (structure, start, stop) of each active structure's normal numbers in the draws.
+    draws: tuple[tuple[int, int, int], ...]
+    #: Per free weight of the active structures, its structure's number of free weights.
+    n_param: np.ndarray
 
 
 class ManyES:
@@ -67,19 +80,22 @@ class ManyES:
         eps0: float,
     ) -> None:
         self.mu, self.lam, self.eps0, self.rngs = mu, lam, eps0, list(rngs)
-        self.n = np.array([np.size(x) for x in x0s], _INT)
-        if (self.n < 1).any():
+        sizes = [np.size(x) for x in x0s]
+        if min(sizes, default=1) < 1:
             raise OperatorError("self_adaptive_mutation: expected weights of shape (..., n)")
-        self.offset = np.zeros(len(self.n) + 1, _INT)
-        np.cumsum(self.n, out=self.offset[1:])
-        x = np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in x0s])
-        s = np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in sigmas])
+        self.n = np.array(sizes, _INT)
+        self.offset = np.array([0, *itertools.accumulate(sizes)], _INT)
+        x = np.concatenate([_flat(v) for v in x0s]) if sizes else np.zeros(0)
+        s = np.concatenate([_flat(v) for v in sigmas]) if sizes else np.zeros(0)
         self.parents_w = np.repeat(x[None, :], mu, axis=0)
         self.parents_s = np.repeat(s[None, :], mu, axis=0)
-        n = self.n.astype(np.float64)  # learning_rates(n), as math.sqrt gives them (IEEE)
-        self._rates = np.stack([1.0 / np.sqrt(2.0 * n), 1.0 / np.sqrt(2.0 * np.sqrt(n))], 1)
+        # learning_rates(n), as math.sqrt gives them (IEEE): 1/sqrt(2n), 1/sqrt(2 sqrt(n)).
+        self._rates = [
+            (1.0 / math.sqrt(2.0 * n), 1.0 / math.sqrt(2.0 * math.sqrt(n))) for n in sizes
+        ]
         # numpy's mean of a single column (mu, 1) sums its rows pairwise, not in order.
-        self._single = [int(self.offset[i]) for i in np.flatnonzero(self.n == 1)] if mu > 2 else []
+        at = self.offset.tolist()
+        self._single = [at[i] for i, n in enumerate(sizes) if n == 1] if mu > 2 else []
         self._layouts: dict[tuple[int, ...], Layout] = {}
 
     def layout(self, active: tuple[int, ...]) -> Layout:
@@ -90,32 +106,66 @@ class ManyES:
         return got
 
     def _layout(self, active: tuple[int, ...]) -> Layout:
+        if "numba" in sys.modules:  # loaded already (a compiled backend): one call
+            return self._compiled_layout(active)
+        return self._numpy_layout(active)
+
+    def _numpy_layout(self, active: tuple[int, ...]) -> Layout:
         lam = self.lam
-        idx = np.asarray(active, _INT)
-        n = self.n[idx]
+        sizes = self.n.tolist()
+        n_list = [sizes[i] for i in active]
+        starts = [0, *itertools.accumulate(lam * n for n in n_list)]
+        draws = [0, *itertools.accumulate(lam * (1 + 2 * n) for n in n_list)]
+        n = np.array(n_list, _INT)
+        start = np.array(starts, _INT)
         size = lam * n
-        start = np.zeros(len(idx) + 1, _INT)
-        np.cumsum(size, out=start[1:])
-        draws = np.zeros(len(idx) + 1, _INT)
-        np.cumsum(lam * (1 + 2 * n), out=draws[1:])
-        owner = np.repeat(np.arange(len(idx)), size)  # structure position of each element
-        within = np.arange(start[-1]) - start[owner]  # r * n + c inside its block
+        owner = np.repeat(np.arange(len(active)), size)  # structure position of each element
+        within = np.arange(starts[-1]) - start[owner]  # r * n + c inside its block
         n_e = n[owner]
-        row, col = within // n_e, within % n_e
-        at = draws[owner]
-        p_owner = np.repeat(np.arange(len(idx)), n)
-        p_col = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+        row, col = np.divmod(within, n_e)
+        at = np.repeat(np.array(draws[:-1], _INT), size)
+        own = at + lam + within
+        p_owner = np.repeat(np.arange(len(active)), n)
+        firsts = [0, *itertools.accumulate(n_list)][:-1]
+        p_col = np.arange(sum(n_list)) - np.repeat(np.array(firsts, _INT), n)
+        offset = self.offset[list(active)]
+        rates = self._rates
         return Layout(
             start=start,
-            column=self.offset[idx][owner] + col,
-            tau_prime=self._rates[idx, 0][owner],
-            tau=self._rates[idx, 1][owner],
+            column=np.repeat(offset, size) + col,
+            tau_prime=np.repeat(np.array([rates[i][0] for i in active]), size),
+            tau=np.repeat(np.array([rates[i][1] for i in active]), size),
             common=at + row,
-            own=at + lam + within,
-            step=at + lam + lam * n_e + within,
-            param=self.offset[idx][p_owner] + p_col,
+            own=own,
+            step=own + lam * n_e,
+            param=np.repeat(offset, n) + p_col,
             owner=p_owner,
             col=p_col,
+            draws=tuple(zip(active, draws[:-1], draws[1:], strict=True)),
+            n_param=n[p_owner],
+        )
+
+    def _compiled_layout(self, active: tuple[int, ...]) -> Layout:
+        from ..compiled import layout_arrays
+
+        idx = list(active)
+        got = layout_arrays(self.n[idx], self.offset[idx], self.lam)
+        start, draws, column, common, own, step, elem, param, owner, col, n_param = got
+        rates = self._rates
+        marks = draws.tolist()
+        return Layout(
+            start=start,
+            column=column,
+            tau_prime=np.array([rates[i][0] for i in active])[elem],
+            tau=np.array([rates[i][1] for i in active])[elem],
+            common=common,
+            own=own,
+            step=step,
+            param=param,
+            owner=owner,
+            col=col,
+            draws=tuple(zip(active, marks[:-1], marks[1:], strict=True)),
+            n_param=n_param,
         )
 
     def _mean(self, parents: np.ndarray) -> np.ndarray:
@@ -134,8 +184,10 @@ class ManyES:
             raise OperatorError("self_adaptive_mutation: weights must be finite")
         if not (np.isfinite(s).all() and (s > 0).all()):
             raise OperatorError("self_adaptive_mutation: sigmas must be finite and > 0")
-        lam, n, rngs = self.lam, self.n, self.rngs
-        d = np.concatenate([rngs[i].standard_normal(lam * (1 + 2 * int(n[i]))) for i in active])
+        rngs = self.rngs
+        d = np.empty(lay.draws[-1][2] if lay.draws else 0)
+        for i, a, b in lay.draws:  # what standard_normal(b - a) gives, in place
+            rngs[i].standard_normal(out=d[a:b])
         e = np.exp(lay.tau_prime * d[lay.common] + lay.tau * d[lay.own])
         new_s = np.maximum(s * e, self.eps0)
         new_w = w + new_s * d[lay.step]
@@ -149,8 +201,7 @@ class ManyES:
         ``w``, ``s`` are the candidates of :meth:`ask`."""
         lay = self.layout(active)
         best = ranks[:, : self.mu].T[:, lay.owner]  # (mu, free weights of the active)
-        n = self.n[np.asarray(active, _INT)][lay.owner]
-        at = lay.start[:-1][lay.owner] + best * n + lay.col
+        at = lay.start[:-1][lay.owner] + best * lay.n_param + lay.col
         self.parents_w[:, lay.param] = w[at]
         self.parents_s[:, lay.param] = s[at]
 
@@ -172,7 +223,7 @@ class Outcome(NamedTuple):
 
 
 Evaluate = Callable[
-    [tuple[int, ...], list[np.ndarray], list[int], int], list[tuple[np.ndarray, np.ndarray]]
+    [tuple[int, ...], list[np.ndarray], list[int], int], tuple[np.ndarray, np.ndarray]
 ]
 
 
@@ -183,8 +234,9 @@ def run_together(
     :func:`eantlang.evolution.exploitation.drive_steps` drives one with its own
     :class:`~eantlang.evolution.trials.Trials`: each generation, ``evaluate(active,
     candidates, rows, g)`` gives the (fitness, solved flags) of the first ``rows[j]``
-    candidates of each structure ``active[j]``; a structure stops after its schedule, a
-    short generation (not selected from) or a generation with a solving trial.  The best
+    candidates of each structure ``active[j]``, concatenated (flat); a structure stops
+    after its schedule, a short generation (not selected from) or a generation with a
+    solving trial.  The best
     candidate is the first of the highest fitness (NaN the worst), kept when strictly
     better than the best before."""
     k, lam = len(schedules), es.lam
@@ -200,15 +252,21 @@ def run_together(
         lay = es.layout(active)
         xs = [es.block(a, lay, w) for a in range(len(active))]
         rows = [int(schedules[j][g]) for j in active]
-        answers = evaluate(active, xs, rows, g)
+        f_flat, ok_flat = evaluate(active, xs, rows, g)
         if all(r == lam for r in rows):
-            f_all = np.concatenate([a[0] for a in answers]).reshape(-1, lam)
-            ok_all = np.concatenate([a[1] for a in answers]).reshape(-1, lam)
+            f_all = f_flat.reshape(-1, lam)
+            ok_all = ok_flat.reshape(-1, lam)
+            answers = list(zip(f_all, ok_all, strict=True))
         else:  # short rows padded with NaN, the worst: the best stays among the real ones
             f_all = np.full((len(active), lam), np.nan)
             ok_all = np.zeros((len(active), lam), dtype=bool)
-            for a, (f, ok) in enumerate(answers):
-                f_all[a, : len(f)], ok_all[a, : len(ok)] = f, ok
+            answers = []
+            at = 0
+            for a, r in enumerate(rows):
+                f, ok = f_flat[at : at + r], ok_flat[at : at + r]
+                at += r
+                f_all[a, :r], ok_all[a, :r] = f, ok
+                answers.append((f, ok))
         ranks = np.argsort(-np.where(np.isnan(f_all), -np.inf, f_all), axis=1, kind="stable")
         top = ranks[:, 0]
         f_top = f_all[np.arange(len(active)), top]
