@@ -265,7 +265,10 @@ def test_a_stagnating_run_restarts_from_the_initial_structure():
         EvolutionConfig(stagnation_trials=-1)
     assert EvolutionConfig.preset("thesis").stagnation_trials == 0
     assert EvolutionConfig().for_task(task).stagnation_trials == 500
-    assert EvolutionConfig().for_task(make_task("dpole")).stagnation_trials == 0
+    assert EvolutionConfig().for_task(make_task("dpole")).stagnation_trials == 500
+    plain = make_task("dpole")
+    plain.evolution_defaults = {}  # a task that chooses nothing: the engine never restarts
+    assert EvolutionConfig().for_task(plain).stagnation_trials == 0
 
 
 def test_the_crawler_chooses_its_structural_operations():
