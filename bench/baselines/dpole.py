@@ -466,14 +466,19 @@ def run_neat(task_name: str, seed: int, budget: int) -> dict:
 
     def test(arrays, state, values) -> tuple[bool, int | None, int]:
         # The evaluation's 1,000 actions are the test's first: it continues from there.
+        # As DoublePoleTask._solves: 5,000 actions of the long test, the grid, the rest.
         c = first[0]
-        grid_first = c > 0 and c % 16 != 0  # every 16th long test first, as the task does
-        if grid_first and not generalizes(arrays):
-            first[0] = c + 1
-            return False, None, -1
-        a = values[: arrays[0]].copy()
-        more = _neat_resume(*arrays[1:], state.copy(), a, False, 100_000 - 1000)
-        t = 1000 + int(more)
+        grid_first = c > 0 and c % 16 != 0
+        a, s, t = values[: arrays[0]].copy(), state.copy(), 1000
+        if grid_first:
+            t += int(_neat_resume(*arrays[1:], s, a, False, 5000))
+            if t < 6000:
+                first[0] = 0
+                return False, None, t
+            if not generalizes(arrays):
+                first[0] = c + 1
+                return False, None, -1
+        t += int(_neat_resume(*arrays[1:], s, a, False, 100_000 - t))
         if t < 100_000:
             first[0] = 0
             return False, None, t

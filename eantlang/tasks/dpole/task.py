@@ -53,6 +53,8 @@ _KNOWN = 4096
 #: While the batch champions are tested on the grid first, every this many is tested on
 #: the long test first (to notice when the long test fails sooner again).
 _PROBE = 16
+#: ... and the others run this many actions of the long test before the grid.
+_CAP = 5_000
 
 #: The engine's parameters of ``dpole`` and of ``dpole-nv`` (``Task.evolution_defaults``;
 #: the values, their grids and the tuning seeds are in docs/dpole.md, "Tuning").
@@ -247,19 +249,26 @@ class DoublePoleTask(Task):
 
         # The outcome is the conjunction of two tests; the cheaper one to fail goes first.
         # After a best that balanced the 100,000 actions but failed the generalisation
-        # (a search converged near such a controller) the next bests are tried on the grid
-        # first, every _PROBE-th on the long test first, until one fails the long test.
+        # (a search converged near such a controller) the next bests run _CAP actions of
+        # the long test, then the grid, then the rest of the long test (every _PROBE-th
+        # the whole long test first), until one fails the long test.
         c = self._grid_first
-        grid_first = c > 0 and c % _PROBE != 0
-        if grid_first and not self._generalizes(genome):
-            self._grid_first = c + 1
-            return False
-        more, _ = resume(genome, state, net, velocities=False, steps=TEST_STEPS - self.steps)
-        if more != TEST_STEPS - self.steps:
+        left = TEST_STEPS - self.steps
+        if c > 0 and c % _PROBE != 0:
+            more, there = resume(genome, state, net, velocities=False, steps=_CAP)
+            if more != _CAP:
+                self._grid_first = 0
+                return False
+            if not self._generalizes(genome):
+                self._grid_first = c + 1
+                return False
+            state, net, left = there.states[0], there.nets[0], left - _CAP
+        more, _ = resume(genome, state, net, velocities=False, steps=left)
+        if more != left:
             self._grid_first = 0
             return False
-        if grid_first:
-            return True
+        if left < TEST_STEPS - self.steps:
+            return True  # the grid passed before
         ok = self._generalizes(genome)
         if not ok:
             self._grid_first = c + 1
