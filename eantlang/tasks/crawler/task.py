@@ -67,10 +67,15 @@ class CrawlerTask(Task):
     #: Deterministic (``seed`` is ignored): the engine draws no task seeds for it.
     ignores_seeds = True
     #: The engine's fields the crawler chooses (``EvolutionConfig.for_task``): its
-    #: structural operations (:data:`OPERATION_WEIGHTS`) and a restart after 1,000 trials
-    #: without progress (``stagnation_trials``; docs/evolution.md, "The crawler's plateau").
+    #: structural operations (:data:`OPERATION_WEIGHTS`) and a restart after 500 trials
+    #: without progress, then after 1,000, 2,000, ... while none comes (``stagnation_trials``,
+    #: ``stagnation_growth``; docs/evolution.md, "The crawler's plateau").
     evolution_defaults = MappingProxyType(
-        {"operation_weights": OPERATION_WEIGHTS, "stagnation_trials": 1000}
+        {
+            "operation_weights": OPERATION_WEIGHTS,
+            "stagnation_trials": 500,
+            "stagnation_growth": 2.0,
+        }
     )
 
     def __init__(
