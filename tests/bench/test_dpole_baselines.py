@@ -31,7 +31,7 @@ def saved(name: str, method: str, seed: int) -> dict:
 @pytest.mark.parametrize(
     ("run", "name", "method", "seed"),
     [
-        (baselines.run_cmaes, "dpole-nv.cmaes.rows.jsonl", "cmaes", 4),
+        (baselines.run_cmaes, "dpole-nv.cmaes-0.rows.jsonl", "cmaes", 4),
         (baselines.run_neat, "dpole-nv.neat.rows.jsonl", "neat", 4),
     ],
 )
