@@ -265,26 +265,12 @@ def _neat_trials(
     sums = np.zeros(len(starts))
     s = np.empty(6)
     ring = np.empty(100)
+    net = (node, act, bias, resp, start, src, weight, out_slot, out_sigmoid)
     for b in range(len(starts)):
         a = np.zeros(n_slots)
         for i in range(6):
             s[i] = starts[b, i]
-        t_bal = _neat_run(
-            node,
-            act,
-            bias,
-            resp,
-            start,
-            src,
-            weight,
-            out_slot,
-            out_sigmoid,
-            s,
-            a,
-            velocities,
-            steps,
-            ring,
-        )
+        t_bal = _neat_run(*net, s, a, velocities, steps, ring)
         balanced[b] = t_bal
         sums[b] = _window(t_bal, ring)
     return balanced, sums
@@ -323,22 +309,9 @@ def _neat_many(
         s[:] = s0
         e0, e1 = node_at[k], node_at[k + 1]
         l0, l1 = link_at[k], link_at[k + 1]
-        t_bal = _neat_run(
-            node[e0:e1],
-            act[e0:e1],
-            bias[e0:e1],
-            resp[e0:e1],
-            start[e0 + k : e1 + k + 1],
-            src[l0:l1],
-            weight[l0:l1],
-            out_slot[k],
-            out_sigmoid[k],
-            s,
-            a,
-            velocities,
-            steps,
-            ring,
-        )
+        nodes = (node[e0:e1], act[e0:e1], bias[e0:e1], resp[e0:e1], start[e0 + k : e1 + k + 1])
+        net = (*nodes, src[l0:l1], weight[l0:l1], out_slot[k], out_sigmoid[k])
+        t_bal = _neat_run(*net, s, a, velocities, steps, ring)
         balanced[k] = t_bal
         sums[k] = _window(t_bal, ring)
         finals[k, :] = s
@@ -359,12 +332,12 @@ def _neat_grid(
     ring = np.empty(100)
     score = 0
     n = len(order)
+    net = (node, act, bias, resp, start, src, weight, out_slot, out_sigmoid)
     for k in range(n):
         b = order[k]
         a = np.zeros(n_slots)
         for i in range(6):
             s[i] = starts[b, i]
-        net = (node, act, bias, resp, start, src, weight, out_slot, out_sigmoid)
         t_bal = _neat_run(*net, s, a, False, steps, ring)
         balanced[b] = t_bal
         if t_bal == steps:
@@ -404,29 +377,6 @@ def _neat_eval_many(nets: list[tuple], velocities: bool, steps: int):
         values,
     )
     return balanced, sums, finals, values
-
-
-@njit(cache=True)
-def _neat_resume(
-    node, act, bias, resp, start, src, weight, out_slot, out_sigmoid, s, a, velocities, steps
-):  # pragma: no cover - compiled
-    ring = np.empty(100)
-    return _neat_run(
-        node,
-        act,
-        bias,
-        resp,
-        start,
-        src,
-        weight,
-        out_slot,
-        out_sigmoid,
-        s,
-        a,
-        velocities,
-        steps,
-        ring,
-    )
 
 
 class _Stop(Exception):
@@ -470,15 +420,16 @@ def run_neat(task_name: str, seed: int, budget: int) -> dict:
         c = first[0]
         grid_first = c > 0 and c % 16 != 0
         a, s, t = values[: arrays[0]].copy(), state.copy(), 1000
+        ring = np.empty(100)
         if grid_first:
-            t += int(_neat_resume(*arrays[1:], s, a, False, 5000))
+            t += int(_neat_run(*arrays[1:], s, a, False, 5000, ring))
             if t < 6000:
                 first[0] = 0
                 return False, None, t
             if not generalizes(arrays):
                 first[0] = c + 1
                 return False, None, -1
-        t += int(_neat_resume(*arrays[1:], s, a, False, 100_000 - t))
+        t += int(_neat_run(*arrays[1:], s, a, False, 100_000 - t, ring))
         if t < 100_000:
             first[0] = 0
             return False, None, t
