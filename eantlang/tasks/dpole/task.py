@@ -258,8 +258,9 @@ class DoublePoleTask(Task):
         # the long test, then the grid, then the rest of the long test (every _PROBE-th
         # the whole long test first), until one fails the long test.
         c = self._grid_first
+        grid_first = c > 0 and c % _PROBE != 0
         left = TEST_STEPS - self.steps
-        if c > 0 and c % _PROBE != 0:
+        if grid_first:
             more, there = resume(genome, state, net, velocities=False, steps=_CAP)
             if more != _CAP:
                 self._grid_first = 0
@@ -272,7 +273,7 @@ class DoublePoleTask(Task):
         if more != left:
             self._grid_first = 0
             return False
-        if left < TEST_STEPS - self.steps:
+        if grid_first:
             return True  # the grid passed before
         ok = self._generalizes(genome)
         if not ok:
