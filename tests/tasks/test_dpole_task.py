@@ -191,13 +191,16 @@ def test_the_batch_champions_outcome_is_the_champion_test():
 
 def test_early_generalisation_decides_as_the_full_test():
     task = DoublePoleTask(False)
+    scores = []
     for factor in (1.0, 0.97, 1.1, 0.5):
         genome = NV.with_weights(NV.weights * factor)
         full, balanced = task.generalization(genome)
+        scores.append(full)
         early, part = task.generalization(genome, early=True)
         assert (early >= 200) == (full >= 200)
         ran = part >= 0
         assert np.array_equal(part[ran], balanced[ran])
+    assert min(scores) < 200 <= max(scores)  # both decisions
 
 
 def test_the_order_of_the_grid_changes_its_cost_not_its_decision():
@@ -206,15 +209,18 @@ def test_the_order_of_the_grid_changes_its_cost_not_its_decision():
 
     starts = generalization_starts()
     order = np.random.default_rng(5).permutation(len(starts))
-    for factor in (1.0, 0.8, 1.2):
+    scores = []
+    for factor in (1.0, 0.8, 1.2, 0.5):
         genome = NV.with_weights(NV.weights * factor)
         full, balanced = grid(genome, starts, velocities=False, steps=1000)
+        scores.append(full)
         again, same = grid(genome, starts, velocities=False, steps=1000, order=order)
         assert again == full and np.array_equal(same, balanced)
         early, part = grid(genome, starts, velocities=False, steps=1000, target=200, order=order)
         assert (early >= 200) == (full >= 200)
         ran = part >= 0
         assert np.array_equal(part[ran], balanced[ran])
+    assert min(scores) < 200 <= max(scores)  # both early stops: reached, out of reach
     with pytest.raises(DoublePoleError):
         grid(NV, starts, velocities=False, steps=1000, order=order[:-1])
 
@@ -223,10 +229,20 @@ def test_the_batch_champions_outcome_does_not_depend_on_which_test_runs_first():
     """After a best that balances the 100,000 actions but fails the generalisation, the
     next is tried on the grid first: the same outcomes as champion_test."""
     rng = np.random.default_rng(4)
-    w = NV.weights * (1 + 0.15 * rng.standard_normal((30, len(NV))))
+    # Row 1 of the wider spread balances the 100,000 actions but fails the generalisation.
+    wide = NV.weights * (1 + 0.3 * rng.standard_normal((3, len(NV))))
+    rng = np.random.default_rng(4)
+    w = np.vstack([wide, NV.weights * (1 + 0.15 * rng.standard_normal((30, len(NV))))])
     task = DoublePoleTask(False)
     expected = [task.champion_test(NV.with_weights(row)) for row in w]
+    long_only = [e["test_balanced"] == 100_000 and not e["solved"] for e in expected]
+    assert long_only[1] and any(e["solved"] for e in expected)
     for first in (0, 1, 16):
         task._grid_first = first
-        outcomes = [bool(task.evaluate(NV, row[None, :], 0).solved[0]) for row in w]
+        outcomes, grid_first = [], []
+        for row in w:
+            grid_first.append(task._grid_first)
+            outcomes.append(bool(task.evaluate(NV, row[None, :], 0).solved[0]))
         assert outcomes == [e["solved"] for e in expected]
+        # The grid went first for the bests after row 1 (until one failed the long test).
+        assert grid_first[2] > 0
