@@ -140,6 +140,21 @@ def _sizes(packed) -> np.ndarray:
     return np.array([packed.max_buffer, packed.max_recurrent, packed.max_outputs])
 
 
+def _prepare(genomes: Sequence[Genome], weights_list: Sequence[np.ndarray], velocities: bool):
+    """The kernel's arrays of (genome, weight row) pairs, checked: the packed genomes,
+    whether each one's output is a sigmoid, and :func:`flat_weights`' pair arrays."""
+    names = INPUTS if velocities else INPUTS_NV
+    for genome in genomes:
+        input_columns(genome, velocities)
+    sigmoid = np.array([output_is_sigmoid(g) for g in genomes], dtype=np.bool_)
+    packed = pack(genomes, names)
+    try:
+        pair_genome, pair_offset, flat = flat_weights(packed, weights_list)
+    except KernelError as exc:
+        raise DoublePoleError(f"double pole: {exc}") from None
+    return packed, sigmoid, pair_genome, pair_offset, flat
+
+
 class Ends(NamedTuple):
     """Where each trial of :func:`run_pairs` ended: the physical state (pairs, 6) and the
     network's recurrent state (pairs, at least 1 column), after its last action."""
@@ -163,15 +178,7 @@ def run_pairs(
     (as :func:`eantlang.tasks.dpole.trial.run_population`); with ``ends`` also the
     :class:`Ends` of the trials (a trial that balanced ``steps`` actions continues from
     there by :func:`resume` as if it had never stopped)."""
-    names = INPUTS if velocities else INPUTS_NV
-    for genome in genomes:
-        input_columns(genome, velocities)
-    sigmoid = np.array([output_is_sigmoid(g) for g in genomes], dtype=np.bool_)
-    packed = pack(genomes, names)
-    try:
-        pair_genome, pair_offset, flat = flat_weights(packed, weights_list)
-    except KernelError as exc:
-        raise DoublePoleError(f"double pole: {exc}") from None
+    packed, sigmoid, pair_genome, pair_offset, flat = _prepare(genomes, weights_list, velocities)
     n = len(pair_genome)
     starts = np.ascontiguousarray(starts, dtype=np.float64)
     if starts.shape != (n, 6):
@@ -204,13 +211,8 @@ def run_pairs(
 
 
 def _one(genome: Genome, velocities: bool):
-    names = INPUTS if velocities else INPUTS_NV
-    input_columns(genome, velocities)
-    packed = pack([genome], names)
-    w = np.ascontiguousarray(genome.weights)
-    if not np.isfinite(w).all():
-        raise DoublePoleError("double pole: kernel: weights must be finite (no NaN or inf)")
-    return packed, w, output_is_sigmoid(genome)
+    packed, sigmoid, _, _, w = _prepare([genome], [genome.weights], velocities)
+    return packed, w, sigmoid[0]
 
 
 def resume(
