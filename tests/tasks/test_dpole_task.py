@@ -161,7 +161,7 @@ def test_a_resumed_trial_is_the_uninterrupted_trial():
 
     s0 = np.array([[0.0, 0.0, 0.07, 0.0, 0.0, 0.0]])
     # One balances the 5,000 actions, one fails after 1,531 (as uninterrupted).
-    for genome in (NV, NV.with_weights(NV.weights * 1.25)):
+    for genome, expected in ((NV, 5000), (NV.with_weights(NV.weights * 1.25), 1531)):
         b, _, ends = run_pairs(
             [genome], [genome.weights[None]], s0, velocities=False, steps=700, ends=True
         )
@@ -170,7 +170,7 @@ def test_a_resumed_trial_is_the_uninterrupted_trial():
         (full,), _, whole = run_pairs(
             [genome], [genome.weights[None]], s0, velocities=False, steps=5000, ends=True
         )
-        assert 700 + more == full and full in (5000, 1531)
+        assert 700 + more == full == expected
         if full == 5000:  # the same bits where both ended
             assert there.states.tobytes() == whole.states.tobytes()
             assert there.nets[0, :1].tobytes() == whole.nets[0, :1].tobytes()
