@@ -316,15 +316,21 @@ def _neat(budget: int, repeat: int = 1) -> dict[str, float]:
     return {"trials": trials[0], "cpu_s": spent, "trials_per_s": trials[0] / spent}
 
 
+#: Runs of each engine, the least CPU counts (1 each with ``quick``).
+ENGINE_REPEATS = {"compiled": 5, "numpy": 2, "neat": 2}
+
+
 def measure_engine(quick: bool) -> dict[str, Any]:
     """Each engine's least CPU over repeated runs of the same seed: 5 compiled (a run takes
     about 0.3 s: 3 would span one second, which a burst of another process's work on a
     shared machine can cover), 2 numpy and 2 neat-python (1 each with ``quick``)."""
     budget = 2000 if quick else 20_000
-    out = {"budget": budget, "compiled": _engine("compiled", budget, 1 if quick else 5)}
-    out["numpy"] = _engine("numpy", budget, 1 if quick else 2)
+    repeats = {"compiled": 1, "numpy": 1, "neat": 1} if quick else ENGINE_REPEATS
+    out: dict[str, Any] = {"budget": budget, "repeats": repeats}
+    out["compiled"] = _engine("compiled", budget, repeats["compiled"])
+    out["numpy"] = _engine("numpy", budget, repeats["numpy"])
     try:
-        out["neat"] = _neat(budget, 1 if quick else 2)
+        out["neat"] = _neat(budget, repeats["neat"])
     except ImportError:
         out["neat"] = None
     return out
@@ -517,8 +523,9 @@ def markdown(raw: dict[str, Any], r: dict[str, Any], m: dict[str, str]) -> str:
         f"{_verdict(r['kernel_vs_numpy_rollout'] >= 1)} ({r['kernel_vs_numpy_rollout']:.2f}x).",
         "",
         f"**2. Engine**: `eant evolve crawler --target 1.0 --budget {e['budget']:,}` "
-        "(unreachable target: the whole budget is spent), in process, seed 0; least CPU of 5 "
-        "runs (compiled) and 2 (numpy, neat-python).",
+        "(unreachable target: the whole budget is spent), in process, seed 0; least CPU of "
+        f"{e['repeats']['compiled']} runs (compiled), {e['repeats']['numpy']} (numpy) and "
+        f"{e['repeats']['neat']} (neat-python).",
         "",
         "| engine | trials | CPU s | trials/s |",
         "|---|---:|---:|---:|",
