@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -251,7 +251,16 @@ def _gene_key(g: object) -> object:
     return (t is ForwardJumper, g.source)  # type: ignore[attr-defined]
 
 
-def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
+def _kernel_error(problem: str) -> Exception:
+    return KernelError(f"kernel: {problem}")
+
+
+def _cached_piece(
+    genome: Genome,
+    inputs: tuple[str, ...] | None,
+    fed: str = "the inputs fed are",
+    unfed: Callable[[str], Exception] = _kernel_error,
+) -> _Piece:
     global _cached_code, _by_id_genes
     seen = _BY_ID.get(id(genome))
     if seen is not None and seen[0] is genome and seen[1] == inputs:
@@ -264,9 +273,9 @@ def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
             validate(genome)  # the one problem a genome of a cached topology can have
     else:
         names = genome.inputs if inputs is None else inputs
-        problem = unfed_input(genome, names, "the inputs fed are")
+        problem = unfed_input(genome, names, fed)
         if problem is not None:
-            raise KernelError(f"kernel: {problem}")
+            raise unfed(problem)
         piece = _piece(genome, {n: k for k, n in enumerate(names)})
         _CACHE[key] = piece
         _cached_code += len(piece.body)
@@ -280,19 +289,28 @@ def _cached_piece(genome: Genome, inputs: tuple[str, ...] | None) -> _Piece:
     return piece
 
 
-def pack(genomes: Sequence[Genome], inputs: Sequence[str] | None = None) -> Packed:
+def pack(
+    genomes: Sequence[Genome],
+    inputs: Sequence[str] | None = None,
+    *,
+    fed: str = "the inputs fed are",
+    unfed: Callable[[str], Exception] = _kernel_error,
+) -> Packed:
     """The genomes (validated, raising :class:`~eantlang.GenomeValidationError`) as one
     :class:`Packed` batch.
 
     ``inputs``: the names of the input vector fed to :func:`forward` (a task's observation,
     e.g. the crawler's ``theta1 theta2 touch``), shared by all the genomes, each of which may
-    read any of them; None: each genome is fed its own ``genome.inputs`` in order.  Packing
+    read any of them; None: each genome is fed its own ``genome.inputs`` in order.  A genome
+    that reads another input raises ``unfed(problem)`` (by default a :class:`KernelError`),
+    the problem naming what is ``fed``: a task gives its own error.  A genome packed before
+    is not checked again (the check is part of packing its topology).  Packing
     the genomes of the previous call again (the next ES generation of the same structures)
     gives its :class:`Packed` again: a batch is never modified.
     """
     global _last
     names = None if inputs is None else tuple(inputs)
-    pieces = [_cached_piece(g, names) for g in genomes]
+    pieces = [_cached_piece(g, names, fed, unfed) for g in genomes]
     last = _last
     if (
         last is not None

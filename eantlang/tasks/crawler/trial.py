@@ -121,11 +121,18 @@ def run_policy(policy: Policy, params: CrawlerParams = DEFAULT_PARAMS, batch: in
     return Trial(rewards.mean(axis=1), t1, t2, touch, x0, y0)
 
 
+_FED = "the crawler's inputs are"
+
+
+def _unfed(problem: str) -> CrawlerError:
+    return CrawlerError(f"crawler: {problem}")
+
+
 def _input_columns(genome: Genome) -> np.ndarray:
     """Which observation column feeds each of the genome's inputs, in its input order."""
-    problem = unfed_input(genome, INPUTS, "the crawler's inputs are")
+    problem = unfed_input(genome, INPUTS, _FED)
     if problem is not None:
-        raise CrawlerError(f"crawler: {problem}")
+        raise _unfed(problem)
     return np.array([INPUTS.index(name) for name in genome.inputs], dtype=np.intp)
 
 
@@ -197,11 +204,6 @@ def run_trial(
     return run_policy(_network_policy(network, columns), params, batch=1).row(0)
 
 
-# The genomes run_batch has checked (by identity; genomes are immutable): the engine runs
-# the same genome objects in every ES generation of a phase.
-_checked: dict[int, Genome] = {}
-
-
 def run_batch(
     genomes: Sequence[Genome],
     weights_list: Sequence[np.ndarray],
@@ -220,15 +222,9 @@ def run_batch(
     from ...evaluation.kernel import pack
     from .compiled import run_packed
 
-    fresh = [g for g in genomes if _checked.get(id(g)) is not g]
-    for genome in fresh:
-        _input_columns(genome)
-    packed = pack(genomes, INPUTS)  # validates
-    for genome in fresh:
+    packed = pack(genomes, INPUTS, fed=_FED, unfed=_unfed)  # validates
+    for genome in genomes:
         _check_outputs(genome)
-    if len(_checked) + len(fresh) > 256:  # the genomes of a generation or two
-        _checked.clear()
-    _checked.update((id(g), g) for g in fresh)
     fitness, rec = run_packed(
         packed, weights_list, params, TOUCH_TOLERANCE, trajectories=trajectories
     )
