@@ -1,28 +1,21 @@
 """Integer bookkeeping of a generation compiled: seeding states and the ES' layout.
 
-Used only when numba is loaded already — when the compiled backend of a task loaded it
-(:func:`loaded`): the numpy backend never imports numba.  Both functions are integer
-arithmetic only, so they give exactly what their Python and numpy versions give (the
-tests compare them): :func:`states` the seed words of :mod:`.seeding` for the structures of
-one generation, :func:`layout_arrays` the index arrays of
-:meth:`eantlang.evolution.strategies.es_many.ManyES.layout`.  Each replaces a few dozen
-numpy or Python operations on small arrays by one call (a compiled crawler run makes one
-of each per generation).
+Used only when numba is loaded already — when the compiled backend of a task loaded it (the
+callers look in ``sys.modules``: importing this module imports numba): the numpy backend
+never imports numba.  Both functions are integer arithmetic only, so they give exactly what
+their Python and numpy versions give (the tests compare them): :func:`states` the seed
+words of :mod:`.seeding` for the structures of one generation, :func:`layout_arrays` the
+index arrays of :meth:`eantlang.evolution.strategies.es_many.ManyES.layout`.  Each replaces
+a few dozen numpy or Python operations on small arrays by one call (a compiled crawler run
+makes one of each per generation).
 """
 
 from __future__ import annotations
 
-import sys
-
 import numpy as np
 from numba import njit
 
-__all__ = ["layout_arrays", "loaded", "states"]
-
-
-def loaded() -> bool:
-    """Whether numba is imported in this process already (so using it costs no import)."""
-    return "numba" in sys.modules
+__all__ = ["layout_arrays", "states"]
 
 
 @njit(cache=True)
