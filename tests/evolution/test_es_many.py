@@ -51,7 +51,6 @@ def test_many_es_draws_what_each_es_draws(mu):
         many.tell(active, ranks, w, s)
         if generation == 2:
             active = (0, 2, 3, 5)  # structures stop; the others keep their own state
-            fit = fit[list(active)]
 
 
 def _jobs(name, schedules, seed=7, **task_options):
