@@ -3,6 +3,7 @@ running its chunk of structures side by side, with the in-process result bit for
 
 from __future__ import annotations
 
+import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -43,7 +44,7 @@ def test_chunks_split_in_order_with_a_live_job_in_each():
 def test_workers_reads_the_pool_size():
     with ThreadPoolExecutor(3) as pool:
         assert workers(pool) == 3
-    assert workers(object()) >= 1  # an executor that does not say: the CPU count
+    assert workers(object()) == (os.cpu_count() or 1)  # an executor that does not say
 
 
 def _jobs(task, seed=5, generation=0):
