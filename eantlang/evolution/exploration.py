@@ -153,14 +153,19 @@ def restarted(config: EvolutionConfig, st: RunState, gen: int, root: Genome) -> 
     initial structure, with fresh weights (:func:`restart_weights`), as at the start of a
     run.  (The run's best controller stays its result, ``st.best``.)"""
     assert config.initial_weight_scale is not None  # filled in by for_task
-    fresh = []
-    for _ in range(config.initial_structures):
-        g = restart_weights(root, st.rng, config.initial_weight_scale)
-        sid = st.next_species
-        st.next_species += 1
-        sigmas = np.full(len(g), config.sigma0)
-        fresh.append(Species(sid, g.replace(name=f"s{sid}"), sigmas, math.nan, gen + 1))
-    return fresh
+    return [
+        _newborn(st, restart_weights(root, st.rng, config.initial_weight_scale), config, gen + 1)
+        for _ in range(config.initial_structures)
+    ]
+
+
+def _newborn(st: RunState, genome: Genome, config: EvolutionConfig, born: int) -> Species:
+    """A new structure of the population, born in generation ``born``: the run's next
+    species id (its name ``s<id>``), step sizes ``sigma0`` and no fitness yet."""
+    sid = st.next_species
+    st.next_species += 1
+    sigmas = np.full(len(genome), config.sigma0)
+    return Species(sid, genome.replace(name=f"s{sid}"), sigmas, math.nan, born)
 
 
 def explore(
@@ -215,16 +220,6 @@ def explore(
         if config.restart_fraction > 0 and rng.random() < config.restart_fraction:
             assert config.initial_weight_scale is not None  # filled in by for_task
             child = restart_weights(child, rng, config.initial_weight_scale)
-        sid = st.next_species
-        st.next_species += 1
-        children.append(
-            Species(
-                sid,
-                child.replace(name=f"s{sid}"),
-                np.full(len(child), config.sigma0),
-                math.nan,
-                gen + 1,
-            )
-        )
+        children.append(_newborn(st, child, config, gen + 1))
     st.next_id = ids.next_id
     return kept + children
