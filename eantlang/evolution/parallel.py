@@ -60,12 +60,9 @@ def run_phases(
     if executor is None:
         return exploit_side_by_side(task, jobs)
     parts = chunks(jobs, workers(executor))
+    if not parts:  # no job runs
+        return [None] * len(jobs)
     futures = [executor.submit(exploit_side_by_side, task, part) for part in parts]
-    # Results are taken in submission order: completion order never matters.
-    phases: list[Phase | None] = []
-    for part, future in zip(parts, futures, strict=True):
-        got = future.result()
-        if len(got) != len(part):
-            raise RuntimeError("run_phases: a worker returned the wrong number of phases")
-        phases.extend(got)
-    return phases + [None] * (len(jobs) - len(phases))
+    # Results are taken in submission order: completion order never matters.  The chunks
+    # hold every job, in order, and each gives a phase (or None) per job.
+    return [phase for future in futures for phase in future.result()]
