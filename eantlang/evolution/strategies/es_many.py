@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ...operators import OperatorError
+from ...operators import OperatorError, learning_rates
 
 __all__ = ["ManyES", "Outcome", "run_together"]
 
@@ -89,10 +89,7 @@ class ManyES:
         s = np.concatenate([_flat(v) for v in sigmas]) if sizes else np.zeros(0)
         self.parents_w = np.repeat(x[None, :], mu, axis=0)
         self.parents_s = np.repeat(s[None, :], mu, axis=0)
-        # learning_rates(n), as math.sqrt gives them (IEEE): 1/sqrt(2n), 1/sqrt(2 sqrt(n)).
-        self._rates = [
-            (1.0 / math.sqrt(2.0 * n), 1.0 / math.sqrt(2.0 * math.sqrt(n))) for n in sizes
-        ]
+        self._rates = [learning_rates(n) for n in sizes]  # (τ', τ) of each structure
         # numpy's mean of a single column (mu, 1) sums its rows pairwise, not in order.
         at = self.offset.tolist()
         self._single = [at[i] for i, n in enumerate(sizes) if n == 1] if mu > 2 else []
