@@ -44,6 +44,22 @@ def test_markov_fitness_is_t_and_solved_at_100000(backend):
     assert ev.solved.tolist() == [True, False, True]
 
 
+@pytest.mark.parametrize("velocities", [True, False])
+def test_the_tasks_ignore_their_seeds(velocities):
+    # The engine draws no task seeds for them (Task.ignores_seeds): a trial's outcome must
+    # not depend on the seed it is given.
+    task = DoublePoleTask(velocities)
+    assert task.ignores_seeds
+    genome = LINEAR if velocities else NV
+    rng = np.random.default_rng(4)
+    w = genome.weights * rng.uniform(0.5, 1.5, (6, len(genome)))
+    first = task.evaluate(genome, w, seed=0)
+    again = task.evaluate(genome, w, seed=2**31 - 1)
+    assert first.fitness.tolist() == again.fitness.tolist()
+    assert first.solved.tolist() == again.solved.tolist()
+    assert len(set(first.fitness.tolist())) > 1  # the rows are different controllers
+
+
 def test_non_markov_fitness_is_the_damping_fitness_and_only_the_best_is_tested():
     task = DoublePoleTask(False)
     bad = NV.weights * 0.0

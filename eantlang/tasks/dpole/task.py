@@ -97,6 +97,8 @@ class DoublePoleTask(Task):
     fitness_unit = "actions balanced"
     initial_bias = True
     optimise_outputs = False
+    #: Every trial starts from s0 (the champion tests from their own starts): no seed.
+    ignores_seeds = True
 
     def __init__(self, velocities: bool = True, *, backend: str = "compiled") -> None:
         if type(velocities) is not bool:
