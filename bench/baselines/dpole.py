@@ -9,12 +9,13 @@ count is then the evaluations before that generation plus the champion's index +
 pop × (gen − 1) + index).  The tests are not evaluations.
 
 - :func:`run_cmaes`: Igel's set-up, only the weights of a fixed fully connected network
-  searched by CMA-ES (Hansen's ``cma``, population ``4 + ⌊3 ln n⌋``), no structure search.
+  searched by CMA-ES (Hansen's ``cma``), no structure search.
   With velocities the network has no hidden neuron: one tanh neuron reading the six inputs
   and a bias (7 weights), as Igel's.  Without velocities, a fully connected recurrent
   network of two tanh neurons (the output and one hidden neuron), each reading the three
   inputs, a bias and the previous outputs of both, the output also reading the hidden
-  neuron (13 weights).  Start x0 = 0; ``sigma0`` tuned on seeds ≥ 1000.
+  neuron (13 weights).  Start x0 = 0, restarts from N(0, 1) (with a restart window);
+  the settings (:data:`CMAES_SETTINGS`) tuned on seeds ≥ 1000.
 - :func:`run_neat`: neat-python 2.0 (Stanley & Miikkulainen's NEAT) with the configurations
   ``neat_dpole.cfg`` / ``neat_dpole_nv.cfg``; its networks (``neat.nn.RecurrentNetwork``
   semantics: every node reads the previous step's values) are run by a compiled loop on
@@ -33,6 +34,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from eantlang.evolution.exploration import PROGRESS
 from eantlang.tasks.dpole import DoublePoleTask
 from eantlang.tasks.dpole.physics import START, advance, failed, force, observe
 
@@ -42,8 +44,16 @@ NEAT_CONFIGS = {
     "dpole": Path(__file__).with_name("neat_dpole.cfg"),
     "dpole-nv": Path(__file__).with_name("neat_dpole_nv.cfg"),
 }
-#: CMA-ES' initial step size per task (tuned on seeds 1000..1019, see docs/dpole.md).
-CMAES_SIGMA0 = {"dpole": 2.0, "dpole-nv": 2.0}
+#: CMA-ES' settings per task: the initial step size, the population (None: cma's default
+#: ``4 + ⌊3 ln n⌋``) and the restart window (a fresh CMA-ES from a new random start after
+#: this many evaluations in which the current one's best has not risen by more than the
+#: engine's ``PROGRESS``, 0.1 %; 0: restart only when cma's own stop criteria end it).
+#: Tuned on seeds >= 1000, the grids in docs/dpole.md ("Larger populations, and why EANT
+#: stays above 895").
+CMAES_SETTINGS: dict[str, dict[str, Any]] = {
+    "dpole": {"sigma0": 2.0, "popsize": 28, "stagnation": 500},
+    "dpole-nv": {"sigma0": 1.0, "popsize": 28, "stagnation": 1000},
+}
 
 
 def fixed_network(velocities: bool):
@@ -81,17 +91,24 @@ class _Count:
         return self.solved_at is not None or self.used >= self.budget
 
 
-def run_cmaes(task_name: str, seed: int, budget: int, *, sigma0: float | None = None) -> dict:
-    """One seeded run of CMA-ES on the fixed network; a dict of the run's facts."""
+def run_cmaes(task_name: str, seed: int, budget: int, **settings: Any) -> dict:
+    """One seeded run of CMA-ES on the fixed network; a dict of the run's facts.
+    ``settings`` override the task's :data:`CMAES_SETTINGS` (``sigma0``, ``popsize``,
+    ``stagnation``)."""
     import cma
 
+    chosen = dict(CMAES_SETTINGS[task_name])
+    unknown = set(settings) - set(chosen)
+    if unknown:
+        raise TypeError(f"run_cmaes: unknown settings {sorted(unknown)}")
+    chosen.update(settings)
+    sigma0, popsize, window = chosen["sigma0"], chosen["popsize"], int(chosen["stagnation"])
     task = DoublePoleTask(task_name == "dpole")
     genome = fixed_network(task.velocities)
     free = np.ones(len(genome), dtype=bool)
     free[list(genome.structure.outputs)] = False
     template = genome.weights
     n = int(free.sum())
-    sigma0 = CMAES_SIGMA0[task_name] if sigma0 is None else sigma0
     rng = np.random.default_rng(np.random.SeedSequence([seed, 7301]))
     count = _Count(budget)
     restarts = 0
@@ -104,9 +121,14 @@ def run_cmaes(task_name: str, seed: int, budget: int, *, sigma0: float | None = 
             "verb_disp": 0,
             "verb_filenameprefix": "",
         }
+        if popsize is not None:
+            opts["popsize"] = int(popsize)
+        # The first run starts at 0 (Igel's); a restart from a random point, N(0, 1) each.
+        x0 = np.zeros(n) if restarts == 0 or not window else rng.standard_normal(n)
+        best, since = -np.inf, count.used
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            es = cma.CMAEvolutionStrategy(np.zeros(n).tolist(), sigma0, opts)
+            es = cma.CMAEvolutionStrategy(x0.tolist(), sigma0, opts)
             while not count.done and not es.stop():
                 x = np.asarray(es.ask(), dtype=np.float64)
                 x = x[: count.budget - count.used]
@@ -118,10 +140,15 @@ def run_cmaes(task_name: str, seed: int, budget: int, *, sigma0: float | None = 
                     count.solved_at = count.used + int(hits[0]) + 1
                     count.winner = genome.with_weights(w[hits[0]])
                 count.used += len(x)
-                count.best = max(count.best, float(np.max(ev.fitness)))
+                top = float(np.max(ev.fitness))
+                count.best = max(count.best, top)
+                if top > best + (PROGRESS * abs(best) if np.isfinite(best) else 0.0):
+                    best, since = top, count.used
                 if count.done or len(x) < es.popsize:
                     break
                 es.tell(list(x), list(-ev.fitness))
+                if window and count.used - since >= window:
+                    break
         if not count.done:
             restarts += 1
     return _record("cmaes", task, seed, count, restarts=restarts, weights=n)

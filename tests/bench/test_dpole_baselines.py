@@ -31,12 +31,16 @@ def saved(name: str, method: str, seed: int) -> dict:
 @pytest.mark.parametrize(
     ("run", "name", "method", "seed"),
     [
-        (baselines.run_cmaes, "dpole-nv.cmaes-0.rows.jsonl", "cmaes", 4),
+        (baselines.run_cmaes, "dpole-nv.cmaes5-0.rows.jsonl", "cmaes", 2),
         (baselines.run_neat, "dpole-nv.neat.rows.jsonl", "neat", 4),
+        (baselines.run_cmaes, "dpole.cmaes5-0.rows.jsonl", "cmaes", 27),
+        # A run that restarts after 500 evaluations without progress.
+        (baselines.run_cmaes, "dpole.cmaes5-500.rows.jsonl", "cmaes", 510),
     ],
 )
 def test_a_run_gives_its_saved_row(run, name, method, seed):
-    row = run("dpole-nv", seed, 100_000)
+    task = name.split(".")[0]
+    row = run(task, seed, 100_000 if task == "dpole-nv" else 40_000)
     if not row["solved"]:
         row["generalization"] = None
     assert {k: v for k, v in row.items() if k not in TIMES} == saved(name, method, seed)
@@ -89,3 +93,8 @@ def test_the_neat_grid_decides_as_the_whole_test_in_any_order():
     # Both decisions occur (the eant_3 champion's weights; neat's tanh of 2.5 z).
     scores = [int(np.sum(baselines._neat_eval(a, grid, False, 1000)[0] == 1000)) for a in nets]
     assert scores[:3] == [271, 41, 103]
+
+
+def test_cmaes_refuses_an_unknown_setting():
+    with pytest.raises(TypeError, match="unknown settings"):
+        baselines.run_cmaes("dpole", 0, 10, window=5)
