@@ -14,7 +14,8 @@ rename):
      "finished": bool, "solved": bool, "next_id": the IdSource's next id,
      "next_species": the next structure id, "rng": the exploration RNG's
      bit_generator.state, "population": [{"id", "born", "fitness", "sigmas",
-     "genome": eantlang text}], "best": {"fitness", "genome"} or null,
+     "genome": eantlang text[, "carried": a carried CMA-ES' start and log]}],
+     "best": {"fitness", "genome"} or null,
      "history": [[generation, interactions, best_fitness, structures, mean_size,
      best_size], ...]}
 
@@ -282,6 +283,7 @@ class RunState:
                     "sigmas": [float(x) for x in sp.sigmas],
                     "genome": dumps([sp.genome]),
                 }
+                | ({} if sp.carried is None else {"carried": sp.carried.to_json()})
                 for sp in self.population
             ],
             "best": None
@@ -322,9 +324,13 @@ class RunState:
                     raise ValueError("step sizes do not fit the genome")
                 if type(item["id"]) is not int or type(item["born"]) is not int:
                     raise TypeError("id and born must be ints")
-                st.population.append(
-                    Species(item["id"], g, sigmas, none_to_nan(item["fitness"]), item["born"])
-                )
+                carried = None
+                if "carried" in item:  # a carried CMA-ES (cmaes_carry)
+                    from .strategies.carried import CarriedCMAES
+
+                    carried = CarriedCMAES.from_json(item["carried"])
+                fitness = none_to_nan(item["fitness"])
+                st.population.append(Species(item["id"], g, sigmas, fitness, item["born"], carried))
             if data.get("best") is not None:
                 st.best = genome(data["best"]["genome"])
                 st.best_fitness = none_to_nan(data["best"]["fitness"])

@@ -137,6 +137,9 @@ class EvolutionConfig:
       the first from the structure's weights, the others from them plus ``N(0,
       cmaes_sigma0²)`` noise; every generation asks each for its population (the trials in
       run order) and the structure keeps the best weights of all.  Default 1.
+    - ``cmaes_carry``: a structure's CMA-ES carries on from phase to phase (and a child that
+      copies its parent's structure continues a copy of it) instead of starting afresh from
+      its weights (:mod:`eantlang.evolution.strategies.carried`); needs ``cmaes_runs`` 1.
 
     Restarts:
 
@@ -176,6 +179,7 @@ class EvolutionConfig:
     restart_fraction: float = 0.0
     hidden_activation: str | None = None
     cmaes_runs: int = 1
+    cmaes_carry: bool = False
     stagnation_trials: int | None = None
     stagnation_growth: float | None = None
 
@@ -238,6 +242,11 @@ class EvolutionConfig:
                     f"but got hidden_activation={self.hidden_activation!r}"
                 )
         _int(self, "cmaes_runs", 1)
+        if type(self.cmaes_carry) is not bool or (self.cmaes_carry and self.cmaes_runs > 1):
+            raise ConfigError(
+                "EvolutionConfig: cmaes_carry is true or false, and true needs cmaes_runs 1 "
+                f"(got cmaes_carry={self.cmaes_carry!r}, cmaes_runs={self.cmaes_runs!r})"
+            )
         if self.stagnation_trials is not None:
             _int(self, "stagnation_trials", 0)
         g = self.stagnation_growth

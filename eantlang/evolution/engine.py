@@ -321,7 +321,10 @@ def _run_phases(
     left = (config.budget - st.interactions) // task.episodes
     rows = _schedule(sizes, config.exploitation_generations, left)
     jobs = [
-        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r) if r else None
+        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r)
+        + ((sp.carried,) if config.cmaes_carry else ())
+        if r
+        else None
         for sp, r in zip(pop, rows, strict=True)
     ]
     # Side by side (each ES generation of the structures one evaluate_all call), in this
@@ -385,15 +388,20 @@ def _generation(
         prev = st.best_fitness
         st.best_fitness = solver_fitness
 
-    # Each structure keeps the best weights it has ever had (elitism across phases).
+    # Each structure keeps the best weights it has ever had (elitism across phases), and
+    # its carried CMA-ES as the phase left it (cmaes_carry).
     new_pop = []
     for sp, ph in zip(pop, phases, strict=True):
+        if ph is not None and ph.carried is not None:
+            sp = dataclasses.replace(sp, carried=ph.carried)
         if (
             ph is not None
             and not math.isnan(ph.fitness)
             and (math.isnan(sp.fitness) or ph.fitness > sp.fitness)
         ):
-            sp = Species(sp.id, sp.genome.with_weights(ph.weights), ph.sigmas, ph.fitness, sp.born)
+            sp = dataclasses.replace(
+                sp, genome=sp.genome.with_weights(ph.weights), sigmas=ph.sigmas, fitness=ph.fitness
+            )
         new_pop.append(sp)
     pop = new_pop
     ranked = sorted(pop, key=_key)

@@ -17,6 +17,7 @@ were added, which could drop a protected structure: 2 of 227 over seeds 600–60
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, Protocol, TypeVar
@@ -220,6 +221,10 @@ def explore(
         if config.restart_fraction > 0 and rng.random() < config.restart_fraction:
             assert config.initial_weight_scale is not None  # filled in by for_task
             child = restart_weights(child, rng, config.initial_weight_scale)
-        children.append(_newborn(st, child, config, gen + 1))
+        born = _newborn(st, child, config, gen + 1)
+        if parent.carried is not None and child.genes == parent.genome.genes:
+            # A copy of its parent's structure continues a copy of its CMA-ES (cmaes_carry).
+            born = dataclasses.replace(born, carried=parent.carried.copy())
+        children.append(born)
     st.next_id = ids.next_id
     return kept + children

@@ -59,14 +59,17 @@ def none_to_nan(x: Any) -> float:
 class Species:
     """One structure of the population: ``genome`` (with its best weights), the ES step
     sizes ``sigmas`` (one per gene), ``fitness`` of those weights (NaN before its first
-    exploitation), ``born`` (the exploration generation of its first exploitation) and a
-    run-wide ``id`` from which its jobs' seeds derive.  Treated as immutable."""
+    exploitation), ``born`` (the exploration generation of its first exploitation), a
+    run-wide ``id`` from which its jobs' seeds derive and, with ``cmaes_carry``, its
+    carried CMA-ES (:class:`~eantlang.evolution.strategies.carried.CarriedCMAES`, None
+    before its first phase).  Treated as immutable."""
 
     id: int
     genome: Genome
     sigmas: np.ndarray
     fitness: float
     born: int
+    carried: Any = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -262,3 +262,30 @@ def test_the_batch_champions_outcome_does_not_depend_on_which_test_runs_first():
         assert outcomes == [e["solved"] for e in expected]
         # The grid went first for the bests after row 1 (until one failed the long test).
         assert grid_first[2] > 0
+
+
+@pytest.mark.parametrize("name", ["dpole", "dpole-nv"])
+def test_evolution_with_worker_processes_is_the_same_run(name):
+    # The task pickles to the workers (it once did not: its parameters' mapping proxy).
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    cfg = EvolutionConfig(budget=400)
+    here = evolve(make_task(name), cfg, seed=1)
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        there = evolve(make_task(name), cfg, seed=1, executor=pool)
+    assert there.history == here.history and there.best == here.best
+    assert len(here.history) > 1
+
+
+def test_the_eant2_run_file_holds_the_benchmarks_settings():
+    import tomllib
+
+    from eantlang.tasks.dpole import DPOLE_EANT2
+
+    run = tomllib.loads((EXAMPLES / "dpole_eant2.toml").read_text())
+    assert run["task"] == "dpole"
+    settings = dict(run["evolution"])
+    assert settings.pop("budget") == 40_000
+    assert settings == DPOLE_EANT2
+    EvolutionConfig(**DPOLE_EANT2)  # a valid configuration

@@ -28,7 +28,7 @@ from ..trials import rank
 from .base import Config, Strategy
 from .side_by_side import SideBySide
 
-__all__ = ["CMAES"]
+__all__ = ["CMAES", "Normals"]
 
 #: ``cma`` options that turn off every stop criterion and all output.
 _ENDLESS = {
@@ -39,6 +39,17 @@ _ENDLESS = {
     "tolflatfitness": np.inf,
     "tolstagnation": np.inf,
 }
+
+
+class Normals:
+    """``cma``'s ``randn`` option: ``(k, m)`` standard normal numbers from ``rng`` (a class,
+    not a closure, so that a CMA-ES pickles and can be pointed at another generator)."""
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+
+    def __call__(self, k: int, m: int) -> np.ndarray:
+        return self.rng.standard_normal((k, m))
 
 
 class CMAES(Strategy):
@@ -59,11 +70,12 @@ class CMAES(Strategy):
         import cma
 
         self.rng, self.sigma0, self.stopping = rng, float(sigma0), stopping
+        self._normals = Normals(rng)
         opts: dict[str, Any] = {} if popsize is None else {"popsize": popsize}
         opts.update(
             {
                 "seed": np.nan,  # "do nothing": sampling uses the generator below
-                "randn": lambda k, m: rng.standard_normal((k, m)),
+                "randn": self._normals,
                 "verbose": -9,
                 "verb_log": 0,
                 "verb_disp": 0,
@@ -79,6 +91,10 @@ class CMAES(Strategy):
             )
         self.popsize = int(self.es.popsize)
         self._x: np.ndarray | None = None
+
+    def rebind(self, rng: np.random.Generator) -> None:
+        """Draw the samples from ``rng`` from now on (a carried CMA-ES' next phase)."""
+        self.rng = self._normals.rng = rng
 
     @classmethod
     def batch_size(cls, config: Config, n: int) -> int:

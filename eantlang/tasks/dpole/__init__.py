@@ -14,11 +14,12 @@ thesis compares EANT with CE, ESP, NEAT and CMA-ES on it (Table 5.1).  Layers:
 """
 
 from .spec import INPUTS, INPUTS_NV, DoublePoleError, damping_fitness, generalization_starts
-from .task import BACKENDS, DoublePoleTask
+from .task import BACKENDS, DPOLE_EANT2, DoublePoleTask
 from .trial import Trial, run_population, run_trial
 
 __all__ = [
     "BACKENDS",
+    "DPOLE_EANT2",
     "INPUTS",
     "INPUTS_NV",
     "DoublePoleError",

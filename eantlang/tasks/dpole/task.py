@@ -46,7 +46,7 @@ from .spec import (
 )
 from .trial import run_population, run_trial
 
-__all__ = ["BACKENDS", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "DoublePoleTask"]
+__all__ = ["BACKENDS", "DPOLE_EANT2", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "DoublePoleTask"]
 
 #: Solving Markov trials a task keeps for their champion tests (the oldest dropped).
 _KNOWN = 4096
@@ -66,6 +66,20 @@ DPOLE_EVOLUTION: dict[str, Any] = {
     "stagnation_trials": 500,
 }
 DPOLE_NV_EVOLUTION: dict[str, Any] = {"stagnation_trials": 2000}
+#: EANT2 with velocities as bench/dpole.py runs it (the row "EANT2, CMA-ES carried";
+#: ``examples/dpole_eant2.toml``): its CMA-ES carried from phase to phase, population 28,
+#: 20 generations per phase, at most two structures from one initial structure; tuned on
+#: seeds >= 1000 (docs/dpole.md, "Larger populations").  Not the task's own choice
+#: (``evolution_defaults``): those serve both strategies, and these fields are not a
+#: task's to choose.
+DPOLE_EANT2: dict[str, Any] = {
+    "strategy": "cmaes",
+    "cmaes_carry": True,
+    "cmaes_popsize": 28,
+    "exploitation_generations": 20,
+    "max_structures": 2,
+    "initial_structures": 1,
+}
 
 #: The ways to run trials: whole trials compiled (numba), or the numpy network.
 BACKENDS: tuple[str, ...] = ("compiled", "numpy")
@@ -99,6 +113,16 @@ class DoublePoleTask(Task):
     optimise_outputs = False
     #: Every trial starts from s0 (the champion tests from their own starts): no seed.
     ignores_seeds = True
+
+    def __getstate__(self) -> dict[str, Any]:
+        # A task sent to worker processes pickles: its mapping proxy goes as a dict.
+        state = self.__dict__.copy()
+        state["evolution_defaults"] = dict(self.evolution_defaults)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        state["evolution_defaults"] = MappingProxyType(state["evolution_defaults"])
+        self.__dict__.update(state)
 
     def __init__(self, velocities: bool = True, *, backend: str = "compiled") -> None:
         if type(velocities) is not bool:

@@ -1,0 +1,176 @@
+"""A CMA-ES that carries on from one exploitation phase of a structure to the next
+(``EvolutionConfig.cmaes_carry``).
+
+EANT2 as Siebel & Sommer describe it starts CMA-ES afresh in every phase from the
+structure's weights; with ``cmaes_carry`` a structure's CMA-ES continues instead — its
+mean, step size, covariance and paths — and a child that copies its parent's structure
+continues a copy of its parent's.  Each phase draws its samples from its own job's
+generator (:meth:`~.cmaes.CMAES.rebind`), so the result does not depend on the workers.
+
+``cma`` has no state to write down but its pickle, which a run directory must never load.
+What a checkpoint keeps instead is how the state came about: the start point, the step
+size, the population and, for every phase, its seed words and the fitness told after each
+ask (None: asked but not told).  :meth:`CarriedCMAES.strategy` rebuilds the state from
+that by replaying the same asks and tells — no trial runs again — whenever the live object
+is missing (after a resume, and in a worker process: the object pickles without it).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import numpy as np
+
+from .. import seeding
+from .base import Strategy
+from .cmaes import CMAES
+
+__all__ = ["CarriedCMAES"]
+
+
+class CarriedCMAES:
+    """The carried CMA-ES of one structure: its start and its log of phases."""
+
+    def __init__(
+        self,
+        x0: np.ndarray,
+        sigma0: float,
+        popsize: int,
+        phases: list[tuple[tuple[int, ...], list[list[float] | None]]] | None = None,
+    ) -> None:
+        self.x0 = np.array(x0, dtype=np.float64)
+        self.sigma0, self.popsize = float(sigma0), int(popsize)
+        #: Per phase: its seed words and the fitness told after each ask (None: untold).
+        self.phases = [] if phases is None else phases
+        self._es: CMAES | None = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = {k: getattr(self, k) for k in ("x0", "sigma0", "popsize", "phases")}
+        return state | {"_es": None}  # a worker rebuilds the live CMA-ES by replaying
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for k, v in state.items():
+            setattr(self, k, v)
+
+    @property
+    def size(self) -> int:
+        """The number of weights it searches."""
+        return int(self.x0.size)
+
+    def copy(self) -> CarriedCMAES:
+        """An independent copy (a child's), the live CMA-ES included."""
+        other = CarriedCMAES(self.x0, self.sigma0, self.popsize, copy.deepcopy(self.phases))
+        other._es = copy.deepcopy(self._es)
+        return other
+
+    def _new(self, rng: np.random.Generator) -> CMAES:
+        return CMAES(self.x0, self.sigma0, rng, popsize=self.popsize)
+
+    def _replay(self) -> CMAES | None:
+        es = None
+        for seed, told in self.phases:
+            rng = seeding.generator(seed, 0)
+            if es is None:
+                es = self._new(rng)
+            else:
+                es.rebind(rng)
+            for fitness in told:
+                es.ask()
+                if fitness is not None:
+                    es.tell(np.array([math.nan if f is None else f for f in fitness]))
+        return es
+
+    def strategy(self, seed: tuple[int, ...], rng: np.random.Generator) -> Strategy:
+        """The CMA-ES of the phase with seed words ``seed`` and generator ``rng`` (the
+        phase's own): the carried one pointed at ``rng``, or a new one from ``x0`` in the
+        first phase; its asks and tells are logged."""
+        if self._es is None and self.phases:
+            self._es = self._replay()
+        if self._es is None:
+            self._es = self._new(rng)
+        else:
+            self._es.rebind(rng)
+        told: list[list[float] | None] = []
+        self.phases.append((tuple(int(s) for s in seed), told))
+        return _Logged(self._es, told)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "x0": self.x0.tolist(),
+            "sigma0": self.sigma0,
+            "popsize": self.popsize,
+            "phases": [
+                {
+                    "seed": list(seed),
+                    "told": [
+                        None if f is None else [None if math.isnan(x) else x for x in f]
+                        for f in told
+                    ],
+                }
+                for seed, told in self.phases
+            ],
+        }
+
+    @classmethod
+    def from_json(cls, data: Any) -> CarriedCMAES:
+        """The state of :meth:`to_json` (ValueError on a malformed document)."""
+        if not isinstance(data, dict) or set(data) != {"x0", "sigma0", "popsize", "phases"}:
+            raise ValueError("carried CMA-ES: expected x0, sigma0, popsize and phases")
+        x0 = np.array(_numbers(data["x0"], "x0"), dtype=np.float64)
+        sigma0, popsize = data["sigma0"], data["popsize"]
+        if isinstance(sigma0, bool) or not isinstance(sigma0, (int, float)) or not sigma0 > 0:
+            raise ValueError("carried CMA-ES: sigma0 is not a number > 0")
+        if type(popsize) is not int or popsize < 2 or x0.size < 2 or not np.isfinite(x0).all():
+            raise ValueError("carried CMA-ES: bad popsize or start point")
+        if not isinstance(data["phases"], list):
+            raise ValueError("carried CMA-ES: phases is not a list")
+        phases = []
+        for item in data["phases"]:
+            if not isinstance(item, dict) or set(item) != {"seed", "told"}:
+                raise ValueError("carried CMA-ES: a phase needs its seed and told values")
+            seed = item["seed"]
+            if not isinstance(seed, list) or not all(type(s) is int and s >= 0 for s in seed):
+                raise ValueError("carried CMA-ES: a phase's seed is not a list of ints >= 0")
+            if not isinstance(item["told"], list):
+                raise ValueError("carried CMA-ES: a phase's told values are not a list")
+            told = [
+                None if f is None else _numbers(f, "told", nulls=True, size=popsize)
+                for f in item["told"]
+            ]
+            phases.append((tuple(seed), told))
+        return cls(x0, float(sigma0), popsize, phases)
+
+
+def _numbers(values: Any, name: str, *, nulls: bool = False, size: int | None = None) -> list:
+    if not isinstance(values, list) or (size is not None and len(values) != size):
+        raise ValueError(f"carried CMA-ES: {name} is not a list of the right length")
+    for v in values:
+        if v is None and nulls:
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"carried CMA-ES: {name} holds {v!r}, not a number")
+    return [None if v is None else float(v) for v in values]
+
+
+class _Logged(Strategy):
+    """A CMA-ES whose asks and tells are appended to ``told``."""
+
+    name = "cmaes"
+
+    def __init__(self, es: CMAES, told: list[list[float] | None]) -> None:
+        self.es, self.told, self.popsize = es, told, es.popsize
+
+    def ask(self) -> np.ndarray:
+        x = self.es.ask()
+        self.told.append(None)
+        return x
+
+    def tell(self, fitness: np.ndarray) -> None:
+        f = np.asarray(fitness, dtype=np.float64)
+        self.es.tell(f)
+        self.told[-1] = f.tolist()
+
+    def to_json(self) -> dict[str, Any]:
+        return self.es.to_json()
