@@ -7,8 +7,8 @@ not).  This benchmark measures, on the one simulator of :mod:`eantlang.tasks.dpo
 
 - EANT (self-adaptive ES) and EANT2 (CMA-ES) as built here (``eant evolve dpole``: the
   engine's default settings, the task's minimal network with a bias and a tanh output);
-  with velocities also EANT2 whose CMA-ES carries on from phase to phase (``eant2c``:
-  :data:`eantlang.tasks.dpole.DPOLE_EANT2`, ``examples/dpole_eant2.toml``);
+  and EANT2 whose CMA-ES carries on from phase to phase (``eant2c``:
+  :data:`eantlang.tasks.dpole.EANT2_CARRIED`, ``examples/dpole*_eant2.toml``);
 - CMA-ES on Igel's fixed networks and neat-python (:mod:`bench.baselines.dpole`);
 
 each over ``--runs`` seeded runs (seeds 0..N-1; tuning used seeds ≥ 1000 only): mean,
@@ -63,12 +63,12 @@ def run_one(method: str, task: str, seed: int, budget: int) -> dict[str, Any]:
     if method in ("eant", "eant2", "eant2c"):
         from eantlang.evolution import EvolutionConfig, evolve
         from eantlang.model import Neuron
-        from eantlang.tasks.dpole import DPOLE_EANT2
+        from eantlang.tasks.dpole import EANT2_CARRIED
         from eantlang.tasks.registry import make_task
 
         t = make_task(task)
-        if method == "eant2c":  # EANT2 whose CMA-ES carries on (tuned with velocities only)
-            config = EvolutionConfig(budget=budget, **DPOLE_EANT2)
+        if method == "eant2c":  # EANT2 whose CMA-ES carries on (cmaes_carry)
+            config = EvolutionConfig(budget=budget, **EANT2_CARRIED[task])
         else:
             config = EvolutionConfig(budget=budget, strategy="es" if method == "eant" else "cmaes")
         r = evolve(t, config, seed=seed)
@@ -209,12 +209,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed0", type=int, default=0, help="first seed (tuning: >= 1000)")
     p.add_argument("--budget", type=int, default=None, help="default 40,000 / 100,000")
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument(
-        "--methods",
-        nargs="+",
-        choices=tuple(METHODS),
-        help="default: all (eant2c, tuned with velocities, only with --task dpole)",
-    )
+    p.add_argument("--methods", nargs="+", choices=tuple(METHODS), default=list(METHODS))
     p.add_argument(
         "--runs-for", action="append", default=[], metavar="METHOD=N", help="fewer runs for one"
     )
@@ -224,8 +219,6 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--tag", default="", help="suffix of the rows file (parallel measurements)")
     args = p.parse_args(argv)
-    if args.methods is None:
-        args.methods = [m for m in METHODS if m != "eant2c" or args.task == "dpole"]
     budget = args.budget or (40_000 if args.task == "dpole" else 100_000)
     runs_for = {k: int(v) for k, _, v in (item.partition("=") for item in args.runs_for)}
     jobs = [

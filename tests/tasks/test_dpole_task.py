@@ -278,14 +278,17 @@ def test_evolution_with_worker_processes_is_the_same_run(name):
     assert len(here.history) > 1
 
 
-def test_the_eant2_run_file_holds_the_benchmarks_settings():
+@pytest.mark.parametrize(
+    ("name", "file"), [("dpole", "dpole_eant2"), ("dpole-nv", "dpole_nv_eant2")]
+)
+def test_the_eant2_run_files_hold_the_benchmarks_settings(name, file):
     import tomllib
 
-    from eantlang.tasks.dpole import DPOLE_EANT2
+    from eantlang.tasks.dpole import EANT2_CARRIED
 
-    run = tomllib.loads((EXAMPLES / "dpole_eant2.toml").read_text())
-    assert run["task"] == "dpole"
+    run = tomllib.loads((EXAMPLES / f"{file}.toml").read_text())
+    assert run["task"] == name
     settings = dict(run["evolution"])
-    assert settings.pop("budget") == 40_000
-    assert settings == DPOLE_EANT2
-    EvolutionConfig(**DPOLE_EANT2)  # a valid configuration
+    assert settings.pop("budget") == (40_000 if name == "dpole" else 100_000)
+    assert settings == EANT2_CARRIED[name]
+    EvolutionConfig(**settings)  # a valid configuration

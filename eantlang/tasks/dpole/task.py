@@ -46,7 +46,7 @@ from .spec import (
 )
 from .trial import run_population, run_trial
 
-__all__ = ["BACKENDS", "DPOLE_EANT2", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "DoublePoleTask"]
+__all__ = ["BACKENDS", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "EANT2_CARRIED", "DoublePoleTask"]
 
 #: Solving Markov trials a task keeps for their champion tests (the oldest dropped).
 _KNOWN = 4096
@@ -66,19 +66,23 @@ DPOLE_EVOLUTION: dict[str, Any] = {
     "stagnation_trials": 500,
 }
 DPOLE_NV_EVOLUTION: dict[str, Any] = {"stagnation_trials": 2000}
-#: EANT2 with velocities as bench/dpole.py runs it (the row "EANT2, CMA-ES carried";
-#: ``examples/dpole_eant2.toml``): its CMA-ES carried from phase to phase, population 28,
-#: 20 generations per phase, at most two structures from one initial structure; tuned on
-#: seeds >= 1000 (docs/dpole.md, "Larger populations").  Not the task's own choice
-#: (``evolution_defaults``): those serve both strategies, and these fields are not a
-#: task's to choose.
-DPOLE_EANT2: dict[str, Any] = {
-    "strategy": "cmaes",
-    "cmaes_carry": True,
-    "cmaes_popsize": 28,
-    "exploitation_generations": 20,
-    "max_structures": 2,
-    "initial_structures": 1,
+#: EANT2 whose CMA-ES carries on from phase to phase (``cmaes_carry``), as bench/dpole.py
+#: runs it (the rows "EANT2, CMA-ES carried"; ``examples/dpole_eant2.toml``,
+#: ``examples/dpole_nv_eant2.toml``), by task; tuned on seeds >= 1000 (docs/dpole.md,
+#: "Larger populations").  With velocities: population 28, 20 generations per phase, at
+#: most two structures from one initial structure; without: σ0 1 and the task's choices.
+#: Not the task's own choices (``evolution_defaults``): those serve both strategies, and
+#: these fields are not a task's to choose.
+EANT2_CARRIED: dict[str, dict[str, Any]] = {
+    "dpole": {
+        "strategy": "cmaes",
+        "cmaes_carry": True,
+        "cmaes_popsize": 28,
+        "exploitation_generations": 20,
+        "max_structures": 2,
+        "initial_structures": 1,
+    },
+    "dpole-nv": {"strategy": "cmaes", "cmaes_carry": True, "cmaes_sigma0": 1.0},
 }
 
 #: The ways to run trials: whole trials compiled (numba), or the numpy network.
