@@ -12,7 +12,8 @@ What a checkpoint keeps instead is how the state came about: the start point, th
 size, the population and, for every phase, its seed words and the fitness told after each
 ask (None: asked but not told).  :meth:`CarriedCMAES.strategy` rebuilds the state from
 that by replaying the same asks and tells — no trial runs again — whenever the live object
-is missing (after a resume, and in a worker process: the object pickles without it).
+is missing: after a resume.  Between this process and its workers the live object travels
+as it is (pickled in memory, never read from a file), so a worker does not replay.
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ __all__ = ["CarriedCMAES"]
 
 
 class CarriedCMAES:
-    """The carried CMA-ES of one structure: its start and its log of phases."""
+    """The carried CMA-ES of one structure: its start, its log of phases and (in memory,
+    pickled as it is to a worker) the live CMA-ES."""
 
     def __init__(
         self,
@@ -45,14 +47,6 @@ class CarriedCMAES:
         #: Per phase: its seed words and the fitness told after each ask (None: untold).
         self.phases = [] if phases is None else phases
         self._es: CMAES | None = None
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = {k: getattr(self, k) for k in ("x0", "sigma0", "popsize", "phases")}
-        return state | {"_es": None}  # a worker rebuilds the live CMA-ES by replaying
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        for k, v in state.items():
-            setattr(self, k, v)
 
     @property
     def size(self) -> int:
