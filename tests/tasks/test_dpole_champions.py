@@ -56,8 +56,9 @@ def passes(task: str, row: dict, genome: eantlang.Genome) -> bool:
 
 def nearest_the_limit(task: str, per_method: int = 2) -> list[tuple[dict, eantlang.Genome]]:
     picked = []
-    for method in ("eant", "eant2", "cmaes"):
-        mine = [c for c in champions(task) if c[0]["method"] == method]
+    every = champions(task)
+    for method in sorted({row["method"] for row, _ in every}):  # each method of the rows
+        mine = [c for c in every if c[0]["method"] == method]
         picked += sorted(mine, key=lambda c: (c[0]["generalization"], c[0]["seed"]))[:per_method]
     return picked
 
