@@ -112,6 +112,17 @@ class Task:
     #: then draws no task seeds (it passes 0), which changes no result of such a task.
     ignores_seeds: bool = False
 
+    def __getstate__(self) -> tuple[dict[str, Any], dict[str, dict]]:
+        # A task sent to worker processes pickles; a mapping proxy (read-only parameters
+        # such as ``evolution_defaults`` held by an instance) does not, so it goes as a dict.
+        proxies = {k: dict(v) for k, v in self.__dict__.items() if type(v) is MappingProxyType}
+        return {k: v for k, v in self.__dict__.items() if k not in proxies}, proxies
+
+    def __setstate__(self, state: tuple[dict[str, Any], dict[str, dict]]) -> None:
+        plain, proxies = state
+        self.__dict__.update(plain)
+        self.__dict__.update({k: MappingProxyType(v) for k, v in proxies.items()})
+
     @property
     def fitness_target(self) -> float | None:
         """The fitness drawn as the target line of ``fitness.png``: :attr:`target` unless

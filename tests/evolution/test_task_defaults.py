@@ -65,3 +65,28 @@ def test_a_run_records_the_values_used(tmp_path):
     config = json.loads((tmp_path / "r" / "settings.json").read_text())["config"]
     assert (config["exploitation_generations"], config["max_structures"]) == (3, 4)
     assert config["force_mutation"] is True
+
+
+class _Outside:
+    """A task that does not derive from Task, choosing a parameter read-only."""
+
+    name, inputs, outputs = "outside", ("a", "b"), 1
+    evolution_defaults = MappingProxyType({"stagnation_trials": 7})
+
+    def evaluate(self, genome, weights, seed):  # pragma: no cover - never evaluated here
+        raise AssertionError
+
+
+def test_a_task_holding_its_parameters_in_a_mapping_proxy_pickles_to_workers():
+    # The dpole tasks and an adapted task hold the proxy on the instance; pickle refuses
+    # a proxy, so a task sent to a worker process goes with a dict and comes back a proxy.
+    import pickle
+
+    from eantlang.tasks.base import as_task
+
+    for task in (make_task("dpole"), make_task("dpole-nv"), as_task(_Outside())):
+        assert type(vars(task)["evolution_defaults"]) is MappingProxyType
+        back = pickle.loads(pickle.dumps(task))
+        assert type(back.evolution_defaults) is MappingProxyType
+        assert dict(back.evolution_defaults) == dict(task.evolution_defaults)
+        assert EvolutionConfig().for_task(back) == EvolutionConfig().for_task(task)

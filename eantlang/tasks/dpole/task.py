@@ -118,16 +118,6 @@ class DoublePoleTask(Task):
     #: Every trial starts from s0 (the champion tests from their own starts): no seed.
     ignores_seeds = True
 
-    def __getstate__(self) -> dict[str, Any]:
-        # A task sent to worker processes pickles: its mapping proxy goes as a dict.
-        state = self.__dict__.copy()
-        state["evolution_defaults"] = dict(self.evolution_defaults)
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        state["evolution_defaults"] = MappingProxyType(state["evolution_defaults"])
-        self.__dict__.update(state)
-
     def __init__(self, velocities: bool = True, *, backend: str = "compiled") -> None:
         if type(velocities) is not bool:
             raise DoublePoleError(f"double pole: expected a bool but got velocities={velocities!r}")
