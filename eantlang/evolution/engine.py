@@ -321,8 +321,7 @@ def _run_phases(
     left = (config.budget - st.interactions) // task.episodes
     rows = _schedule(sizes, config.exploitation_generations, left)
     jobs = [
-        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r)
-        + ((sp.carried,) if config.cmaes_carry else ())
+        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r, sp.carried)
         if r
         else None
         for sp, r in zip(pop, rows, strict=True)

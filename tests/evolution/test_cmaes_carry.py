@@ -111,11 +111,14 @@ def test_a_corrupt_carried_record_is_a_clear_error(tmp_path):
     with pytest.raises(_Stop):
         evolve(task, CARRY, seed=3, out=tmp_path, callback=_stop_after(1))
     path = tmp_path / "checkpoint.json"
-    data = json.loads(path.read_text())
-    data["population"][0]["carried"]["phases"][0]["told"][0] = ["x"]
     from eantlang.evolution.checkpoint import digest
 
-    data["digest"] = digest(data)
-    path.write_text(json.dumps(data))
-    with pytest.raises(CheckpointError, match=r"checkpoint\.json.*carried CMA-ES"):
-        resume(tmp_path)
+    good = path.read_text()
+    lam = json.loads(good)["population"][0]["carried"]["popsize"]
+    for bad, says in ((["x"], "right length"), (["x"] * lam, "'x'")):
+        data = json.loads(good)
+        data["population"][0]["carried"]["phases"][0]["told"][0] = bad
+        data["digest"] = digest(data)
+        path.write_text(json.dumps(data))
+        with pytest.raises(CheckpointError, match=rf"checkpoint\.json.*carried CMA-ES.*{says}"):
+            resume(tmp_path)

@@ -19,12 +19,12 @@ as it is (pickled in memory, never read from a file), so a worker does not repla
 from __future__ import annotations
 
 import copy
-import math
 from typing import Any
 
 import numpy as np
 
 from .. import seeding
+from ..records import nan_to_none, none_to_nan
 from .base import Strategy
 from .cmaes import CMAES
 
@@ -73,7 +73,7 @@ class CarriedCMAES:
             for fitness in told:
                 es.ask()
                 if fitness is not None:
-                    es.tell(np.array([math.nan if f is None else f for f in fitness]))
+                    es.tell(np.array(fitness))
         return es
 
     def strategy(self, seed: tuple[int, ...], rng: np.random.Generator) -> Strategy:
@@ -98,10 +98,7 @@ class CarriedCMAES:
             "phases": [
                 {
                     "seed": list(seed),
-                    "told": [
-                        None if f is None else [None if math.isnan(x) else x for x in f]
-                        for f in told
-                    ],
+                    "told": [None if f is None else [nan_to_none(x) for x in f] for f in told],
                 }
                 for seed, told in self.phases
             ],
@@ -112,7 +109,7 @@ class CarriedCMAES:
         """The state of :meth:`to_json` (ValueError on a malformed document)."""
         if not isinstance(data, dict) or set(data) != {"x0", "sigma0", "popsize", "phases"}:
             raise ValueError("carried CMA-ES: expected x0, sigma0, popsize and phases")
-        x0 = np.array(_numbers(data["x0"], "x0"), dtype=np.float64)
+        x0 = np.array(_numbers(data["x0"], "x0"), dtype=np.float64)  # null: NaN, refused
         sigma0, popsize = data["sigma0"], data["popsize"]
         if isinstance(sigma0, bool) or not isinstance(sigma0, (int, float)) or not sigma0 > 0:
             raise ValueError("carried CMA-ES: sigma0 is not a number > 0")
@@ -129,23 +126,19 @@ class CarriedCMAES:
                 raise ValueError("carried CMA-ES: a phase's seed is not a list of ints >= 0")
             if not isinstance(item["told"], list):
                 raise ValueError("carried CMA-ES: a phase's told values are not a list")
-            told = [
-                None if f is None else _numbers(f, "told", nulls=True, size=popsize)
-                for f in item["told"]
-            ]
+            told = [None if f is None else _numbers(f, "told", popsize) for f in item["told"]]
             phases.append((tuple(seed), told))
         return cls(x0, float(sigma0), popsize, phases)
 
 
-def _numbers(values: Any, name: str, *, nulls: bool = False, size: int | None = None) -> list:
+def _numbers(values: Any, name: str, size: int | None = None) -> list[float]:
+    """A JSON list of numbers (null: NaN) as floats (ValueError if it is not)."""
     if not isinstance(values, list) or (size is not None and len(values) != size):
         raise ValueError(f"carried CMA-ES: {name} is not a list of the right length")
-    for v in values:
-        if v is None and nulls:
-            continue
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ValueError(f"carried CMA-ES: {name} holds {v!r}, not a number")
-    return [None if v is None else float(v) for v in values]
+    try:
+        return [none_to_nan(v) for v in values]
+    except TypeError as exc:
+        raise ValueError(f"carried CMA-ES: {name}: {exc}") from None
 
 
 class _Logged(Strategy):
