@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from eantlang.evaluation import fpmath
 from eantlang.evolution.exploitation import Problem, drive
 from eantlang.evolution.strategies import CMAES
 from eantlang.tasks.crawler import CrawlerTask
@@ -46,7 +47,7 @@ def run(
     best_w = problem.w0
     restarts = 0
     while not log.done:
-        strategy = CMAES(rng.normal(0.0, scale, n), sigma0, rng, stopping=True)
+        strategy = CMAES(fpmath.normal(rng, 0.0, scale, n), sigma0, rng, stopping=True)
         found = drive(strategy, problem, log)
         if found.best is not None:
             best_w = problem.full(found.best[None, :])[0]
@@ -56,7 +57,7 @@ def run(
         METHOD,
         seed,
         restarts=restarts,
-        popsize=4 + int(3 * np.log(n)),
+        popsize=4 + int(3 * fpmath.log(n)),
         genome=_text(genome, best_w),
     )
 

@@ -5,7 +5,7 @@ step of the network; contract: ``shared/spec/genome-language.md``, "Evaluation")
 source is built from integers and ``repr`` of finite floats only — never from text of the
 genome's file — and compiled with no builtins, so evaluating a file never runs code from
 it.  It sums a neuron's terms from left to right and uses the reference's formulas
-(:attr:`.activations.Activation.inline`) and C library functions: the same bits as
+(:attr:`.activations.Activation.inline`) and :mod:`.fpmath`'s functions: the same bits as
 :func:`~eantlang.evaluation.evaluate_reference`.
 """
 
@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from ..errors import WeightsError
+from . import fpmath
 from .activations import ACTIVATION_TABLE
 from .plan import Plan, dependency_order
 
@@ -93,7 +94,11 @@ def compile_step(plan: Plan, weights: Sequence[float], n_inputs: int) -> Callabl
         if type(w) is not float or not math.isfinite(w):  # pragma: no cover
             raise WeightsError(f"a weight is not a finite float: {w!r}")
     source = step_source(plan, weights, n_inputs)
-    namespace: dict[str, Any] = {"_exp": math.exp, "_tanh": math.tanh}
+    namespace: dict[str, Any] = {
+        "_sigmoid": fpmath.sigmoid,
+        "_tanh": fpmath.tanh,
+        "_gauss": fpmath.gauss,
+    }
     namespace["__builtins__"] = {}
     exec(compile(source, "<eantlang network>", "exec"), namespace)
     return namespace["_step"]

@@ -81,11 +81,13 @@ _E2, _E3, _E4, _E5, _E6, _E7, _E8, _E9, _E10, _E11, _E12, _E13 = (
     _inverse_factorial(n) for n in range(2, 14)
 )
 
-# sin/cos: x = k·π/2 + r, |r| <= π/4; π/2 = P1 + P2 + P3, P1 and P2 of 33 bits.
+# sin/cos: x = k·π/2 + r, |r| <= π/4; π/2 = P1 + P2 + P3 + P3T, the first three of 33 bits
+# (k·P is exact for |k| < 2^20).
 _TWO_OVER_PI = 6.36619772367581382433e-01
 _PIO2_1 = 1.57079632673412561417e00
-_PIO2_2 = 6.07710050650619224932e-11
+_PIO2_2 = 6.07710050630396597660e-11
 _PIO2_3 = 2.02226624871116645580e-21
+_PIO2_3T = 8.47842766036889956997e-32
 # sin r = r + r·z·(S3 + z·(S5 + ...)), cos r = 1 + z·(C2 + z·(C4 + ...)), z = r², to r^17/r^18.
 _S3, _S5, _S7, _S9, _S11, _S13, _S15, _S17 = (
     (-1.0 if (n // 2) % 2 else 1.0) * _inverse_factorial(n) for n in range(3, 18, 2)
@@ -210,7 +212,10 @@ def _cos_reduced(r: float) -> float:
 
 def _quadrant(x: float) -> tuple[int, float]:
     k = math.floor(x * _TWO_OVER_PI + 0.5)
-    r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+    t = x - k * _PIO2_1  # exact
+    w = k * _PIO2_2  # exact
+    r = t - w
+    r = r + (((t - r) - w) - (k * _PIO2_3 + k * _PIO2_3T))  # the rounding of t − w kept
     return int(k - 4.0 * math.floor(k * 0.25)), r
 
 
@@ -389,7 +394,10 @@ def _sin_cos_array(x: np.ndarray, shift: int) -> np.ndarray:
         finite = (x >= -1e15) & (x <= 1e15)  # False for NaN
         xf = np.where(finite, x, 0.0)
         k = np.floor(xf * _TWO_OVER_PI + 0.5)
-        r = ((xf - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+        t = xf - k * _PIO2_1
+        w = k * _PIO2_2
+        r = t - w
+        r = r + (((t - r) - w) - (k * _PIO2_3 + k * _PIO2_3T))
         q = (k - 4.0 * np.floor(k * 0.25)).astype(np.int64)
         q = (q + shift) & 3
         z = r * r

@@ -25,18 +25,11 @@ moves into ``state``, which the recurrent jumpers of the next step read (0 befor
 first step).
 
 Agreement with the numpy population path (:class:`eantlang.Network` with a weight
-population, which the crawler's numpy backend uses): the same terms, products and
-left-to-right sums, so genomes whose neurons are ``linear`` or ``relu`` give the same bits,
-NaN and infinities included (IEEE arithmetic in both; no fast-math).  ``sigmoid``, ``tanh``
-and ``gauss`` call ``exp``/``tanh`` of the C library, where numpy uses its own vectorised
-functions (SVML on AVX-512 machines): on this machine they differ in the last bit for about
-5% (``exp``) and 19% (``tanh``) of random arguments, by at most 1 ulp (relative 2.2e-16 and
-4.2e-16; ``sin``/``cos``, which the crawler's physics uses, agree everywhere measured); an
-error of that size passes through the rest of the network as any rounding does (the tests
-bound the outputs to 1e-12 on random genomes and chains of 3,000 ``tanh`` neurons).  The
-one-row path of ``Network`` (generated Python, ``math.exp``) uses the C library too but
-computes ``sigmoid`` of a negative sum as ``e^s / (1 + e^s)``: it may differ from both in
-the last bit.
+population, which the crawler's numpy backend uses) and with the one-row path: the same
+terms, products and left-to-right sums, and the activations of :mod:`.fpmath` (``sigmoid``,
+``tanh`` and ``gauss`` built from IEEE arithmetic alone, compiled here from the same Python
+functions), so every genome gives the same bits on every path and every CPU, NaN and
+infinities included (no fast-math: no fused multiply-add, no reordering).
 
 Only this module, the tasks' compiled loops and ``eantlang.evolution.compiled`` (used only
 when numba is loaded already) import numba: the numpy backend never does.
@@ -51,13 +44,15 @@ inlining: no call, and its loops optimised with the caller's; 13% off a crawler 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 from numba import njit
 
 from ..model import Genome
+from .fpmath_jit import gauss as _gauss
+from .fpmath_jit import sigmoid as _sigmoid
+from .fpmath_jit import tanh as _tanh
 from .packing import KernelError, Packed, flat_weights, pack
 
 #: The kernel's own functions and what its compiled callers take from :mod:`.packing`.
@@ -110,14 +105,14 @@ def forward(code, g, w, x, state, buf, out):  # pragma: no cover - compiled
             total += buf[code[j]] * w[code[j + 1]]
         p += 2 * arity
         if a == 1:
-            total = 1.0 / (1.0 + math.exp(-total))
+            total = _sigmoid(total)
         elif a == 2:
-            total = math.tanh(total)
+            total = _tanh(total)
         elif a == 3:
             if total <= 0.0:  # NaN stays NaN, -0.0 becomes 0.0 (as numpy's maximum)
                 total = 0.0
         elif a == 4:
-            total = math.exp(-(total * total))
+            total = _gauss(total)
         buf[values + n] = total
     for j in range(n_out):
         out[j] = buf[code[op + 2 * j]] * w[code[op + 2 * j + 1]]

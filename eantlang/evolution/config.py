@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..errors import EantError
+from ..evaluation import fpmath
 from ..operators import OperatorError
 from ..operators.structural import THESIS_WEIGHTS, check_weights
 from ..tasks.base import DEFAULT_WEIGHT_SCALE
@@ -331,7 +332,7 @@ class EvolutionConfig:
         """The CMA-ES population for ``n`` weights: ``cmaes_popsize`` or ``4 + ⌊3 ln n⌋``."""
         if self.cmaes_popsize is not None:
             return self.cmaes_popsize
-        return 4 + int(3 * math.log(max(n, 1)))
+        return 4 + int(3 * fpmath.log(max(n, 1)))
 
     def batch_size(self, n: int) -> int:
         """Trials per exploitation generation of a structure with ``n`` weights (the

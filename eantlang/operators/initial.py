@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..evaluation import fpmath
 from ..model import ACTIVATIONS, Gene, Genome, Input, Neuron
 from .errors import OperatorError
 from .ids import IdSource
@@ -47,7 +48,10 @@ def minimal(
     if rng is not None and not isinstance(rng, np.random.Generator):
         raise TypeError(f"minimal: expected a numpy.random.Generator but got rng={rng!r:.60}")
     n = len(names)
-    w = np.ones((outputs, n)) if rng is None else rng.normal(0.0, weight_scale, (outputs, n))
+    if rng is None:
+        w = np.ones((outputs, n))
+    else:
+        w = fpmath.normal(rng, 0.0, weight_scale, (outputs, n))
     genes: list[Gene] = []
     for k in range(outputs):
         genes.append(Neuron(ids.fresh(), n, 1.0))
@@ -182,7 +186,7 @@ def _build(
         k += 1
 
     n_genes = len(nodes) + sum(type(c) is str for _, ch in nodes for c in ch)
-    w = rng.normal(0.0, weight_scale, size=n_genes)
+    w = fpmath.normal(rng, 0.0, weight_scale, n_genes)
     genes: list[Gene] = []
     stack: list[int | str] = list(reversed(range(outputs)))
     while stack:

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from ..evaluation import fpmath
 from .errors import OperatorError
 
 __all__ = [
@@ -77,10 +78,10 @@ def self_adaptive_mutation(
     default_tp, default_t = learning_rates(w.shape[-1])
     tp = default_tp if tau_prime is None else float(tau_prime)
     t = default_t if tau is None else float(tau)
-    common = rng.standard_normal((*w.shape[:-1], 1))
-    own = rng.standard_normal(w.shape)
-    new_s = np.maximum(s * np.exp(tp * common + t * own), eps0)
-    new_w = w + new_s * rng.standard_normal(w.shape)
+    common = fpmath.standard_normal(rng, (*w.shape[:-1], 1))
+    own = fpmath.standard_normal(rng, w.shape)
+    new_s = np.maximum(s * fpmath.exp_array(tp * common + t * own), eps0)
+    new_w = w + new_s * fpmath.standard_normal(rng, w.shape)
     return new_w, new_s
 
 

@@ -42,6 +42,7 @@ from typing import TypeVar
 
 import numpy as np
 
+from ..evaluation import fpmath
 from ..model import ACTIVATIONS, Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
 from ..validate import validate
 from .errors import OperatorError, StructureError
@@ -162,7 +163,7 @@ def _subnetwork_plan(
         )
     names = view.genome.inputs
     chosen = _subnetwork_inputs(len(names), rng)
-    w = rng.normal(0.0, init_scale, size=len(chosen))
+    w = fpmath.normal(rng, 0.0, init_scale, len(chosen))
     sub = [Neuron(ids.fresh(), len(chosen), 0.0)]
     sub.extend(Input(names[j], float(x)) for j, x in zip(chosen, w, strict=True))
     return _Edit(insert=tuple(sub))

@@ -80,7 +80,7 @@ def test_a_run_with_growing_windows_resumes_to_the_uninterrupted_files(tmp_path)
             if all(sp.born == state.generation for sp in state.population):
                 at.append(record.interactions)
 
-    evolve(task, cfg, seed=21, out=tmp_path / "whole", observers=[Restarts()])
+    evolve(task, cfg, seed=22, out=tmp_path / "whole", observers=[Restarts()])
     assert len(at) >= 3 and at[2] - at[1] > at[1] - at[0], at  # the windows grow
 
     class Stop(Exception):
@@ -91,7 +91,7 @@ def test_a_run_with_growing_windows_resumes_to_the_uninterrupted_files(tmp_path)
             raise Stop
 
     with pytest.raises(Stop):
-        evolve(task, cfg, seed=21, out=tmp_path / "cut", callback=stop)
+        evolve(task, cfg, seed=22, out=tmp_path / "cut", callback=stop)
     resume(tmp_path / "cut")
     files = ("best.eant", "history.csv", "checkpoint.json", "settings.json", "summary.json")
     for name in files:

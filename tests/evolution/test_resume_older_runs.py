@@ -3,8 +3,10 @@
 ``data/v1-crawler-3/settings.json`` is the settings file ``eant evolve crawler --seed 3``
 wrote at commit ef49fc4 (before tasks chose engine fields: it records
 ``operation_weights: null`` — then the uniform choice — and has no ``stagnation_trials``);
-the ``expected-*`` files are that run's results, uninterrupted, from the same commit.  A
-directory holding only the settings is a run killed before its first checkpoint.
+the ``expected-*`` files are that run's results, uninterrupted, as eantlang computes them
+since its arithmetic became the same on every CPU (``eantlang.evaluation.fpmath``; before,
+the same settings gave other bits).  A directory holding only the settings is a run killed
+before its first checkpoint.
 """
 
 from __future__ import annotations

@@ -239,7 +239,7 @@ def test_restart_due_counts_trials_without_progress():
 
 
 def test_a_stagnating_run_restarts_from_the_initial_structure():
-    task = make_task("crawler")
+    task = make_task("crawler", target=1.2)  # never reached: the run stagnates
     config = EvolutionConfig(budget=1500, stagnation_trials=150, p_m=0.0, force_mutation=False)
     root = initial_state(task, config.for_task(task), 3).population[0].genome
     seen = []

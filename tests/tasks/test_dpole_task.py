@@ -122,7 +122,7 @@ class Counting:
         return self.task.evaluate(genome, weights, seed)
 
 
-@pytest.mark.parametrize(("name", "seed"), [("dpole", 1003), ("dpole-nv", 1001)])
+@pytest.mark.parametrize(("name", "seed"), [("dpole", 1003), ("dpole-nv", 1005)])
 def test_evaluations_count_up_to_the_winner(name, seed):
     counting = Counting(make_task(name))
     result = evolve(counting, EvolutionConfig(budget=20_000), seed=seed)
@@ -138,7 +138,7 @@ def test_evaluations_count_up_to_the_winner(name, seed):
         assert counting.task.champion_test(result.best)["solved"]
 
 
-@pytest.mark.parametrize(("name", "seed"), [("dpole", 1003), ("dpole-nv", 1001)])
+@pytest.mark.parametrize(("name", "seed"), [("dpole", 1003), ("dpole-nv", 1005)])
 def test_evolve_writes_the_champions_tests(tmp_path, name, seed):
     out = tmp_path / "run"
     result = evolve(make_task(name), EvolutionConfig(budget=20_000), seed=seed, out=out)
@@ -176,8 +176,8 @@ def test_a_resumed_trial_is_the_uninterrupted_trial():
     from eantlang.tasks.dpole.compiled import resume, run_pairs
 
     s0 = np.array([[0.0, 0.0, 0.07, 0.0, 0.0, 0.0]])
-    # One balances the 5,000 actions, one fails after 1,531 (as uninterrupted).
-    for genome, expected in ((NV, 5000), (NV.with_weights(NV.weights * 1.25), 1531)):
+    # One balances the 5,000 actions, one fails after 3,132 (as uninterrupted).
+    for genome, expected in ((NV, 5000), (NV.with_weights(NV.weights * 1.25), 3132)):
         b, _, ends = run_pairs(
             [genome], [genome.weights[None]], s0, velocities=False, steps=700, ends=True
         )

@@ -27,6 +27,8 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
+from ...evaluation.fpmath_jit import cos as _cos
+from ...evaluation.fpmath_jit import sin as _sin
 from ...evaluation.kernel import Packed, flat_weights, forward
 from .physics import TOUCH_TOLERANCE, CrawlerParams
 
@@ -80,8 +82,8 @@ def _trials(code, genes, pairs, offsets, weights, sizes, p, steps, rewards, reco
         y0 = h
         a1 = t1 * rad
         a2 = t2 * rad
-        dx = l1 * math.sin(a1) + l2 * math.sin(a2)
-        dy = l1 * math.cos(a1) - l2 * math.cos(a2)
+        dx = l1 * _sin(a1) + l2 * _sin(a2)
+        dy = l1 * _cos(a1) - l2 * _cos(a2)
         for t in range(steps + 1):
             touch = -dy >= ground
             if record:
@@ -110,8 +112,8 @@ def _trials(code, genes, pairs, offsets, weights, sizes, p, steps, rewards, reco
             n2 = n2 if n2 < hi2 else hi2
             a1 = n1 * rad
             a2 = n2 * rad
-            ndx = l1 * math.sin(a1) + l2 * math.sin(a2)
-            ndy = l1 * math.cos(a1) - l2 * math.cos(a2)
+            ndx = l1 * _sin(a1) + l2 * _sin(a2)
+            ndy = l1 * _cos(a1) - l2 * _cos(a2)
             if touch:
                 nx0 = x0 + dx - ndx
                 rewards[b, t] = nx0 - x0

@@ -21,6 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...errors import EantError
+from ...evaluation import fpmath
 
 __all__ = [
     "DEFAULT_PARAMS",
@@ -162,8 +163,8 @@ def arm_vector(
     ``dx = l1 sin θ1 + l2 sin θ2``, ``dy = l1 cos θ1 − l2 cos θ2`` (angles in degrees)."""
     a1 = np.radians(theta1)
     a2 = np.radians(theta2)
-    dx = params.l1 * np.sin(a1) + params.l2 * np.sin(a2)
-    dy = params.l1 * np.cos(a1) - params.l2 * np.cos(a2)
+    dx = params.l1 * fpmath.sin_array(a1) + params.l2 * fpmath.sin_array(a2)
+    dy = params.l1 * fpmath.cos_array(a1) - params.l2 * fpmath.cos_array(a2)
     return dx, dy
 
 
@@ -237,10 +238,10 @@ def robot_points(
     """The geometry of one robot for drawing (cm): ``body`` (4, 2) the rectangle's corners,
     ``arm`` (3, 2) the first joint, the second joint and the tip."""
     a1, a2 = math.radians(theta1), math.radians(theta2)
-    x1 = x0 + params.l1 * math.sin(a1)
-    y1 = y0 + params.l1 * math.cos(a1)
-    x2 = x1 + params.l2 * math.sin(a2)
-    y2 = y1 - params.l2 * math.cos(a2)
+    x1 = x0 + params.l1 * fpmath.sin(a1)
+    y1 = y0 + params.l1 * fpmath.cos(a1)
+    x2 = x1 + params.l2 * fpmath.sin(a2)
+    y2 = y1 - params.l2 * fpmath.cos(a2)
     w, h = params.width, params.H
     body = np.array([[x0 - w, y0 - h], [x0, y0 - h], [x0, y0], [x0 - w, y0]])
     return {"body": body, "arm": np.array([[x0, y0], [x1, y1], [x2, y2]])}

@@ -19,6 +19,9 @@ import math
 import numpy as np
 from numba import njit
 
+from ...evaluation.fpmath_jit import cos as _cos
+from ...evaluation.fpmath_jit import sin as _sin
+
 __all__ = [
     "FORCE_MAG",
     "GRAVITY",
@@ -71,8 +74,8 @@ NV_SCALE: tuple[float, ...] = (4.8, 0.52, 0.52)
 @njit(cache=True)
 def _pole(theta: float, omega: float, m: float, half: float) -> tuple[float, float, float]:
     """One pole's effective force F̃, effective mass m̃ and the friction term μp θ̇/(m l)."""
-    s = math.sin(theta)
-    c = math.cos(theta)
+    s = _sin(theta)
+    c = _cos(theta)
     friction = MU_P * omega / (m * half)
     f_eff = m * half * omega * omega * s + 0.75 * m * c * (friction - GRAVITY * s)
     m_eff = m * (1.0 - 0.75 * c * c)
@@ -88,8 +91,8 @@ def derivatives(
     f1, m1, r1 = _pole(t1, t1_dot, MASS_POLE_1, LENGTH_1)
     f2, m2, r2 = _pole(t2, t2_dot, MASS_POLE_2, LENGTH_2)
     x_acc = (f + f1 + f2) / (MASS_CART + m1 + m2)
-    t1_acc = -0.75 / LENGTH_1 * (x_acc * math.cos(t1) - GRAVITY * math.sin(t1) + r1)
-    t2_acc = -0.75 / LENGTH_2 * (x_acc * math.cos(t2) - GRAVITY * math.sin(t2) + r2)
+    t1_acc = -0.75 / LENGTH_1 * (x_acc * _cos(t1) - GRAVITY * _sin(t1) + r1)
+    t2_acc = -0.75 / LENGTH_2 * (x_acc * _cos(t2) - GRAVITY * _sin(t2) + r2)
     return x_dot, x_acc, t1_dot, t1_acc, t2_dot, t2_acc
 
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 
+from ...evaluation import fpmath
+
 __all__ = ["advance", "damping_fitness", "derivatives", "failed", "force", "observe", "trial"]
 
 M, M1, M2, L1, L2, G, MUP, FMAX, TAU = 1.0, 0.1, 0.01, 0.5, 0.05, 9.8, 0.000002, 10.0, 0.01
@@ -23,13 +25,13 @@ def derivatives(s: Sequence[float], f: float) -> tuple[float, ...]:
     fe, me = [], []
     for th, om, m, length in ((t1, t1d, M1, L1), (t2, t2d, M2, L2)):
         fe.append(
-            m * length * om * om * math.sin(th)
-            + 0.75 * m * math.cos(th) * (MUP * om / (m * length) - G * math.sin(th))
+            m * length * om * om * fpmath.sin(th)
+            + 0.75 * m * fpmath.cos(th) * (MUP * om / (m * length) - G * fpmath.sin(th))
         )
-        me.append(m * (1.0 - 0.75 * math.cos(th) ** 2))
+        me.append(m * (1.0 - 0.75 * (c := fpmath.cos(th)) * c))
     xdd = (f + fe[0] + fe[1]) / (M + me[0] + me[1])
-    t1dd = -(3.0 / (4.0 * L1)) * (xdd * math.cos(t1) - G * math.sin(t1) + MUP * t1d / (M1 * L1))
-    t2dd = -(3.0 / (4.0 * L2)) * (xdd * math.cos(t2) - G * math.sin(t2) + MUP * t2d / (M2 * L2))
+    t1dd = -(3.0 / (4.0 * L1)) * (xdd * fpmath.cos(t1) - G * fpmath.sin(t1) + MUP * t1d / (M1 * L1))
+    t2dd = -(3.0 / (4.0 * L2)) * (xdd * fpmath.cos(t2) - G * fpmath.sin(t2) + MUP * t2d / (M2 * L2))
     return (xd, xdd, t1d, t1dd, t2d, t2dd)
 
 
