@@ -32,7 +32,6 @@ def saved(name: str, method: str, seed: int) -> dict:
     ("run", "name", "method", "seed"),
     [
         (baselines.run_cmaes, "dpole-nv.cmaes5-0.rows.jsonl", "cmaes", 2),
-        (baselines.run_neat, "dpole-nv.neat.rows.jsonl", "neat", 4),
         (baselines.run_cmaes, "dpole.cmaes5-0.rows.jsonl", "cmaes", 27),
         # A run that restarts after 500 evaluations without progress.
         (baselines.run_cmaes, "dpole.cmaes5-500.rows.jsonl", "cmaes", 510),
@@ -44,6 +43,17 @@ def test_a_run_gives_its_saved_row(run, name, method, seed):
     if not row["solved"]:
         row["generalization"] = None
     assert {k: v for k, v in row.items() if k not in TIMES} == saved(name, method, seed)
+
+
+def test_a_neat_run_repeats_its_row_on_one_machine():
+    """neat-python's activations and its random.gauss use the C library, whose variants
+    differ by CPU: its rows are not pinned (docs/reliability.md), but a run repeats itself."""
+    a = baselines.run_neat("dpole-nv", 4, 100_000)
+    b = baselines.run_neat("dpole-nv", 4, 100_000)
+    assert {k: v for k, v in a.items() if k not in TIMES} == {
+        k: v for k, v in b.items() if k not in TIMES
+    }
+    assert a["method"] == "neat" and a["seed"] == 4
 
 
 def _neat_networks(k: int) -> list[tuple]:
