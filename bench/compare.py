@@ -2,7 +2,7 @@
 
 Kassahun & Sommer, section 3: EANT learned the crawling robot's forward motion in 3,520
 interactions on average over 50 runs, GA-IS (Tsuchiya et al.) in 10,000.  This benchmark
-measures, on the same task with the same counting (``shared/spec/crawler.md``: one trial of
+measures, on the same task with the same counting (``docs/crawler.md``: one trial of
 N = 50 steps is one interaction; learned when a trial reaches 0.8 v*), every method of
 ``bench/baselines`` beside EANT and EANT2 as built here:
 

@@ -1,8 +1,8 @@
 """Double pole balancing side by side: EANT, EANT2, CMA-ES on a fixed net, neat-python.
 
 The thesis' Table 5.1 (Kassahun, §5.4.2) compares EANT with CE, ESP, NEAT and CMA-ES on
-double pole balancing with and without velocities; the contract is
-``shared/spec/double-pole.md`` (evaluations counted up to the solving network, the tests
+double pole balancing with and without velocities; the task is specified in
+``docs/dpole.md`` (evaluations counted up to the solving network, the tests
 not).  This benchmark measures, on the one simulator of :mod:`eantlang.tasks.dpole`:
 
 - EANT (self-adaptive ES) and EANT2 (CMA-ES) as built here (``eant evolve dpole``: the

@@ -12,10 +12,10 @@ Prints, per task and strategy: runs solved, mean / median / p90 / max trials to 
 best network (genes) and its mean number of hidden neurons (the thesis: 1.52 for XOR), wall
 time, the ratio of the mean to the published figures (seed paper: EANT 3,520 and GA-IS
 10,000 crawler interactions; thesis §5.4.1: EANT 1,234 and NEAT 4,755 XOR evaluations) —
-and issue 15's targets with pass or fail (:data:`TARGETS`: crawler ES mean ≤ 600, p90 ≤
-1,200, max ≤ 3,520, every run solved; crawler CMA-ES mean ≤ 800; XOR ES mean ≤ 800, every
-run solved; and issue 14's: ``dpole`` ES mean ≤ 895, ``dpole-nv`` ES mean ≤ 6,061, every run
-solved).  ``--task dpole`` / ``dpole-nv`` run the double pole with bench/dpole.py's budgets
+and the engine's targets with pass or fail (:data:`TARGETS`: crawler ES mean ≤ 600, p90
+≤ 1,200, max ≤ 3,520, every run solved; crawler CMA-ES mean ≤ 800; XOR ES mean ≤ 800, every
+run solved; the double pole's: ``dpole`` ES mean ≤ 895, ``dpole-nv`` ES mean ≤ 6,061, every
+run solved).  ``--task dpole`` / ``dpole-nv`` run the double pole with bench/dpole.py's budgets
 (40,000 / 100,000 evaluations, :data:`BUDGETS`) unless ``--set budget=...``; ``both`` is
 the crawler and XOR.
 
@@ -62,7 +62,7 @@ PUBLISHED = {
 #: The double pole's budgets (bench/dpole.py's): an unsolved run counts all of it.
 BUDGETS = {"dpole": 40_000, "dpole-nv": 100_000}
 
-#: Issue 15's targets, per (task, strategy): figure -> the most it may be ("solved": the
+#: The engine's targets, per (task, strategy): figure -> the most it may be ("solved": the
 #: fraction of runs solved it must reach).
 TARGETS: dict[tuple[str, str], dict[str, float]] = {
     ("crawler", "es"): {"mean": 600, "p90": 1200, "max": 3520, "solved": 1.0},
@@ -134,7 +134,7 @@ def bench(task_name, config, seeds, workers, options=None):
 
 
 def figures(solved: np.ndarray, trials: np.ndarray) -> dict[str, float]:
-    """The issue's figures of a set of runs."""
+    """The figures of a set of runs that the targets judge."""
     return {
         "solved": float(solved.mean()),
         "mean": float(trials.mean()),
@@ -263,7 +263,7 @@ def main(argv=None) -> int:
                     ratios = ", ".join(
                         f"{fig['mean'] / v:.2f}× {k} ({v})" for k, v in PUBLISHED[task_name]
                     )
-                    # issue 15's targets are the default task's, not a variant's
+                    # the targets are the default task's, not a variant's
                     judged = "a variant" if options else verdict(task_name, strategy, fig)
                     line += f"{judged}; {ratios}"
                 print(line, flush=True)

@@ -1,4 +1,4 @@
-"""EANT against neat-python on Gymnasium tasks, on one honest protocol (issue 12, item 4).
+"""EANT against neat-python on Gymnasium tasks, on one honest protocol.
 
     .venv/bin/python bench/gym.py                          # 4 environments, 10 seeds each
     .venv/bin/python bench/gym.py --envs CartPole-v1 --seeds 3 --budget 500

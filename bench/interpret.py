@@ -19,11 +19,11 @@ Everything is measured in one run, on the same machine state:
    to the cost at 10^3.
 
 Times are the minimum over ``--repeat`` runs, after ten warm-up calls (the machine is
-shared; CPython specialises the generated code after a few calls).  Targets (issue 3):
+shared; CPython specialises the generated code after a few calls).  Targets:
 single step at least 3x faster than neat at 44 and 270 connections; per-gene cost at 10^5
-within 2x of 10^3.  Issue 3 also set batched (B = 1,000 rows) at least 100x neat's
-per-network throughput, met with BLAS matrix products; issue 17.6 removed them (they
-summed in their own order, against the contract's left-to-right sums), so the B column,
+within 2x of 10^3.  A further target was batched (B = 1,000 rows) at least 100x
+neat's per-network throughput, met with BLAS matrix products that were removed later (they
+summed in their own order, against the language's left-to-right sums), so the B column,
 like the P = 1,000 weight-vector column, is now reported against the 100x level as a
 note.  Exit status 1 when a target is missed.
 """
@@ -176,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
     seconds = 0.01 if args.quick else args.seconds
     rng = np.random.default_rng(2024)
     missed: list[str] = []
-    notes: list[str] = []  # below a target's level, where the issue sets none
+    notes: list[str] = []  # below a target's level, where no target is set
 
     def timed(fn: Callable[[], object]) -> float:
         return best_of(repeat, calls_for(seconds, fn), fn)

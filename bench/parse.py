@@ -11,7 +11,7 @@ For genomes of 10^3 .. 10^6 genes this measures, in one run and on the same text
 
 It prints genes per second, the ratio parse+validate / lex, and the per-gene cost relative
 to the 10^4 run (linear growth shows as a ratio near 1).  Times are the minimum of
-``--repeat`` runs, because the machine is shared.  Targets (issue 2): at 10^5 genes at
+``--repeat`` runs, because the machine is shared.  Targets: at 10^5 genes at
 least 100,000 genes/s and within 3x of lexing; per-gene cost at 10^6 within 1.5x of 10^4.
 
 The genomes are like evolved ones (seed paper, section 3): a random tree of neurons of

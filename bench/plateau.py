@@ -3,9 +3,9 @@
     .venv/bin/python bench/plateau.py                  # seeds 1000-1149, 400 samples each
 
 Runs the engine with the five structural operations drawn uniformly and no restarts (the
-defaults before issue 15's change) for 700 trials on each seed and keeps the best
-controllers of the runs still stalled there (best fitness < 0.5 cm/step: one stroke of the
-arm).  On each, one operation is applied at a random output neuron and ``--samples``
+crawler's defaults before its operation weights and restarts) for 700 trials on each seed and
+keeps the best controllers of the runs still stalled there (best fitness < 0.5 cm/step: one
+stroke of the arm).  On each, one operation is applied at a random output neuron and ``--samples``
 weight vectors are drawn around it: the old weights with N(0, s_old²) noise, the genes the
 operation added with N(0, s_new²) (the output neurons' own weights kept).  Printed: the
 fraction of trials above 0.6 cm/step and above 1.0 cm/step (a gait), per operation and

@@ -482,7 +482,7 @@ def markdown(raw: dict[str, Any], r: dict[str, Any], m: dict[str, str]) -> str:
     k, e, g, s = raw["kernel"], raw["engine"], raw["genes"], raw["startup"]
     lines = [
         BEGIN,
-        "## Throughput: the compiled kernel (issue 13)",
+        "## Throughput: the compiled kernel",
         "",
         "`.venv/bin/python bench/throughput.py --write-docs` (a few minutes; every ratio from "
         f"one process run). Machine: {m['cpu']}, shared (load average {m['load_start']} at the "

@@ -1,7 +1,7 @@
 """Diagnostics: one object for every problem of a genome text, as a compiler reports them.
 
-A :class:`Diagnostic` is a problem of the language contract (``shared/spec/genome-language.md``,
-"Validity": the integer-sum rule of the seed paper, figure 5, and the rules around it) or a
+A :class:`Diagnostic` is a problem of the genome language (``docs/language.md``, "Problems":
+the integer-sum rule of the seed paper, figure 5, and the rules around it) or a
 syntax error, with the span of text it is about, its stable code, its message and, where one
 helps, a ``help`` line (did you mean ``touch``?, the form a gene must have, the arity a
 neuron was probably meant to have).  The same object feeds the three places problems are

@@ -1,5 +1,5 @@
-"""The crawling robot as a Gymnasium environment (seed paper, section 3; contract
-``shared/spec/crawler.md``).
+"""The crawling robot as a Gymnasium environment (seed paper, section 3;
+``docs/crawler.md``).
 
 Importing this module registers ``eantlang/Crawler-v0``::
 

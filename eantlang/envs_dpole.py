@@ -1,4 +1,4 @@
-"""Double pole balancing as a Gymnasium environment (contract ``shared/spec/double-pole.md``).
+"""Double pole balancing as a Gymnasium environment (``docs/dpole.md``).
 
 Importing this module (or :mod:`eantlang.envs`) registers ``eantlang/DoublePole-v0``::
 

@@ -3,7 +3,7 @@
 Every class also derives from the builtin that fits (``ValueError``, ``OSError``...), so that
 callers who know nothing of eantlang can still catch what they expect.  Messages name the
 file, line, column and, for genome problems, the problem code of
-``shared/spec/genome-language.md`` (the validity rules of the seed paper's linear genome,
+``docs/language.md`` (the validity rules of the seed paper's linear genome,
 section 2 and figure 5).
 """
 

@@ -1,6 +1,6 @@
 """Highlighting of genome text: a lexical scanner and the Pygments lexer built on it.
 
-The scanner reads the words of the language (``shared/spec/genome-language.md``, "Genes"
+The scanner reads the words of the language (``docs/language.md``, "Genes"
 and "Files": the linear genome of the seed paper, section 2, one token per gene) without
 parsing, so that it also colours text that does not parse yet (an editor's half-typed
 genome).  :func:`scan` yields :class:`Token` records; the language server's semantic tokens

@@ -1,4 +1,4 @@
-"""Parse the textual genome language (contract: ``shared/spec/genome-language.md``).
+"""Parse the textual genome language (reference: ``docs/language.md``).
 
 The text spells the linear genome of the seed paper (Kassahun & Sommer, section 2,
 figures 2(c) and 5), one token per gene.  The grammar is ``grammar/eant.lark``, shipped

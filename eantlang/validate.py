@@ -1,6 +1,6 @@
 """The validator: every problem of a genome, with the stable codes of the contract.
 
-The rules are those of ``shared/spec/genome-language.md`` ("Validity"): the integer-sum
+The rules are those of ``docs/language.md`` ("Problems"): the integer-sum
 rule of the seed paper (figure 5) read as a structure (no orphans, no neuron left
 incomplete), unique neuron ids, jumpers whose source exists, forward jumpers only from a
 deeper neuron (so forward connections never form a loop; CGE paper, section 2.1.3), known

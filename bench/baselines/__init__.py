@@ -11,7 +11,7 @@ package holds the methods measured beside EANT here, each a function
   by a plain genetic algorithm, without the importance sampling;
 - :mod:`.random_search`: random weights for the initial structure, one trial each.
 
-Counting is the contract's (``shared/spec/crawler.md``, "Interactions and learned"): one
+Counting is the task's (``docs/crawler.md``, "What the paper leaves open"): one
 trial of N steps is one interaction; a run stops at the first trial whose fitness reaches
 ``task.target`` (0.8 v* by default), and its ``trials`` is the position of that trial in the
 order of evaluation; an unsolved run reports its whole budget.  This module holds what they

@@ -1,7 +1,7 @@
 """The double pole's baselines: CMA-ES on a fixed network (Igel 2003) and neat-python.
 
-Both run on the simulator of :mod:`eantlang.tasks.dpole` with the contract's counting
-(``shared/spec/double-pole.md``): every network evaluated is one evaluation, in the order of
+Both run on the simulator of :mod:`eantlang.tasks.dpole` with the task's counting
+(``docs/dpole.md``, "The simulator"): every network evaluated is one evaluation, in the order of
 its population; with velocities a run is solved by the first trial that balances 100,000
 actions, without velocities by the first generation whose best network by f (the first of
 the best) passes the 100,000-action test and scores at least 200 of the 625 starts — the

@@ -1,4 +1,4 @@
-"""The ``eant`` command line (contract: ``shared/spec/cli.md``).
+"""The ``eant`` command line (reference: ``docs/cli.md``).
 
 Each subcommand lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to a function taking the

@@ -1,6 +1,6 @@
 """Helpers shared by the subcommands: one-line errors, reading genome files, exit codes.
 
-The contract is ``shared/spec/cli.md``: exit 0 success, 1 the input has problems, 2 usage
+The fixed rules (``docs/cli.md``): exit 0 success, 1 the input has problems, 2 usage
 errors and unreadable files; one line on stderr per error.  The genomes read are the linear
 genomes of the seed paper (section 2).
 """

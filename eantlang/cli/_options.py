@@ -1,4 +1,4 @@
-"""The argument types and task options shared by every subcommand (issue 11, item 7).
+"""The argument types and task options shared by every subcommand.
 
 One definition per kind of value, so that ``eant crawl`` and ``eant evolve`` (and any later
 command taking the same TASK OPTIONS) accept, bound and explain them alike:

@@ -1,7 +1,7 @@
 """How the command line shows diagnostics (:mod:`eantlang.diagnostics`): ``--format``.
 
-- ``short``: the contract's one line per problem, ``FILE:LINE:COL: error[CODE]: message``
-  (``shared/spec/cli.md``); the default when stderr is not a terminal (logs, pipes, tests).
+- ``short``: the fixed one line per problem, ``FILE:LINE:COL: error[CODE]: message``
+  (``docs/cli.md``); the default when stderr is not a terminal (logs, pipes, tests).
 - ``full``: that line, then the source line with a caret under the span and a ``help:``
   line where one helps; the default on a terminal.
 - ``json``: one JSON array of diagnostic objects (``file``, ``line``, ``col``, ``end``,

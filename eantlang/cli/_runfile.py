@@ -1,4 +1,4 @@
-"""Run files: ``eant evolve --config run.toml`` and ``--dump-config`` (issue 12, item 3).
+"""Run files: ``eant evolve --config run.toml`` and ``--dump-config``.
 
 A run file sets every field of a run, in TOML (read with the standard library's
 :mod:`tomllib`)::

@@ -1,7 +1,7 @@
 """``eant check FILE...``: parse and validate; every problem on stderr; exit 1 if any.
 
 The rules checked are those of the linear genome (seed paper, section 2, figure 5), as the
-contract ``shared/spec/genome-language.md`` states them.  Problems are shown as
+language reference ``docs/language.md`` states them.  Problems are shown as
 :mod:`eantlang.diagnostics` builds them, in the format of ``--format`` (see ``_report``).
 """
 

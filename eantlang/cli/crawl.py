@@ -1,7 +1,7 @@
 """``eant crawl FILE [TASK OPTIONS] [--json] [--plot PNG] [--animate GIF]`` and
 ``eant crawl --optimum [TASK OPTIONS]``: one trial of the crawling robot (seed paper,
-section 3; contracts ``shared/spec/crawler.md`` and the ``crawl`` rows of
-``shared/spec/cli.md``).
+section 3; ``docs/crawler.md`` and the ``eant crawl`` section of
+``docs/cli.md``).
 
 The crawler's TASK OPTIONS (``--delta-max``, ``--steps``, ``--theta0``) are defined once, in
 :mod:`eantlang.cli._options`, and shared with ``eant evolve crawler``.

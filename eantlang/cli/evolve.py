@@ -1,8 +1,8 @@
-"""``eant evolve TASK``: evolve a controller by EANT (contract: ``shared/spec/cli.md``).
+"""``eant evolve TASK``: evolve a controller by EANT (reference: ``docs/cli.md``).
 
 ``eant evolve TASK [--seed S] [--budget TRIALS] [--strategy es|cmaes] [--workers N]
-[--out DIR] [--force] [--resume DIR] [--quiet] [TASK OPTIONS]``.  TASK is ``crawler``, ``xor`` or
-``gym:<environment id>``.  The run directory (default ``runs/<task>-<seed>``) gets
+[--out DIR] [--force] [--resume DIR] [--quiet] [TASK OPTIONS]``.  TASK is ``crawler``, ``xor``,
+``dpole``, ``dpole-nv`` or ``gym:<id>``.  The run directory (default ``runs/<task>-<seed>``) gets
 ``settings.json`` first, a checkpoint after every exploration generation, and at the end
 ``best.eant``, ``summary.json``, ``history.csv``, ``fitness.png``, ``best.svg`` and, for the
 crawler, ``waveforms.png``.  ``--resume DIR`` continues an interrupted run with the

@@ -1,7 +1,7 @@
 """``eant trial TASK FILE [--json] [--steps N] [--start ...]``: one trial of a genome on a task.
 
 TASK is any task of ``eant evolve``: ``crawler`` (seed paper, section 3), ``xor``,
-``dpole``/``dpole-nv`` (double pole balancing, ``shared/spec/double-pole.md``) or
+``dpole``/``dpole-nv`` (double pole balancing, ``docs/dpole.md``) or
 ``gym:<environment id>``.  Prints the trial's fitness as the task defines it; ``--json``
 prints its record:
 
@@ -21,7 +21,7 @@ kernel or on the numpy backend, as ``eant crawl`` and ``eant evolve`` do; xor an
 trials have the numpy path only and run it on either.
 
 Exit status: 0 success, 1 a genome that does not fit the task (its inputs, its outputs),
-2 usage errors and unreadable files (``shared/spec/cli.md``).
+2 usage errors and unreadable files (``docs/cli.md``).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Evaluating a linear genome, one time step after another (seed paper, section 2).
 
-A linear genome is a postfix program (figures 2 and 5); the contract is the "Evaluation"
-section of ``shared/spec/genome-language.md``.  One module per concern:
+A linear genome is a postfix program (figures 2 and 5); its semantics are the "Evaluation"
+section of ``docs/language.md``.  One module per concern:
 
 - :mod:`.activations` — the five activations, one record each (scalar, vector, inline forms);
 - :mod:`.reference` — :func:`evaluate_reference`, the paper's stack machine: the oracle;

@@ -1,6 +1,6 @@
 """The activations of the language, one record each: name, scalar, vector and inline forms.
 
-The contract (``shared/spec/genome-language.md``, "Evaluation") names five activations:
+The language (``docs/language.md``, "Genes") names five activations:
 ``linear`` s, ``sigmoid`` 1/(1+e^-s), ``tanh``, ``relu`` max(0, s), ``gauss`` e^(-s^2).  Each
 evaluator needs them in another form: the reference evaluator and :class:`Network`'s
 one-row path call a function of one float, the generated straight-line code writes the

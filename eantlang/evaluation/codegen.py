@@ -1,7 +1,7 @@
 """Straight-line Python for one step of one network, generated from its :class:`~.plan.Plan`.
 
 The one-row path of :class:`~eantlang.evaluation.Network` (seed paper, section 2: one time
-step of the network; contract: ``shared/spec/genome-language.md``, "Evaluation").  The
+step of the network; semantics: ``docs/language.md``, "Evaluation").  The
 source is built from integers and ``repr`` of finite floats only — never from text of the
 genome's file — and compiled with no builtins, so evaluating a file never runs code from
 it.  It sums a neuron's terms from left to right and uses the reference's formulas

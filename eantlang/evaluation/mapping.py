@@ -1,6 +1,6 @@
 """Input values to rows in the genome's input order: the checks every evaluator shares.
 
-The contract (``shared/spec/genome-language.md``, "Evaluation") feeds inputs in the order of
+The language (``docs/language.md``, "Evaluation") feeds inputs in the order of
 the ``inputs`` header; a time step may also name its values (``{name: value}``).  The
 reference evaluator, :class:`~eantlang.evaluation.Network` and ``eant eval`` (JSON time
 steps) all turn what they are given into rows of floats here, so that a wrong count, an

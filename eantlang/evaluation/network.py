@@ -5,8 +5,8 @@ the previous step.  ``Network`` plans the evaluation once (:class:`.plan.Plan`) 
 input row by generated straight-line Python (:mod:`.codegen`), batches of rows and
 populations of weight vectors by the numpy plan (:mod:`.vectorised`); with
 ``backend="compiled"``, all of them by the numba kernel (:mod:`.kernel`).  The inputs are
-checked by :mod:`.mapping`.  The contract is the "Evaluation" section of
-``shared/spec/genome-language.md``.
+checked by :mod:`.mapping`.  The semantics are the "Evaluation" section
+of ``docs/language.md``.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Every value flows from a deeper neuron to a shallower one (children lie one level deeper,
 forward jumpers come from deeper neurons by the ``forward-depth`` rule of
-``shared/spec/genome-language.md``), so in an order where each neuron follows what it reads,
+``docs/language.md``), so in an order where each neuron follows what it reads,
 a forward jumper is a read of a value already computed in the same step (seed paper,
 section 2: re-evaluating the jumper's sub-genome gives the same value).  One step then costs
 time linear in the genome's length.  Both fast paths, the generated straight-line code

@@ -4,8 +4,8 @@ Seed paper, section 2 (figures 2 and 5): a linear genome is a postfix program.  
 right to left, an input gene pushes its value times its weight, a neuron pops ``arity``
 values, sums them, applies its activation and pushes its output times its own weight, a
 recurrent jumper pushes the previous step's output of its source neuron, and a forward
-jumper evaluates its source's sub-genome and pushes the result.  The contract is the
-"Evaluation" section of ``shared/spec/genome-language.md``.
+jumper evaluates its source's sub-genome and pushes the result.  The semantics are those
+of the "Evaluation" section of ``docs/language.md``.
 
 It re-evaluates a forward jumper's sub-genome each time (which may take exponential time):
 it is the readable oracle that every faster path (:class:`~eantlang.evaluation.Network`) is

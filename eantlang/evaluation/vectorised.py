@@ -4,7 +4,7 @@ For batches of input rows (B robots driven by one network) and populations of we
 vectors (a species in the exploitation step, seed paper, section 3).  The values live in a
 table of shape ``(slots, columns)``; the neurons of one depth level are computed together,
 deepest level first (every value a neuron reads this step lies deeper: the ``forward-depth``
-rule of ``shared/spec/genome-language.md``).
+rule of ``docs/language.md``).
 
 Each neuron's terms are summed from left to right, as the stack machine pops them and as the
 contract's "Evaluation" says, in every case: a batch of rows gives each row the bits that

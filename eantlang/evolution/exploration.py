@@ -12,7 +12,7 @@ fill the cap, they all survive and one offspring is still made: the population t
 ``max_structures`` for one generation (until those structures come of age).
 
 (Before this rule the survivors were cut to ``max_structures - 1`` after the protected ones
-were added, which could drop a protected structure: 2 of 227 over seeds 600–609, issue 15.)
+were added, which could drop a protected structure: 2 of 227 over seeds 600–609.)
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 - ``best.eant``: the best controller in eantlang text;
 - ``summary.json``: ``{"task", "seed", "solved", "interactions", "best_fitness", ...}``
-  (``shared/spec/cli.md``), written last: its presence marks a complete set of results;
+  (``docs/cli.md``), written last: its presence marks a complete set of results;
 - ``history.csv``: one row per exploration generation — interactions so far, best fitness,
   number of structures, their mean size (genes), the size of the best;
 - ``fitness.png``: the best fitness (in the task's unit) against interactions, with the

@@ -2,7 +2,7 @@
 
 ``evolve(..., out=DIR)`` writes ``settings.json`` first, then ``checkpoint.json`` and
 ``history.csv`` after every exploration generation and the result files at the end
-(:data:`RUN_FILES`).  The rules (issue 17; ``docs/reliability.md``):
+(:data:`RUN_FILES`).  The rules (``docs/reliability.md``):
 
 - **Ownership.** ``settings.json`` is the directory's marker (format name and version): it
   is created exclusively (a complete file hard-linked to its name — as exclusive as

@@ -1,6 +1,6 @@
 """The language server: :class:`~eantlang.lsp.analysis.Analysis` spoken over LSP by pygls.
 
-Diagnostics (the problems of ``shared/spec/genome-language.md`` with the messages and help
+Diagnostics (the problems of ``docs/language.md`` with the messages and help
 of ``eant check``, see :mod:`eantlang.diagnostics`) are published on open and save at once
 and, while typing, once the text has been still for :data:`DEBOUNCE` seconds.  Hover,
 definition, references, rename, completion, quick fixes (the edit a diagnostic's help

@@ -78,7 +78,7 @@ def register_own() -> None:
 def _check_id(env_id: str, allow_imports: bool) -> None:
     """Refuse an id that would make Gymnasium import a module (``module:Name-vN``) unless
     ``allow_imports``, and an id that is not registered: no module is ever imported
-    because a name said so (issue 17: ids read back from ``settings.json``)."""
+    because a name said so (ids read back from ``settings.json`` included)."""
     if ":" in env_id:
         if allow_imports:
             return

@@ -1,6 +1,6 @@
-"""Tasks by name: ``make_task("crawler" | "xor" | "gym:<id>", **options)``.
+"""Tasks by name: ``make_task(name, **options)``, ``name`` one of :data:`TASKS`.
 
-The names are those of ``eant evolve TASK`` (``shared/spec/cli.md``).  Every task made here
+The names are those of ``eant evolve TASK`` (``docs/cli.md``).  Every task made here
 has an ``options`` dict (a field of :class:`~eantlang.tasks.base.Task`, computed by the task
 itself) such that ``make_task(task.name, **task.options)`` makes it again: that is how a run
 directory records its task for ``--resume``.
@@ -9,10 +9,10 @@ Options:
 
 - ``crawler``: ``delta_max`` (degrees), ``steps`` (N), ``theta0`` ((θ1, θ2) in degrees),
   ``target`` (the fraction of v* that counts as learned, default 0.8) — seed paper
-  section 3, ``shared/spec/crawler.md``;
+  section 3, ``docs/crawler.md``;
 - ``xor``: none;
 - ``dpole``, ``dpole-nv``: ``backend`` (``"compiled"``, the default, or ``"numpy"``) —
-  double pole balancing with and without velocities, ``shared/spec/double-pole.md``;
+  double pole balancing with and without velocities, ``docs/dpole.md``;
 - ``gym:<id>``: ``target`` (the return that solves), ``max_steps`` (episode length cap),
   ``episodes`` (episodes per trial, default 5).
 """

@@ -5,7 +5,7 @@ arm's tip (after Kimura & Kobayashi).  The controller sees the two joint angles 
 touch sensor and changes the angles; when the tip rests on the ground, moving the arm drags
 the body along.  The fitness of a trial is the body's average velocity (equation 3).
 
-The contract is ``shared/spec/crawler.md``; this package implements it in six modules:
+The task is specified in ``docs/crawler.md``; this package implements it in six modules:
 
 - :mod:`~eantlang.tasks.crawler.physics`: :class:`CrawlerParams` (frozen, hashable,
   validated) and the pure, vectorised step over a batch of robots (:func:`arm_vector`,

@@ -1,7 +1,7 @@
 """The crawler's physics compiled: whole trials of many controllers in one call.
 
-The same contract as the numpy step of ``eantlang.tasks.crawler.physics`` (``shared/spec/
-crawler.md``), written as one loop compiled by numba: every (genome, weight vector) pair of
+The same contract as the numpy step of ``eantlang.tasks.crawler.physics`` (``docs/crawler.md``),
+written as one loop compiled by numba: every (genome, weight vector) pair of
 a batch — all the structures and weight vectors of an ES generation — runs its full trial
 of N steps inside one call, the networks evaluated by :func:`eantlang.evaluation.kernel.
 forward`.  No Python runs per step; trajectories are recorded only on request.

@@ -1,5 +1,5 @@
-"""The crawler's optimum v*, by dynamic programming (``shared/spec/crawler.md``,
-"Interactions and learned"): the best average velocity reachable from θ(0) over N steps with
+"""The crawler's optimum v*, by dynamic programming (``docs/crawler.md``,
+"The optimum v*"): the best average velocity reachable from θ(0) over N steps with
 poses on the 1° grid and integer joint changes in [−δmax, δmax].  It defines when the task
 counts as learned (seed paper section 3: 0.8 v*).
 """

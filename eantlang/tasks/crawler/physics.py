@@ -1,5 +1,5 @@
 """The crawling robot's physics: parameters, state and the vectorised step (seed paper
-section 3, figure 8; equations 1 and 2; ``shared/spec/crawler.md``).
+section 3, figure 8; equations 1 and 2; ``docs/crawler.md``).
 
 A rectangular body with a two-link arm at its upper right corner and a touch sensor at the
 arm's tip (after Kimura & Kobayashi).  When the tip rests on the ground, moving the arm

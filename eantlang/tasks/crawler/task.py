@@ -1,6 +1,6 @@
 """The crawler as a task of the evolution engine (:class:`eantlang.tasks.base.Task`).
 
-Seed paper section 3 and ``shared/spec/crawler.md`` ("Interactions and learned"): one trial
+Seed paper section 3 and ``docs/crawler.md`` ("What the paper leaves open"): one trial
 of N steps is one interaction; a trial solves the task when its fitness reaches
 ``target_fraction · v*`` (:func:`~eantlang.tasks.crawler.optimum.optimal_velocity`).  The
 task's own result file is figure 9(c), the waveforms of the best controller's trial

@@ -1,7 +1,7 @@
 """Double pole balancing (Wieland 1991), the benchmark of the neuroevolution literature.
 
-The contract is ``shared/spec/double-pole.md`` (Gomez's simulator as shipped in NEAT); the
-thesis compares EANT with CE, ESP, NEAT and CMA-ES on it (Table 5.1).  Layers:
+The specification, summarised in ``docs/dpole.md``, is Gomez's simulator as shipped in
+NEAT; the thesis compares EANT with CE, ESP, NEAT and CMA-ES on it (Table 5.1).  Layers:
 
 - :mod:`.physics`: constants, equations of motion, RK4 steps, failure, observation and
   force, compiled by numba; :mod:`.reference` the same in plain Python (the tests' oracle);

@@ -2,7 +2,7 @@
 
 Wieland's (1991) double pole balancing in the convention of Gomez's simulator as shipped in
 Stanley's NEAT package (class ``CartPole`` of ``experiments.cpp``), which produced the
-figures of the thesis' Table 5.1; the contract is ``shared/spec/double-pole.md``.  The state
+figures of the thesis' Table 5.1; the specification is in ``docs/dpole.md``.  The state
 is ``s = (x, ẋ, θ1, θ̇1, θ2, θ̇2)`` (m, m/s, rad, rad/s); pole 1 is the long one.
 
 Every function here is compiled by numba (``@njit(cache=True)``) and works on plain floats

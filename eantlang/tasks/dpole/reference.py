@@ -1,8 +1,9 @@
 """The double pole in plain Python: the readable oracle of the compiled simulation.
 
-The contract ``shared/spec/double-pole.md``, written out with :mod:`math` and tuples only,
-gene for gene the same formulas as :mod:`eantlang.tasks.dpole.physics` but without numba:
-the tests hold the compiled functions, the trial runners and the fitness functions to it.
+The double pole's specification (``docs/dpole.md``, "The simulator"), written out with
+:mod:`math` and tuples only, gene for gene the same formulas as
+:mod:`eantlang.tasks.dpole.physics` but without numba: the tests hold the compiled
+functions, the trial runners and the fitness functions to it.
 A policy here is any Python function from the observation (a list) to the network output.
 """
 

@@ -1,4 +1,4 @@
-"""The definitions of the contract ``shared/spec/double-pole.md`` that every runner shares.
+"""The definitions of the double pole's specification (``docs/dpole.md``) every runner shares.
 
 Input names, trial lengths, Gruau's damping fitness (Gruau, Whitley & Pyeatt 1996), the
 625 starts of the generalisation test, and the checks of a genome against the task (its

@@ -1,6 +1,6 @@
 """The double pole as tasks of the evolution engine: ``dpole`` and ``dpole-nv``.
 
-Contract ``shared/spec/double-pole.md``; the thesis' Table 5.1 compares EANT with CE, ESP,
+Specified in ``docs/dpole.md``; the thesis' Table 5.1 compares EANT with CE, ESP,
 NEAT and CMA-ES on both (Kassahun's thesis §5.4.2).
 
 - ``dpole`` (Markov): inputs ``x x_dot theta1 theta1_dot theta2 theta2_dot``; one evaluation

@@ -1,6 +1,6 @@
 """Trials of the double pole run by the numpy network, and the recorded :class:`Trial`.
 
-The contract ``shared/spec/double-pole.md`` ("Trials, fitness, evaluations"): a trial
+The double pole's specification (``docs/dpole.md``, "The simulator"): a trial
 repeats observe, act, advance, check until the first failure or its maximum number of
 actions; ``T`` (balanced) counts the actions completed inside the limits before the first
 failure.  The Markov fitness is ``T``; the non-Markov one is Gruau's damping fitness
