@@ -54,3 +54,24 @@ def test_command_prints_what_the_page_shows(workdir, command, expected):
     # Genome problems exit 1, usage errors (`eant CMD: error: ...`) 2.
     status = 1 if "error[" in expected else 2 if expected.startswith("eant ") else 0
     assert done.returncode == status
+
+
+def test_a_bad_run_file_value_is_reported_as_the_page_says(tmp_path):
+    """The page's example of a bad value in ``run.toml`` (``budget = 0``) is the real message."""
+    text = (ROOT / "docs" / "tutorial" / "run.toml").read_text(encoding="utf-8")
+    assert text.count("budget = 2000\n") == 1
+    (tmp_path / "run.toml").write_text(text.replace("budget = 2000", "budget = 0"))
+    done = subprocess.run(
+        [str(EANT), "evolve", "--config", "run.toml"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 2 and done.stdout == ""
+    (line,) = done.stderr.splitlines()
+    assert line.startswith("eant evolve: error: run.toml:11: evolution.budget:")
+    page = PAGE.read_text(encoding="utf-8")
+    assert f"```toml\n{text}```" in page  # the file the page shows, so its line numbers
+    assert "with\n`budget = 0` in the file above" in page
+    assert f"`{line}`" in page
