@@ -151,7 +151,11 @@ def resume(
     run gives (from its last checkpoint, or from the start if it has none yet).
 
     The task is rebuilt from ``settings.json`` by :func:`eantlang.tasks.make_task`; pass
-    ``task`` for a task of your own.  A corrupt, edited or foreign directory raises
+    ``task`` for a task of your own: it must have the run's name and take the options the
+    run recorded (compared by :func:`eantlang.tasks.registry.explicit_options`, the
+    defaults filled in: the crawler's ``steps``, a backend...), else
+    :class:`CheckpointError` names the first option that differs, with the given and the
+    recorded value.  A corrupt, edited or foreign directory raises
     :class:`CheckpointError`; a directory another run holds, :class:`RunError`.  A task
     name read back from ``settings.json`` never makes eantlang import a module (a gym id
     is a registered id) unless ``allow_imports`` — the command line's explicit flag — says
@@ -187,6 +191,7 @@ def _resume(
         raise CheckpointError(
             f"{where}: the run is of task {settings['task']!r}, not {task.name!r}"
         )
+    _check_options(task, settings["task_options"], where)
     try:
         config = EvolutionConfig.from_dict(settings["config"]).for_task(task, recorded=True)
     except ConfigError as exc:
@@ -218,6 +223,34 @@ def _resume(
     files = (out, settings)
     obs = _observers(task, files, callback, observers)
     return run_loop(task, config, state, executor, obs, initial=initial)
+
+
+def _check_options(task: Task, recorded: dict[str, Any], where: Path) -> None:
+    """A task given to :func:`resume` takes the options its run recorded, or
+    :class:`CheckpointError` names the first that differs (given and recorded value)."""
+    import json
+
+    from ..tasks.registry import explicit_options
+
+    try:  # as settings.json holds them (tuples as lists)
+        given = json.loads(json.dumps(task.options, allow_nan=False))
+    except (TypeError, ValueError):
+        given = dict(task.options)
+    given = explicit_options(task.name, given)
+    recorded = explicit_options(task.name, recorded)
+    for key in dict.fromkeys([*recorded, *given]):
+        if given.get(key, _UNSET) != recorded.get(key, _UNSET):
+            raise CheckpointError(
+                f"{where}: the task given has {_said(given, key)} but the run recorded "
+                f"{_said(recorded, key)}; a run resumes only under the settings it started with"
+            )
+
+
+_UNSET = object()
+
+
+def _said(options: dict[str, Any], key: str) -> str:
+    return f"{key}={options[key]!r}" if key in options else f"no {key}"
 
 
 def _observers(

@@ -8,28 +8,36 @@ directory records its task for ``--resume``.
 Options:
 
 - ``crawler``: ``delta_max`` (degrees), ``steps`` (N), ``theta0`` ((θ1, θ2) in degrees),
-  ``target`` (the fraction of v* that counts as learned, default 0.8) — seed paper
-  section 3, ``shared/spec/crawler.md``;
+  ``target`` (the fraction of v* that counts as learned, default 0.8), ``backend``
+  (``"compiled"``, the default, or ``"numpy"``) — seed paper section 3,
+  ``shared/spec/crawler.md``;
 - ``xor``: none;
 - ``dpole``, ``dpole-nv``: ``backend`` (``"compiled"``, the default, or ``"numpy"``) —
   double pole balancing with and without velocities, ``shared/spec/double-pole.md``;
 - ``gym:<id>``: ``target`` (the return that solves), ``max_steps`` (episode length cap),
   ``episodes`` (episodes per trial, default 5).
+
+:func:`explicit_options` spells out every option of a task with its effective value (the
+defaults filled in): what ``eant evolve --dump-config`` writes, and what a resumed run's
+task is compared on.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from ..errors import EantError
 from .base import Task
 
-__all__ = ["TASKS", "TaskError", "make_task", "make_task_importing"]
+__all__ = ["TASKS", "TaskError", "explicit_options", "make_task", "make_task_importing"]
 
 #: The task names (``gym:`` takes an environment id after the colon).
 TASKS: tuple[str, ...] = ("crawler", "xor", "dpole", "dpole-nv", "gym:<id>")
 
 _GYM_OPTIONS = ("target", "max_steps", "episodes")
+#: The crawler's default ``target``: the fraction of v* that counts as learned.
+_CRAWLER_TARGET = 0.8
 
 
 class TaskError(EantError, ValueError):
@@ -81,6 +89,38 @@ def _make(name: str, options: dict[str, Any], *, allow_imports: bool) -> Task:
     )
 
 
+def explicit_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    """Every option of the task called ``name`` with its effective value: ``options`` (a
+    task's :attr:`~eantlang.tasks.base.Task.options`, or the ones a run recorded) with the
+    default of each option left out filled in, in a fixed order.  Two tasks of one name
+    take the same options exactly when their explicit options are equal.
+
+    The defaults are known without building the task for the crawler (every
+    :class:`~eantlang.tasks.crawler.CrawlerParams` option, ``target``, ``backend``) and
+    the double pole (``backend``); XOR has no options.  A ``gym:`` task's unset options
+    are the environment's own (its reward threshold, its step limit): they stay unset.
+    Options the task does not take are kept as given, for its checks to report."""
+    rest = dict(options)
+    if name == "crawler":
+        from ..evaluation.backends import DEFAULT_BACKEND
+        from .crawler import CrawlerParams
+
+        default = CrawlerParams()
+        out: dict[str, Any] = {
+            "delta_max": rest.pop("delta_max", default.delta_max),
+            "steps": rest.pop("steps", default.steps),
+            "theta0": list(rest.pop("theta0", default.theta0)),
+            "target": rest.pop("target", _CRAWLER_TARGET),
+            "backend": rest.pop("backend", DEFAULT_BACKEND),
+        }
+        return {**out, **rest}
+    if name in ("dpole", "dpole-nv"):
+        from ..evaluation.backends import DEFAULT_BACKEND
+
+        return {"backend": rest.pop("backend", DEFAULT_BACKEND), **rest}
+    return rest
+
+
 def _known(name: str, options: dict[str, Any], allowed: tuple[str, ...]) -> None:
     unknown = sorted(set(options) - set(allowed))
     if unknown:
@@ -89,9 +129,11 @@ def _known(name: str, options: dict[str, Any], allowed: tuple[str, ...]) -> None
 
 
 def _crawler(**options: Any) -> Task:
+    from ..evaluation.backends import DEFAULT_BACKEND
     from .crawler import CrawlerParams, CrawlerTask
 
-    target = options.pop("target", 0.8)
+    target = options.pop("target", _CRAWLER_TARGET)
+    backend = options.pop("backend", DEFAULT_BACKEND)
     if "theta0" in options:
         options["theta0"] = tuple(options["theta0"])
-    return CrawlerTask(CrawlerParams(**options), target_fraction=target)
+    return CrawlerTask(CrawlerParams(**options), target_fraction=target, backend=backend)

@@ -42,8 +42,9 @@ OPERATION_WEIGHTS: dict[str, float] = {
 }
 
 #: The options of ``make_task("crawler", ...)``: the :class:`CrawlerParams` fields a user
-#: may set, and ``target`` (the fraction of v* that counts as learned).
-OPTIONS: tuple[str, ...] = ("delta_max", "steps", "theta0", "target")
+#: may set, ``target`` (the fraction of v* that counts as learned) and ``backend``.
+OPTIONS: tuple[str, ...] = ("delta_max", "steps", "theta0", "target", "backend")
+_PARAMS = OPTIONS[:3]
 
 
 class CrawlerTask(Task):
@@ -55,8 +56,11 @@ class CrawlerTask(Task):
     the default weight scale (2) and every weight evolved: the protocol's defaults.
 
     ``backend``: ``"compiled"`` (default; :meth:`evaluate_many` then runs every structure's
-    trials in one compiled call) or ``"numpy"``.  It is no option of the task: a run's
-    files do not record it, and both give the same bits for the crawler's linear networks.
+    trials in one compiled call) or ``"numpy"``.  Both give the same bits for linear
+    networks (the crawler's own); a network started from a genome of other activations
+    (``eant evolve --from``) may differ in the last bit, so the backend is an option of the
+    task (recorded when it is not the default), as the double pole's: a resumed run
+    evaluates on the backend it started on.
     """
 
     name = "crawler"
@@ -108,16 +112,19 @@ class CrawlerTask(Task):
     @property
     def options(self) -> dict[str, Any]:
         """The options of ``make_task("crawler", ...)`` that make this task again: the
-        parameters among :data:`OPTIONS` that differ from the defaults, and ``target``.
-        (Other parameters, such as the link lengths, are not options: a task with those
-        changed is rebuilt by passing it to :func:`eantlang.evolution.resume`.)"""
+        parameters among :data:`OPTIONS` that differ from the defaults, ``target``, and
+        ``backend`` when it is not the default.  (Other parameters, such as the link
+        lengths, are not options: a task with those changed is rebuilt by passing it to
+        :func:`eantlang.evolution.resume`.)"""
         default = CrawlerParams()
         out: dict[str, Any] = {}
-        for name in OPTIONS[:-1]:
+        for name in _PARAMS:
             value = getattr(self.params, name)
             if value != getattr(default, name):
                 out[name] = list(value) if isinstance(value, tuple) else value
         out["target"] = self.target_fraction
+        if self.backend != DEFAULT_BACKEND:
+            out["backend"] = self.backend
         return out
 
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
