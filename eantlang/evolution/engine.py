@@ -51,7 +51,16 @@ from ..errors import ConfigurationError, EantError
 from ..model import Genome
 from ..tasks.base import Task, as_task
 from . import rundir
-from .checkpoint import SETTINGS, CheckpointError, RunState, read_checkpoint, read_settings
+from .checkpoint import (
+    CHECKPOINT,
+    SETTINGS,
+    CheckpointError,
+    RunState,
+    read_checkpoint,
+    read_settings,
+    write_checkpoint,
+    write_settings,
+)
 from .config import ConfigError, EvolutionConfig
 from .exploitation import Phase
 from .exploration import explore
@@ -146,6 +155,7 @@ def resume(
     callback: CallbackFunction | None = None,
     observers: Sequence[Observer] = (),
     allow_imports: bool = False,
+    budget: int | None = None,
 ) -> Result:
     """Continue the run recorded in the directory ``out`` to the result the uninterrupted
     run gives (from its last checkpoint, or from the start if it has none yet).
@@ -160,9 +170,16 @@ def resume(
     name read back from ``settings.json`` never makes eantlang import a module (a gym id
     is a registered id) unless ``allow_imports`` — the command line's explicit flag — says
     so.
+
+    ``budget``: a budget larger than the recorded one extends the run to it, to the files
+    of a run started with that budget, and is recorded in ``settings.json`` (so that a
+    later resume goes on to it).  An unfinished run continues from its checkpoint; a run
+    that spent its budget is computed again from its start (its last generation was cut
+    short by the budget, which the longer run's never is); a solved run, or a smaller
+    budget, raises :class:`RunError`.  None or the recorded budget: the run as recorded.
     """
     with rundir.reopen(out) as rd:
-        return _resume(rd.path, task, executor, callback, observers, allow_imports)
+        return _resume(rd.path, task, executor, callback, observers, allow_imports, budget)
 
 
 def _resume(
@@ -172,6 +189,7 @@ def _resume(
     callback: CallbackFunction | None,
     observers: Sequence[Observer],
     allow_imports: bool,
+    budget: int | None = None,
 ) -> Result:
     settings = read_settings(out)
     where = out / SETTINGS
@@ -210,6 +228,9 @@ def _resume(
         except (TypeError, ValueError, EantError) as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
+    if budget is not None and budget != config.budget:
+        settings = _extend(out, settings, config.budget, budget, task.name)
+        config = config.replace(budget=budget)
     data = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
     if data is None:
         state = initial_state(task, config, seed, initial)
@@ -251,6 +272,40 @@ _UNSET = object()
 
 def _said(options: dict[str, Any], key: str) -> str:
     return f"{key}={options[key]!r}" if key in options else f"no {key}"
+
+
+def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, task: str):
+    """Record ``budget``, larger than the ``recorded`` one, in the settings of the run in
+    ``out`` (see :func:`resume`); the settings as read back."""
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < recorded:
+        raise RunError(
+            f"resume: expected a budget >= the run's {recorded} (in {out / SETTINGS}) but got "
+            f"budget={budget!r}"
+        )
+    extended = {k: v for k, v in settings.items() if k not in ("format", "version", "digest")}
+    extended["config"] = {**settings["config"], "budget": budget}
+    seed = settings["seed"]
+    try:  # an extension interrupted between its two writes below: the checkpoint is new
+        data = read_checkpoint(out, task=task, seed=seed, settings=extended)
+    except CheckpointError:
+        data = read_checkpoint(out, task=task, seed=seed, settings=settings)
+    if data is not None:  # every value checked before anything is written
+        RunState.from_json(data, str(out / CHECKPOINT))
+    if data is not None and data["solved"]:
+        raise RunError(
+            f"{out}: the run is solved (after {data['interactions']:,} interactions); a larger "
+            "budget does not continue it"
+        )
+    if data is not None and data["finished"]:
+        # Its last generation was cut short by the budget: start again from the settings.
+        rundir.remove_run_files(out)
+    elif data is not None:
+        # The same state under the new settings first, then the settings: interrupted
+        # between the two, the same extension finds the checkpoint above.
+        meta = ("format", "version", "settings", "digest")
+        write_checkpoint(out, {k: v for k, v in data.items() if k not in meta}, extended)
+    write_settings(out, extended)
+    return read_settings(out)
 
 
 def _observers(

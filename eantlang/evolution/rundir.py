@@ -33,7 +33,15 @@ from ..errors import EantError
 from ..fileio import TEMP_PREFIX, remove_stray_temporaries
 from .checkpoint import CHECKPOINT, SETTINGS, digest, write_settings
 
-__all__ = ["RUN_FILES", "SUMMARY", "RunDirectory", "RunError", "create", "reopen"]
+__all__ = [
+    "RUN_FILES",
+    "SUMMARY",
+    "RunDirectory",
+    "RunError",
+    "create",
+    "remove_run_files",
+    "reopen",
+]
 
 SUMMARY = "summary.json"
 
@@ -210,3 +218,16 @@ def _replace_finished(out: Path) -> None:
             (out / name).unlink(missing_ok=True)
     except OSError as exc:
         raise RunError(f"{out}: cannot replace the finished run: {exc.strerror}") from None
+
+
+def remove_run_files(out: Path) -> None:
+    """Delete the run files of the run in ``out`` but its ``settings.json`` (in the order
+    of :data:`RUN_FILES`: ``summary.json`` first, so that a run interrupted here has not
+    written its results, ``checkpoint.json`` last): the run starts again from its
+    settings."""
+    try:
+        for name in RUN_FILES:
+            if name != SETTINGS:
+                (out / name).unlink(missing_ok=True)
+    except OSError as exc:
+        raise RunError(f"{out}: cannot remove the run's files: {exc.strerror}") from None

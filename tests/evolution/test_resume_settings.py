@@ -1,10 +1,13 @@
-"""A resumed run keeps every recorded setting: the task's options (its backend among them)."""
+"""A resumed run keeps every recorded setting: the task's options (its backend among them)
+and its budget, which only a larger one given to ``resume(budget=...)`` extends."""
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
-from eantlang.evolution import CheckpointError, EvolutionConfig, evolve, resume
+from eantlang.evolution import CheckpointError, EvolutionConfig, RunError, evolve, resume
 from eantlang.tasks.registry import explicit_options, make_task
 
 
@@ -83,3 +86,69 @@ def test_a_task_on_another_backend_is_refused(tmp_path):
     evolve(make_task("dpole-nv", backend="numpy"), EvolutionConfig(budget=200), seed=2, out=whole)
     resume(d)  # rebuilt from settings.json: on numpy, as recorded
     assert _files(d) == _files(whole)
+
+
+# -- the budget ----------------------------------------------------------------------------------
+
+HARD = {"target": 1.2}  # never learned: a run spends its whole budget
+
+
+def test_a_stopped_run_extended_gives_the_files_of_the_longer_run(tmp_path):
+    task = make_task("crawler", **HARD)
+    longer = tmp_path / "longer"
+    evolve(task, EvolutionConfig(budget=700), seed=4, out=longer)
+    d = _cut(tmp_path / "r", task, EvolutionConfig(budget=300), seed=4)
+    r = resume(d, budget=700)
+    assert r.interactions == 700 and r.config.budget == 700
+    assert _files(d) == _files(longer)
+    assert json.loads((d / "settings.json").read_text())["config"]["budget"] == 700
+
+
+def test_a_run_that_spent_its_budget_is_extended_from_its_start(tmp_path):
+    task = make_task("crawler", **HARD)
+    longer = tmp_path / "longer"
+    evolve(task, EvolutionConfig(budget=700), seed=4, out=longer)
+    d = tmp_path / "r"
+    evolve(task, EvolutionConfig(budget=300), seed=4, out=d)
+    resume(d, budget=700)
+    assert _files(d) == _files(longer)
+    # Recorded: a later resume goes to 700 (here: the finished run, read back).
+    assert resume(d).interactions == 700
+
+
+def test_an_extension_interrupted_between_its_writes_is_taken_up_again(tmp_path, monkeypatch):
+    """The checkpoint is rewritten under the new budget before settings.json: the same
+    extension, given again, finds it."""
+    from eantlang.evolution import engine
+
+    task = make_task("crawler", **HARD)
+    longer = tmp_path / "longer"
+    evolve(task, EvolutionConfig(budget=700), seed=4, out=longer)
+    d = _cut(tmp_path / "r", task, EvolutionConfig(budget=300), seed=4)
+
+    def crash(*args, **kwargs):
+        raise _Stop
+
+    with monkeypatch.context() as m:
+        m.setattr(engine, "write_settings", crash)
+        with pytest.raises(_Stop):
+            resume(d, budget=700)
+    assert json.loads((d / "settings.json").read_text())["config"]["budget"] == 300
+    resume(d, budget=700)
+    assert _files(d) == _files(longer)
+
+
+def test_a_smaller_budget_or_a_solved_run_is_refused(tmp_path):
+    d = _cut(tmp_path / "r", make_task("crawler", **HARD), EvolutionConfig(budget=300), seed=4)
+    before = _files(d)
+    with pytest.raises(RunError, match="expected a budget >= the run's 300"):
+        resume(d, budget=299)
+    assert _files(d) == before
+    assert resume(d, budget=300).interactions == 300  # the recorded budget: no change
+    solved = tmp_path / "solved"
+    r = evolve(make_task("crawler"), seed=3, out=solved)
+    assert r.solved
+    before = _files(solved)
+    with pytest.raises(RunError, match="the run is solved"):
+        resume(solved, budget=20_000)
+    assert _files(solved) == before
