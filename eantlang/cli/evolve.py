@@ -6,11 +6,12 @@
 ``settings.json`` first, a checkpoint after every exploration generation, and at the end
 ``best.eant``, ``summary.json``, ``history.csv``, ``fitness.png``, ``best.svg`` and, for the
 crawler, ``waveforms.png``.  ``--resume DIR`` continues an interrupted run with the
-settings recorded in DIR (a finished one is only reported: nothing is recomputed).  A
-directory holding a run is refused; ``--force`` replaces a finished run, never an unfinished
-one.  The wall time goes into no file and not into the result line (the progress bar
-shows it).  Exit 0 when the run completes
-(solved or not), 2 for usage errors and bad run directories.  The engine is
+settings recorded in DIR (a finished one is only reported: nothing is recomputed); a flag
+given with it that names a setting must say what the record says, but a larger ``--budget``
+extends the run.  A directory holding a run is refused; ``--force`` replaces a finished
+run, never an unfinished one.  The wall time goes into no file and not into the result
+line (the progress bar shows it).  Exit 0 when the run completes (solved or not), 2 for
+usage errors and bad run directories.  The engine is
 :mod:`eantlang.evolution` (thesis §5.3.5–5.3.6, seed paper section 2).
 """
 
@@ -87,7 +88,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--resume",
         metavar="DIR",
-        help="continue the interrupted run in DIR (a finished one: print its result)",
+        help="continue the interrupted run in DIR with its recorded settings (a finished one: "
+        "print its result); flags naming a setting must agree with the record, except a larger "
+        "--budget, which extends the run",
     )
     p.add_argument(
         "--force",
@@ -96,6 +99,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_backend_option(p)
+    p.set_defaults(backend=None)  # not given: the run file's, the recorded one, or compiled
     p.add_argument(
         "--from",
         dest="from_file",
@@ -147,6 +151,12 @@ def _task_options(name: str, given: dict[str, object]) -> dict[str, object]:
     as the command line checks them; the names are make_task's."""
     given = {k: v for k, v in given.items() if v is not None}
     if name == "crawler":
+        from ..tasks.crawler.task import OPTIONS
+
+        bad = sorted(set(given) - set(OPTIONS))
+        if bad:
+            flag = "--" + bad[0].replace("_", "-")
+            raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
         if "target" in given and not 0 < given["target"] <= 1:
             # A fraction of v*: above 1 no trial can reach it.
             raise CliError(
@@ -164,7 +174,7 @@ def _task_options(name: str, given: dict[str, object]) -> dict[str, object]:
             given["max_steps"] = given.pop("steps")
         bad = sorted(set(given) - {"target", "max_steps", "episodes"})
     else:
-        bad = sorted(given)
+        bad = sorted(set(given) - ({"backend"} if name in ("dpole", "dpole-nv") else set()))
     if bad:
         flag = "--" + bad[0].replace("_", "-")
         raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
@@ -202,6 +212,8 @@ def _spec(args: argparse.Namespace):
     if spec.task.startswith("gym:") and "max_steps" in options:
         options["steps"] = options.pop("max_steps")
     options.update({k: v for k, v in _flag_options(args).items() if v is not None})
+    if args.backend is not None and _has_backend(spec.task):
+        options["backend"] = args.backend  # the others evaluate on numpy, whichever is named
     spec.task_options = _task_options(spec.task, options)
     if args.preset is not None:
         from ..evolution.config import PRESETS
@@ -293,47 +305,125 @@ def _check_out(name: str) -> None:
         raise CliError(f"eant evolve: error: --out {out}: {parent} is not a directory", USAGE)
 
 
-def _check_resume_flags(args: argparse.Namespace) -> None:
-    clash = [
-        flag
-        for flag, value in (
-            ("TASK", args.task),
-            ("--seed", args.seed),
-            ("--budget", args.budget),
-            ("--strategy", args.strategy),
-            ("--preset", args.preset),
-            ("--out", args.out),
-            ("--delta-max", args.delta_max),
-            ("--steps", args.steps),
-            ("--theta0", args.theta0),
-            ("--target", args.target),
-            ("--episodes", args.episodes),
-            ("--force", args.force or None),
-            ("--from", args.from_file),
-            ("--genome", args.genome),
-            ("--config", args.config),
+def _has_backend(task: str) -> bool:
+    """True for the tasks whose backend is an option (recorded in ``settings.json``)."""
+    from ..tasks.registry import explicit_options
+
+    return "backend" in explicit_options(task, {})
+
+
+def _shown(value: object) -> str:
+    """A recorded or given value as a flag would spell it (``8``, ``0.8``, ``70,40``)."""
+    if isinstance(value, float) and value.is_integer():
+        return str(int(value))
+    if isinstance(value, (list, tuple)):
+        return ",".join(_shown(v) for v in value)
+    return str(value)
+
+
+def _refuse_resume_flags(args: argparse.Namespace) -> None:
+    """The flags that have no place beside ``--resume`` whatever the run (before the run
+    directory is read)."""
+    for flag, value in (("--force", args.force or None), ("--config", args.config)):
+        if value is not None:
+            raise CliError(
+                f"eant evolve: error: --resume continues the run recorded in {args.resume}; "
+                f"do not give {flag}",
+                USAGE,
+            )
+
+
+def _check_resume_flags(args: argparse.Namespace, settings: dict, config, task) -> int:
+    """Every flag given beside ``--resume`` that names a setting must agree with the record
+    (one line naming the flag and the recorded value, exit 2), except a larger
+    ``--budget``, which extends the run; the budget to run to.  ``--workers``,
+    ``--quiet``, ``--gym-module`` and ``--dump-config`` only steer how the run is
+    carried out."""
+    from ..evolution.config import PRESETS
+    from ..tasks.registry import explicit_options
+
+    where = Path(args.resume) / "settings.json"
+
+    def clash(flag: str, value: object, name: str, recorded: object) -> CliError:
+        return CliError(
+            f"eant evolve: error: {flag} {_shown(value)} contradicts the recorded {name} "
+            f"{_shown(recorded)} in {where}",
+            USAGE,
         )
-        if value is not None
-    ]
-    if clash:
+
+    name = settings["task"]
+    if args.task is not None and args.task != name:
+        raise clash("TASK", args.task, "task", name)
+    if args.seed is not None and args.seed != settings["seed"]:
+        raise clash("--seed", args.seed, "seed", settings["seed"])
+    if args.strategy is not None and args.strategy != config.strategy:
+        raise clash("--strategy", args.strategy, "strategy", config.strategy)
+    if args.preset is not None:
+        for key, value in PRESETS[args.preset].items():
+            held = settings["config"].get(key)
+            if held != value:
+                scalar = all(isinstance(v, (int, float, str)) for v in (held, value))
+                values = f" {_shown(held)}" if scalar else ""
+                sets = f"the preset sets {_shown(value)}" if scalar else "the preset's differs"
+                raise CliError(
+                    f"eant evolve: error: --preset {args.preset} contradicts the recorded "
+                    f"{key}{values} in {where} ({sets})",
+                    USAGE,
+                )
+    if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
         raise CliError(
-            f"eant evolve: error: --resume takes the settings recorded in {args.resume}; "
-            f"do not give {clash[0]}",
+            f"eant evolve: error: --out {args.out} contradicts the run directory "
+            f"{args.resume} (--resume continues a run where it is)",
+            USAGE,
+        )
+    recorded = explicit_options(name, settings["task_options"])
+    if args.backend is not None and "backend" in recorded and args.backend != recorded["backend"]:
+        raise clash("--backend", args.backend, "backend", recorded["backend"])
+    given = {k: v for k, v in _flag_options(args).items() if v is not None}
+    if given:
+        for key, value in _task_options(name, given).items():
+            if key not in recorded or recorded[key] != value:
+                flag = "--steps" if key == "max_steps" else "--" + key.replace("_", "-")
+                raise clash(flag, value, key, recorded.get(key, "(not set: the task's default)"))
+    if args.from_file is not None or args.genome is not None:
+        _check_resume_initial(args, settings, task, where)
+    budget = config.budget
+    if args.budget is not None:
+        if args.budget < config.budget:
+            raise CliError(
+                f"eant evolve: error: --budget {args.budget} is less than the recorded budget "
+                f"{config.budget} in {where} (a resumed run keeps its budget or extends it)",
+                USAGE,
+            )
+        budget = args.budget
+    return budget
+
+
+def _check_resume_initial(args: argparse.Namespace, settings: dict, task, where: Path) -> None:
+    """``--from FILE [--genome NAME]`` beside ``--resume``: the genome the run started from."""
+    from . import _runfile
+
+    if task is None:  # the task cannot be rebuilt: resume says why
+        return
+    genome = _initial_genome(_runfile.RunSpec(from_file=args.from_file, genome=args.genome), task)
+    if dumps(genome) != settings.get("initial"):
+        what = "initial genome" if "initial" in settings else "start (the task's initial structure)"
+        raise CliError(
+            f"eant evolve: error: --from {args.from_file} contradicts the recorded {what} "
+            f"in {where}",
             USAGE,
         )
 
 
-def _dump_resume(args: argparse.Namespace) -> int:
-    from ..evolution.checkpoint import read_settings
+def _dump_resume(args: argparse.Namespace, settings: dict, budget: int) -> int:
     from . import _runfile
 
-    settings = read_settings(Path(args.resume))
     sys.stdout.write(
         _runfile.dump(
             task=settings["task"],
             seed=settings["seed"],
             task_options=settings["task_options"],
-            config=settings["config"],
+            config={**settings["config"], "budget": budget},
             workers=args.workers,
             initial=settings.get("initial"),
             note=f"the settings of the run in {args.resume}",
@@ -362,14 +452,6 @@ def _recorded_task(settings: dict, make_task):
         return None
 
 
-def _with_backend(task, backend: str):
-    """The task evaluating on ``backend``, for tasks that have more than one (the choice of
-    backend is no setting of the run: it is recorded nowhere)."""
-    if task is not None and hasattr(task, "backend"):
-        task.backend = backend
-    return task
-
-
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
@@ -377,9 +459,7 @@ def run(args: argparse.Namespace) -> int:
 
     initial = None
     if args.resume is not None:
-        _check_resume_flags(args)
-        if args.dump_config:
-            return _dump_resume(args)
+        _refuse_resume_flags(args)
         out = Path(args.resume)
         from ..evolution.checkpoint import read_checkpoint, read_settings
 
@@ -390,15 +470,35 @@ def run(args: argparse.Namespace) -> int:
             raise CliError(
                 f"eant evolve: error: {out / 'settings.json'}: corrupt settings: {exc}", USAGE
             ) from None
-        task = _with_backend(_recorded_task(settings, _task_maker(args)), args.backend)
-        label, budget = settings["task"], recorded.budget
+        # The task as recorded: its options (the backend among them) are the run's.
+        task = _recorded_task(settings, _task_maker(args))
+        budget = _check_resume_flags(args, settings, recorded, task)
+        if args.dump_config:
+            return _dump_resume(args, settings, budget)
+        label = settings["task"]
         done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
+        if budget != recorded.budget and finished and done["solved"]:
+            raise CliError(
+                f"eant evolve: error: --budget {budget} does not continue the run in {out}: it "
+                f"is solved (after {done['interactions']:,} interactions, whatever the budget)",
+                USAGE,
+            )
+        if budget != recorded.budget and finished:
+            # Extended after its budget was spent: computed again from the start.
+            start, finished = 0, False
+            if not args.quiet:
+                print(
+                    f"eant evolve: the run in {out} spent its budget of {recorded.budget:,} "
+                    f"interactions; it runs again from its start to {budget:,} (its last "
+                    "generation was cut short by the budget)",
+                    file=sys.stderr,
+                )
         workers = 1 if args.workers is None else args.workers
     else:
         spec = _spec(args)
-        task = _with_backend(_task_maker(args)(spec.task, **spec.task_options), args.backend)
+        task = _task_maker(args)(spec.task, **spec.task_options)
         seed = 0 if spec.seed is None else spec.seed
         workers = 1 if spec.workers is None else spec.workers
         try:
@@ -445,6 +545,7 @@ def run(args: argparse.Namespace) -> int:
                         executor=executor,
                         callback=update,
                         allow_imports=args.gym_module,
+                        budget=budget,
                     )
                 else:
                     result = evolve(

@@ -92,7 +92,7 @@ def test_resume_errors(tmp_path, capsys):
     out = tmp_path / "r"
     assert main(["evolve", "xor", "--budget", "50", "--out", str(out), "--quiet"]) == 0
     assert main(["evolve", "--resume", str(out), "--seed", "4"]) == 2
-    assert "do not give --seed" in capsys.readouterr().err
+    assert "--seed 4 contradicts the recorded seed 0" in capsys.readouterr().err
     (out / "checkpoint.json").write_text("{ not json")
     assert main(["evolve", "--resume", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err

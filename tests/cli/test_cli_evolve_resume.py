@@ -1,0 +1,222 @@
+"""``eant evolve --resume DIR``: every recorded setting wins; a flag that would change one is
+refused in one line naming the flag and the recorded value; a larger ``--budget`` extends
+the run."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from eantlang.cli import main
+from eantlang.evolution import EvolutionConfig, evolve
+from eantlang.tasks.registry import make_task
+
+ROOT = Path(__file__).resolve().parents[2]
+HANDMADE = str(ROOT / "examples" / "crawler_handmade.eant")
+INITIAL = str(ROOT / "examples" / "crawler_initial.eant")
+
+
+class _Stop(Exception):
+    pass
+
+
+def _stop_after(k):
+    def callback(record):
+        if record.generation == k:
+            raise _Stop
+
+    return callback
+
+
+def _files(d: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+
+
+def run(capsys, *argv):
+    status = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+# dpole-nv, seed 2, 600 trials: the numpy and the compiled backend end a few ulps apart
+# (history.csv, summary.json), so a run that changes backend on resume shows.
+NV = ["evolve", "dpole-nv", "--seed", "2", "--budget", "600", "--backend", "numpy", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def nv_whole(tmp_path_factory):
+    """The uninterrupted numpy run of NV."""
+    out = tmp_path_factory.mktemp("nv") / "whole"
+    assert main([*NV, "--out", str(out)]) == 0
+    return out
+
+
+def _nv_cut(out: Path) -> Path:
+    """NV stopped after its second checkpoint (as if killed there)."""
+    task = make_task("dpole-nv", backend="numpy")
+    with pytest.raises(_Stop):
+        evolve(task, EvolutionConfig(budget=600), seed=2, out=out, callback=_stop_after(1))
+    return out
+
+
+def test_the_recorded_backend_wins_on_resume(tmp_path, capsys, nv_whole):
+    settings = json.loads((nv_whole / "settings.json").read_text())
+    assert settings["task_options"] == {"backend": "numpy"}
+    cut = _nv_cut(tmp_path / "cut")
+    assert _files(cut)["settings.json"] == _files(nv_whole)["settings.json"]
+    status, _, err = run(capsys, "evolve", "--resume", cut, "--quiet")
+    assert status == 0, err
+    assert _files(cut) == _files(nv_whole)
+
+
+def test_the_crawler_records_a_numpy_backend(tmp_path, capsys):
+    out = tmp_path / "r"
+    args = ["evolve", "crawler", "--seed", "1", "--budget", "100", "--out", out, "--quiet"]
+    assert run(capsys, *args, "--backend", "numpy")[0] == 0
+    assert json.loads((out / "settings.json").read_text())["task_options"]["backend"] == "numpy"
+    status, _, err = run(capsys, "evolve", "--resume", out, "--backend", "compiled")
+    assert status == 2
+    assert err == (
+        f"eant evolve: error: --backend compiled contradicts the recorded backend numpy in "
+        f"{out / 'settings.json'}\n"
+    )
+
+
+@pytest.fixture(scope="module")
+def crawler_run(tmp_path_factory):
+    """A finished crawler run of some options, from a genome of its own."""
+    out = tmp_path_factory.mktemp("crawler") / "r"
+    args = ["evolve", "crawler", "--seed", "3", "--budget", "200", "--steps", "40"]
+    args += ["--theta0", "70,40", "--target", "0.9", "--from", HANDMADE]
+    assert main([*args, "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [
+        ["--workers", "2"],
+        ["--quiet"],
+        ["crawler"],
+        ["--seed", "3"],
+        ["--budget", "200"],
+        ["--strategy", "es"],
+        ["--preset", "default"],
+        ["--backend", "compiled"],
+        ["--steps", "40"],
+        ["--theta0", "70,40"],
+        ["--target", "0.9"],
+        ["--delta-max", "10"],
+        ["--from", HANDMADE],
+        ["crawler", "--seed", "3", "--steps", "40", "--backend", "compiled", "--workers", "1"],
+    ],
+    ids=lambda f: " ".join(Path(x).name for x in f),
+)
+def test_flags_that_agree_with_the_record_are_accepted(crawler_run, capsys, flags):
+    before = _files(crawler_run)
+    status, out, err = run(capsys, "evolve", "--resume", crawler_run, "--quiet", *flags)
+    assert status == 0, err
+    assert out.strip().endswith(f"; finished earlier; results in {crawler_run}")
+    assert _files(crawler_run) == before
+
+
+def test_out_naming_the_run_directory_is_accepted(crawler_run, capsys):
+    assert run(capsys, "evolve", "--resume", crawler_run, "--out", crawler_run, "--quiet")[0] == 0
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["xor"], "TASK xor contradicts the recorded task crawler in"),
+        (["--seed", "4"], "--seed 4 contradicts the recorded seed 3 in"),
+        (["--strategy", "cmaes"], "--strategy cmaes contradicts the recorded strategy es in"),
+        (["--preset", "thesis"], "--preset thesis contradicts the recorded operation_weights in"),
+        (["--backend", "numpy"], "--backend numpy contradicts the recorded backend compiled in"),
+        (["--steps", "10"], "--steps 10 contradicts the recorded steps 40 in"),
+        (["--delta-max", "40"], "--delta-max 40 contradicts the recorded delta_max 10 in"),
+        (["--theta0", "75,50"], "--theta0 75,50 contradicts the recorded theta0 70,40 in"),
+        (["--target", "0.8"], "--target 0.8 contradicts the recorded target 0.9 in"),
+        (["--budget", "199"], "--budget 199 is less than the recorded budget 200 in"),
+        (["--episodes", "2"], "task crawler does not take --episodes"),
+        (["--from", INITIAL], "contradicts the recorded initial genome in"),
+        (["--genome", "x"], "--genome picks a block of --from's file; give --from"),
+        (["--out", "elsewhere"], "--out elsewhere contradicts the run directory"),
+        (["--force"], "do not give --force"),
+        (["--config", "run.toml"], "do not give --config"),
+    ],
+    ids=lambda v: " ".join(Path(str(x)).name for x in v) if isinstance(v, list) else "",
+)
+def test_flags_that_would_change_a_recorded_setting_are_refused(
+    crawler_run, capsys, flags, message
+):
+    before = _files(crawler_run)
+    status, out, err = run(capsys, "evolve", "--resume", crawler_run, *flags)
+    assert status == 2 and out == ""
+    assert message in err and err.startswith("eant evolve: error: "), err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    if "contradicts the recorded" in message:
+        assert f"in {crawler_run / 'settings.json'}" in err
+    assert _files(crawler_run) == before
+
+
+def test_a_task_without_a_backend_takes_either_backend(tmp_path, capsys):
+    out = tmp_path / "x"
+    assert run(capsys, "evolve", "xor", "--budget", "60", "--out", out, "--quiet")[0] == 0
+    for backend in ("compiled", "numpy"):
+        assert run(capsys, "evolve", "--resume", out, "--backend", backend, "--quiet")[0] == 0
+
+
+# -- --budget: extending a run -----------------------------------------------------------------
+
+HARD = ["evolve", "crawler", "--seed", "5", "--target", "1", "--quiet"]  # never learned
+
+
+@pytest.fixture(scope="module")
+def longer(tmp_path_factory):
+    out = tmp_path_factory.mktemp("longer") / "r"
+    assert main([*HARD, "--budget", "800", "--out", str(out)]) == 0
+    return out
+
+
+def test_a_larger_budget_extends_a_stopped_run(tmp_path, capsys, longer):
+    cut = tmp_path / "cut"
+    with pytest.raises(_Stop):
+        evolve(
+            make_task("crawler", target=1.0),
+            EvolutionConfig(budget=300),
+            seed=5,
+            out=cut,
+            callback=_stop_after(1),
+        )
+    status, out, err = run(capsys, "evolve", "--resume", cut, "--budget", "800", "--quiet")
+    assert status == 0, err
+    assert "not solved in 800 interactions" in out
+    assert _files(cut) == _files(longer)
+    # Recorded: a later resume is of the run to 800, finished.
+    status, out, _ = run(capsys, "evolve", "--resume", cut, "--quiet")
+    assert status == 0 and "800 interactions" in out and "finished earlier" in out
+
+
+def test_a_larger_budget_extends_a_finished_run(tmp_path, capsys, longer):
+    short = tmp_path / "short"
+    assert run(capsys, *HARD, "--budget", "300", "--out", short)[0] == 0
+    status, out, err = run(capsys, "evolve", "--resume", short, "--budget", "800")
+    assert status == 0
+    assert "spent its budget of 300 interactions; it runs again from its start to 800" in err
+    assert "finished earlier" not in out
+    assert _files(short) == _files(longer)
+    # The dumped run file of the extension is the longer run's.
+    status, dumped, _ = run(capsys, "evolve", "--dump-config", "--resume", short)
+    assert status == 0 and "budget = 800" in dumped.splitlines()
+
+
+def test_a_solved_run_is_not_extended(tmp_path, capsys):
+    out = tmp_path / "solved"
+    assert run(capsys, "evolve", "crawler", "--seed", "3", "--out", out, "--quiet")[0] == 0
+    before = _files(out)
+    status, _, err = run(capsys, "evolve", "--resume", out, "--budget", "20000", "--quiet")
+    assert status == 2 and len(err.splitlines()) == 1
+    assert err.startswith("eant evolve: error: --budget 20000 does not continue the run in ")
+    assert "solved" in err and _files(out) == before
