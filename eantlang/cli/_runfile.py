@@ -12,6 +12,7 @@ A run file sets every field of a run, in TOML (read with the standard library's
 
     [task_options]            # the task's options, as `make_task` takes them
     steps = 50
+    backend = "compiled"      # crawler, dpole, dpole-nv: the evaluation backend
 
     [evolution]               # every field of EvolutionConfig
     budget = 10000
@@ -25,7 +26,8 @@ alone first (so that an error points at its line), then all together. Unknown ke
 values are errors naming the file and the key's line, exit 2.
 
 :func:`dump` writes the TOML of a run such that ``--config`` on it reproduces the run bit
-for bit (every EvolutionConfig field explicit, as the run recorded it in settings.json).
+for bit (every task option with its effective value, the backend among them, and every
+EvolutionConfig field explicit, as the run recorded it in settings.json).
 """
 
 from __future__ import annotations
@@ -116,6 +118,14 @@ def _task_name(value: Any) -> str:
 
 _text = _of_type((str,), "a string")
 
+
+def _backend(value: Any) -> str:
+    value = _of_type((str,), "a backend")(value)
+    if value not in ("compiled", "numpy"):
+        raise ValueError(f"expected compiled or numpy but got {value!r}")
+    return value
+
+
 #: The top-level keys of a run file.
 TOP: tuple[Key, ...] = (
     Key("task", _task_name, "crawler, xor, dpole, dpole-nv or gym:<environment id>"),
@@ -134,8 +144,11 @@ TASK_OPTIONS: dict[str, tuple[Key, ...]] = {
         Key("steps", _int(1, MAX_STEPS, "a number of steps"), "--steps"),
         Key("theta0", _pair, "--theta0"),
         Key("target", _number(0.0, 1.0, low_open=True), "--target"),
+        Key("backend", _backend, "--backend"),
     ),
     "xor": (),
+    "dpole": (Key("backend", _backend, "--backend"),),
+    "dpole-nv": (Key("backend", _backend, "--backend"),),
     "gym": (
         Key("target", _number(), "--target"),
         Key("max_steps", _int(1, MAX_STEPS, "a number of steps"), "--steps"),
@@ -305,8 +318,10 @@ def dump(
     initial: str | None = None,
     note: str | None = None,
 ) -> str:
-    """The run file of a run: ``config`` is the full EvolutionConfig dict as the run records
-    it (fields left None are written as comments: the task decides them)."""
+    """The run file of a run: ``task_options`` every option with its effective value
+    (:func:`eantlang.tasks.registry.explicit_options`), ``config`` the full EvolutionConfig
+    dict as the run records it (fields left None are written as comments: the task decides
+    them)."""
     lines = ["# eantlang run file: eant evolve --config FILE"]
     if note:
         lines.append(f"# {note}")

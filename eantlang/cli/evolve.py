@@ -416,13 +416,14 @@ def _check_resume_initial(args: argparse.Namespace, settings: dict, task, where:
 
 
 def _dump_resume(args: argparse.Namespace, settings: dict, budget: int) -> int:
+    from ..tasks.registry import explicit_options
     from . import _runfile
 
     sys.stdout.write(
         _runfile.dump(
             task=settings["task"],
             seed=settings["seed"],
-            task_options=settings["task_options"],
+            task_options=explicit_options(settings["task"], settings["task_options"]),
             config={**settings["config"], "budget": budget},
             workers=args.workers,
             initial=settings.get("initial"),
@@ -507,13 +508,14 @@ def run(args: argparse.Namespace) -> int:
             raise CliError(f"eant evolve: error: {exc}", USAGE) from None
         initial = _initial_genome(spec, task)
         if args.dump_config:
+            from ..tasks.registry import explicit_options
             from . import _runfile
 
             sys.stdout.write(
                 _runfile.dump(
                     task=task.name,
                     seed=seed,
-                    task_options=dict(task.options),
+                    task_options=explicit_options(task.name, task.options),
                     config=config.for_task(task).to_dict(),
                     workers=spec.workers,
                     out=spec.out,

@@ -194,3 +194,60 @@ def test_bad_run_files_name_the_line(tmp_path, capsys, monkeypatch, text, messag
 def test_config_and_resume_do_not_mix(tmp_path, capsys):
     status, _, err = run(capsys, "evolve", "--resume", tmp_path, "--config", "x.toml")
     assert status == 2 and "do not give --config" in err
+
+
+# -- --dump-config writes every field ------------------------------------------------------------
+
+ROUND_TRIPS = {
+    "crawler": ["crawler", "--seed", "2", "--budget", "120", "--backend", "numpy"],
+    "xor": ["xor", "--seed", "2", "--budget", "60"],
+    "dpole": ["dpole", "--seed", "2", "--budget", "60", "--backend", "numpy"],
+    "dpole-nv": ["dpole-nv", "--seed", "2", "--budget", "60"],
+}
+
+
+@pytest.mark.parametrize("task", list(ROUND_TRIPS))
+def test_dump_config_round_trips_and_repeats_the_run(tmp_path, capsys, task):
+    flags = ["evolve", *ROUND_TRIPS[task]]
+    status, toml, err = run(capsys, *flags, "--dump-config")
+    assert status == 0, err
+    (tmp_path / "run.toml").write_text(toml)
+    # dump -> config -> dump: the same text.
+    status, again, err = run(capsys, "evolve", "--config", tmp_path / "run.toml", "--dump-config")
+    assert status == 0, err
+    assert again == toml
+    # A run from the dumped file is the run from the flags, file for file.
+    assert run(capsys, *flags, "--out", tmp_path / "flags", "--quiet")[0] == 0
+    status, _, err = run(
+        capsys, "evolve", "--config", tmp_path / "run.toml", "--out", tmp_path / "file", "--quiet"
+    )
+    assert status == 0, err
+    assert files(tmp_path / "flags") == files(tmp_path / "file")
+
+
+def test_dump_config_writes_every_task_option_and_the_backend(capsys):
+    status, toml, _ = run(capsys, "evolve", "crawler", "--dump-config")
+    assert status == 0
+    options = toml.split("[task_options]\n")[1].split("\n\n")[0].splitlines()
+    assert options == [
+        "delta_max = 10.0",
+        "steps = 50",
+        "theta0 = [75.0, 50.0]",
+        "target = 0.8",
+        'backend = "compiled"',
+    ]
+    for task, backend in (("dpole", "numpy"), ("dpole-nv", "compiled")):
+        status, toml, _ = run(capsys, "evolve", task, "--backend", backend, "--dump-config")
+        assert status == 0
+        assert toml.split("[task_options]\n")[1].split("\n\n")[0] == f'backend = "{backend}"'
+
+
+def test_a_run_file_backend_is_overridden_by_the_flag(tmp_path, capsys):
+    (tmp_path / "run.toml").write_text('task = "dpole"\n[task_options]\nbackend = "numpy"\n')
+    flags = ["--config", tmp_path / "run.toml", "--backend", "compiled", "--dump-config"]
+    status, toml, _ = run(capsys, "evolve", *flags)
+    assert status == 0 and 'backend = "compiled"' in toml.splitlines()
+    (tmp_path / "bad.toml").write_text('task = "dpole"\n[task_options]\nbackend = "gpu"\n')
+    status, _, err = run(capsys, "evolve", "--config", tmp_path / "bad.toml", "--dump-config")
+    assert status == 2 and len(err.splitlines()) == 1
+    assert "bad.toml:3: task_options.backend: expected compiled or numpy but got 'gpu'" in err
