@@ -51,7 +51,16 @@ from ..errors import ConfigurationError, EantError
 from ..model import Genome
 from ..tasks.base import Task, as_task
 from . import rundir
-from .checkpoint import SETTINGS, CheckpointError, RunState, read_checkpoint, read_settings
+from .checkpoint import (
+    CHECKPOINT,
+    SETTINGS,
+    CheckpointError,
+    RunState,
+    read_checkpoint,
+    read_settings,
+    write_checkpoint,
+    write_settings,
+)
 from .config import ConfigError, EvolutionConfig
 from .exploitation import Phase
 from .exploration import explore
@@ -146,19 +155,31 @@ def resume(
     callback: CallbackFunction | None = None,
     observers: Sequence[Observer] = (),
     allow_imports: bool = False,
+    budget: int | None = None,
 ) -> Result:
     """Continue the run recorded in the directory ``out`` to the result the uninterrupted
     run gives (from its last checkpoint, or from the start if it has none yet).
 
     The task is rebuilt from ``settings.json`` by :func:`eantlang.tasks.make_task`; pass
-    ``task`` for a task of your own.  A corrupt, edited or foreign directory raises
+    ``task`` for a task of your own: it must have the run's name and take the options the
+    run recorded (compared by :func:`eantlang.tasks.registry.explicit_options`, the
+    defaults filled in: the crawler's ``steps``, a backend...), else
+    :class:`CheckpointError` names the first option that differs, with the given and the
+    recorded value.  A corrupt, edited or foreign directory raises
     :class:`CheckpointError`; a directory another run holds, :class:`RunError`.  A task
     name read back from ``settings.json`` never makes eantlang import a module (a gym id
     is a registered id) unless ``allow_imports`` — the command line's explicit flag — says
     so.
+
+    ``budget``: a budget larger than the recorded one extends the run to it, to the files
+    of a run started with that budget, and is recorded in ``settings.json`` (so that a
+    later resume goes on to it).  An unfinished run continues from its checkpoint; a run
+    that spent its budget is computed again from its start (its last generation was cut
+    short by the budget, which the longer run's never is); a solved run, or a smaller
+    budget, raises :class:`RunError`.  None or the recorded budget: the run as recorded.
     """
     with rundir.reopen(out) as rd:
-        return _resume(rd.path, task, executor, callback, observers, allow_imports)
+        return _resume(rd.path, task, executor, callback, observers, allow_imports, budget)
 
 
 def _resume(
@@ -168,6 +189,7 @@ def _resume(
     callback: CallbackFunction | None,
     observers: Sequence[Observer],
     allow_imports: bool,
+    budget: int | None = None,
 ) -> Result:
     settings = read_settings(out)
     where = out / SETTINGS
@@ -187,6 +209,7 @@ def _resume(
         raise CheckpointError(
             f"{where}: the run is of task {settings['task']!r}, not {task.name!r}"
         )
+    _check_options(task, settings["task_options"], where)
     try:
         config = EvolutionConfig.from_dict(settings["config"]).for_task(task, recorded=True)
     except ConfigError as exc:
@@ -205,6 +228,9 @@ def _resume(
         except (TypeError, ValueError, EantError) as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
+    if budget is not None and budget != config.budget:
+        settings = _extend(out, settings, config.budget, budget, task.name)
+        config = config.replace(budget=budget)
     data = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
     if data is None:
         state = initial_state(task, config, seed, initial)
@@ -218,6 +244,68 @@ def _resume(
     files = (out, settings)
     obs = _observers(task, files, callback, observers)
     return run_loop(task, config, state, executor, obs, initial=initial)
+
+
+def _check_options(task: Task, recorded: dict[str, Any], where: Path) -> None:
+    """A task given to :func:`resume` takes the options its run recorded, or
+    :class:`CheckpointError` names the first that differs (given and recorded value)."""
+    import json
+
+    from ..tasks.registry import explicit_options
+
+    try:  # as settings.json holds them (tuples as lists)
+        given = json.loads(json.dumps(task.options, allow_nan=False))
+    except (TypeError, ValueError):
+        given = dict(task.options)
+    given = explicit_options(task.name, given)
+    recorded = explicit_options(task.name, recorded)
+    for key in dict.fromkeys([*recorded, *given]):
+        if given.get(key, _UNSET) != recorded.get(key, _UNSET):
+            raise CheckpointError(
+                f"{where}: the task given has {_said(given, key)} but the run recorded "
+                f"{_said(recorded, key)}; a run resumes only under the settings it started with"
+            )
+
+
+_UNSET = object()
+
+
+def _said(options: dict[str, Any], key: str) -> str:
+    return f"{key}={options[key]!r}" if key in options else f"no {key}"
+
+
+def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, task: str):
+    """Record ``budget``, larger than the ``recorded`` one, in the settings of the run in
+    ``out`` (see :func:`resume`); the settings as read back."""
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < recorded:
+        raise RunError(
+            f"resume: expected a budget >= the run's {recorded} (in {out / SETTINGS}) but got "
+            f"budget={budget!r}"
+        )
+    extended = {k: v for k, v in settings.items() if k not in ("format", "version", "digest")}
+    extended["config"] = {**settings["config"], "budget": budget}
+    seed = settings["seed"]
+    try:  # an extension interrupted between its two writes below: the checkpoint is new
+        data = read_checkpoint(out, task=task, seed=seed, settings=extended)
+    except CheckpointError:
+        data = read_checkpoint(out, task=task, seed=seed, settings=settings)
+    if data is not None:  # every value checked before anything is written
+        RunState.from_json(data, str(out / CHECKPOINT))
+    if data is not None and data["solved"]:
+        raise RunError(
+            f"{out}: the run is solved (after {data['interactions']:,} interactions); a larger "
+            "budget does not continue it"
+        )
+    if data is not None and data["finished"]:
+        # Its last generation was cut short by the budget: start again from the settings.
+        rundir.remove_run_files(out)
+    elif data is not None:
+        # The same state under the new settings first, then the settings: interrupted
+        # between the two, the same extension finds the checkpoint above.
+        meta = ("format", "version", "settings", "digest")
+        write_checkpoint(out, {k: v for k, v in data.items() if k not in meta}, extended)
+    write_settings(out, extended)
+    return read_settings(out)
 
 
 def _observers(
