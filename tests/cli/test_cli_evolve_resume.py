@@ -40,8 +40,9 @@ def run(capsys, *argv):
     return status, out, err
 
 
-# dpole-nv, seed 2, 600 trials: the numpy and the compiled backend end a few ulps apart
-# (history.csv, summary.json), so a run that changes backend on resume shows.
+# dpole-nv, seed 2, 600 trials on the numpy backend.  The two backends give the same bits
+# (eantlang.evaluation.fpmath), so the resume test also makes the compiled path raise: a
+# run that changes backend on resume shows.
 NV = ["evolve", "dpole-nv", "--seed", "2", "--budget", "600", "--backend", "numpy", "--quiet"]
 
 
@@ -61,11 +62,18 @@ def _nv_cut(out: Path) -> Path:
     return out
 
 
-def test_the_recorded_backend_wins_on_resume(tmp_path, capsys, nv_whole):
+def test_the_recorded_backend_wins_on_resume(tmp_path, capsys, nv_whole, monkeypatch):
     settings = json.loads((nv_whole / "settings.json").read_text())
     assert settings["task_options"] == {"backend": "numpy"}
     cut = _nv_cut(tmp_path / "cut")
     assert _files(cut)["settings.json"] == _files(nv_whole)["settings.json"]
+    from eantlang.tasks.dpole import compiled
+
+    def compiled_path(*args, **kwargs):
+        raise AssertionError("the resumed run left the recorded numpy backend")
+
+    for name in ("run_pairs", "resume", "grid", "record"):
+        monkeypatch.setattr(compiled, name, compiled_path)
     status, _, err = run(capsys, "evolve", "--resume", cut, "--quiet")
     assert status == 0, err
     assert _files(cut) == _files(nv_whole)
