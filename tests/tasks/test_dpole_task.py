@@ -77,21 +77,74 @@ def test_non_markov_fitness_is_the_damping_fitness_and_only_the_best_is_tested()
 def test_champion_tests():
     task = DoublePoleTask(False)
     test = task.champion_test(NV, early=False)
-    assert test == {"test_balanced": 100_000, "generalization": 383, "solved": True}
+    assert test == {
+        "test_balanced": 100_000,
+        "perturbed": [100_000, 100_000],
+        "generalization": 383,
+        "solved": True,
+    }
     score, balanced = task.generalization(NV)
     assert score == 383 and balanced.shape == (625,) and int(np.sum(balanced == 1000)) == 383
     early = task.champion_test(NV)
     assert early["solved"] and early["generalization"] >= 200
     weak = task.champion_test(NV.with_weights(NV.weights * 0))
-    assert weak == {"test_balanced": 22, "generalization": None, "solved": False}
+    assert weak == {
+        "test_balanced": 22,
+        "perturbed": None,
+        "generalization": None,
+        "solved": False,
+    }
     assert task.test(NV, 0) == {
         "test_actions": 100_000,
         "test_balanced": 100_000,
+        "test_perturbed": [100_000, 100_000],
         "generalization": 383,
         "generalization_starts": 625,
         "passed": True,
     }
     assert not task.test(NV.with_weights(NV.weights * 0))["passed"]
+
+
+# Two champions evolved before the arithmetic was the same on every CPU: each balances the
+# 100,000 actions here but fails them with another implementation of tanh (the C library's
+# baseline variant), and one of the perturbed tests (forces scaled by 1 ± 2^-40) shows it.
+FRAGILE_NV = eantlang.loads(
+    """genome cmaes_21 {
+  inputs x theta1 theta2
+  outputs 1
+  activation tanh
+  N0/6 Ix=-6.318986898665835 Itheta1=-20.299968155060675 Itheta2=13.494439999117937
+  B=0.19460737985427007 JR0=-1.3588535210938768 N1/6=0.1576186760304566
+  Ix=4.7959411012051945 Itheta1=-9.445783550804192 Itheta2=2.3423259416481725
+  B=1.5406655829696836 JR0=-7.986334976890995 JR1=0.46750735032511925
+}"""
+)[0]
+FRAGILE = eantlang.loads(
+    """genome eant2c_29 {
+  inputs x x_dot theta1 theta1_dot theta2 theta2_dot
+  outputs 1
+  activation tanh
+  N0/7 Ix=-62.742233965492986 Ix_dot=-16.939452014489262 Itheta1=-241.66386718515625
+  Itheta1_dot=-245.69342884175583 Itheta2=162.46645841819156
+  Itheta2_dot=84.23201349243996 B=1.7608296016575136
+}"""
+)[0]
+
+
+@pytest.mark.parametrize(
+    ("velocities", "genome", "perturbed"),
+    [(False, FRAGILE_NV, [19498, 100_000]), (True, FRAGILE, [100_000, 32549])],
+)
+def test_a_balance_that_hangs_on_the_last_bits_does_not_solve(velocities, genome, perturbed):
+    task = DoublePoleTask(velocities)
+    test = task.champion_test(genome, early=False)
+    assert test["test_balanced"] == 100_000 and test["perturbed"] == perturbed
+    assert not test["solved"] and not task.test(genome)["passed"]
+    assert not task.robust(genome) and task.robust(NV if not velocities else LINEAR)
+    # Its evaluation is no solving one (with velocities: T = 100,000, yet not solved).
+    ev = task.evaluate(genome, genome.weights[None, :], 0)
+    assert not ev.solved[0]
+    assert ev.fitness[0] == 100_000.0 if velocities else ev.fitness[0] > 0
 
 
 def test_the_markov_champion_generalises_with_velocities():

@@ -41,16 +41,18 @@ __all__ = ["Ends", "grid", "record", "resume", "run_pairs"]
 
 @njit(cache=True, error_model="numpy")
 def _trial(
-    code, g, w, sigmoid, s, state, values, out, obs, ring, velocities, steps
+    code, g, w, sigmoid, s, state, values, out, obs, ring, velocities, steps, scale
 ):  # pragma: no cover - compiled
     """At most ``steps`` actions of genome ``g`` from the physical state ``s`` and the
     network's recurrent ``state`` (both advanced in place); the actions balanced.  ``ring``
-    receives |x| + |ẋ| + |θ1| + |θ̇1| of the balanced states (the damping window)."""
+    receives |x| + |ẋ| + |θ1| + |θ̇1| of the balanced states (the damping window).  The
+    force is multiplied by ``scale`` (1.0 but in the champions' perturbed tests: x·1.0 is
+    x, bit for bit)."""
     t_bal = 0
     for t in range(steps):
         observe(s, velocities, obs)
         forward(code, g, w, obs, state, values, out)
-        advance(s, force(out[0], sigmoid))
+        advance(s, force(out[0], sigmoid) * scale)
         if failed(s):
             break
         t_bal = t + 1
@@ -96,7 +98,9 @@ def _episodes(
         state[:] = 0.0
         for i in range(6):
             s[i] = starts[b, i]
-        t_bal = _trial(code, g, w, sigmoid[g], s, state, values, out, obs, ring, velocities, steps)
+        t_bal = _trial(
+            code, g, w, sigmoid[g], s, state, values, out, obs, ring, velocities, steps, 1.0
+        )
         balanced[b] = t_bal
         total = 0.0
         if t_bal > WINDOW:
@@ -109,9 +113,9 @@ def _episodes(
 
 
 @njit(cache=True, error_model="numpy")
-def _resume(code, sizes, w, sigmoid, s, state, velocities, steps):  # pragma: no cover
+def _resume(code, sizes, w, sigmoid, s, state, velocities, steps, scale):  # pragma: no cover
     values, _, out, obs, _, ring = _scratch(sizes, velocities)
-    return _trial(code, 0, w, sigmoid, s, state, values, out, obs, ring, velocities, steps)
+    return _trial(code, 0, w, sigmoid, s, state, values, out, obs, ring, velocities, steps, scale)
 
 
 @njit(cache=True, error_model="numpy")
@@ -126,7 +130,9 @@ def _grid(
         state[:] = 0.0
         for i in range(6):
             s[i] = starts[b, i]
-        t_bal = _trial(code, 0, w, sigmoid, s, state, values, out, obs, ring, velocities, steps)
+        t_bal = _trial(
+            code, 0, w, sigmoid, s, state, values, out, obs, ring, velocities, steps, 1.0
+        )
         balanced[b] = t_bal
         if t_bal == steps:
             score += 1
@@ -216,18 +222,27 @@ def _one(genome: Genome, velocities: bool):
 
 
 def resume(
-    genome: Genome, state: np.ndarray, net: np.ndarray, *, velocities: bool, steps: int
+    genome: Genome,
+    state: np.ndarray,
+    net: np.ndarray,
+    *,
+    velocities: bool,
+    steps: int,
+    scale: float = 1.0,
 ) -> tuple[int, Ends]:
     """Continue a trial of ``genome`` (its own weights) that balanced every action so far
     and ended in the physical ``state`` (6,) with the recurrent state ``net`` (an
     :class:`Ends` row of :func:`run_pairs`) for at most ``steps`` more actions: the actions
-    balanced of those, and where it ended (one row).  The arguments are left as they were."""
+    balanced of those, and where it ended (one row).  The arguments are left as they were.
+    ``scale`` multiplies every force (the champions' perturbed tests; 1.0 changes nothing)."""
     packed, w, sigmoid = _one(genome, velocities)
     s = np.array(state, dtype=np.float64)
     rec = np.zeros(max(int(packed.max_recurrent), 1))
     k = min(len(net), len(rec))
     rec[:k] = net[:k]
-    t = _resume(packed.code, _sizes(packed), w, sigmoid, s, rec, velocities, int(steps))
+    t = _resume(
+        packed.code, _sizes(packed), w, sigmoid, s, rec, velocities, int(steps), float(scale)
+    )
     return int(t), Ends(s[None, :], rec[None, :])
 
 

@@ -56,6 +56,13 @@ _PROBE = 16
 #: ... and the others run this many actions of the long test before the grid.
 _CAP = 5_000
 
+#: The champions' perturbed tests: the 100,000-action test from s0 once more with every
+#: force scaled by 1 + ε and once by 1 − ε.  A controller whose balance hangs on the last
+#: bits of the arithmetic fails one of them (measured on the 400 saved champions: of the
+#: ones another implementation of tanh fails, these tests catch all; see docs/dpole.md).
+PERTURBATION = 2.0**-40
+PERTURBED_SCALES: tuple[float, ...] = (1.0 + PERTURBATION, 1.0 - PERTURBATION)
+
 #: The engine's parameters of ``dpole`` and of ``dpole-nv`` (``Task.evolution_defaults``;
 #: the values, their grids and the tuning seeds are in docs/dpole.md, "Tuning").
 DPOLE_EVOLUTION: dict[str, Any] = {
@@ -242,22 +249,49 @@ class DoublePoleTask(Task):
                 break
         return score, balanced
 
+    def perturbed(self, genome: Genome) -> list[int]:
+        """T of the 100,000-action test from s0 with every force scaled by each of
+        :data:`PERTURBED_SCALES` (its own weights, observed as the task observes)."""
+        from .compiled import resume
+
+        start = np.array(physics.START)
+        return [
+            resume(
+                genome, start, np.zeros(1), velocities=self.velocities, steps=TEST_STEPS, scale=f
+            )[0]
+            for f in PERTURBED_SCALES
+        ]
+
+    def robust(self, genome: Genome) -> bool:
+        """Whether ``genome`` balances the 100,000 actions of both perturbed tests."""
+        return all(t == TEST_STEPS for t in self.perturbed(genome))
+
     def champion_test(self, genome: Genome, *, early: bool = True) -> dict[str, Any]:
         """The tests of a champion (its own weights): ``test_balanced``, T of one trial of
-        100,000 actions from s0 observed as the task observes; ``generalization``, the score
-        of 625 (None when the first test failed and ``early``); ``solved``: both passed (the
-        criterion of the non-Markov task)."""
+        100,000 actions from s0 observed as the task observes; ``perturbed``, T of the same
+        test with the forces scaled by 1 ± 2^-40 (None when the first test failed and
+        ``early``); ``generalization``, the score of 625 (None when the first tests failed
+        and ``early``); ``solved``: every test the task asks for passed (with velocities
+        the long and the perturbed tests; without, the generalisation too)."""
         t = self._known.get(_key(genome))
         if t is None:
             (t,), _ = self.run([genome], [genome.weights[None, :]], steps=TEST_STEPS)
         passed = int(t) == TEST_STEPS
         score: int | None = None
+        perturbed: list[int] | None = None
+        if passed or not early:
+            perturbed = self.perturbed(genome)
+            passed = passed and all(p == TEST_STEPS for p in perturbed)
         if passed or not early:
             score, _ = self.generalization(genome, early=early)
         return {
             "test_balanced": int(t),
+            "perturbed": perturbed,
             "generalization": score,
-            "solved": bool(passed and score is not None and score >= GENERALIZATION_TARGET),
+            "solved": bool(
+                passed
+                and (self.velocities or (score is not None and score >= GENERALIZATION_TARGET))
+            ),
         }
 
     def _solves(self, genome: Genome, balanced: int, state: np.ndarray, net: np.ndarray) -> bool:
@@ -294,11 +328,11 @@ class DoublePoleTask(Task):
             self._grid_first = 0
             return False
         if grid_first:
-            return True  # the grid passed before
+            return self.robust(genome)  # the grid passed before
         ok = self._generalizes(genome)
         if not ok:
             self._grid_first = c + 1
-        return ok
+        return ok and self.robust(genome)
 
     def _generalizes(self, genome: Genome) -> bool:
         """Whether ``genome`` scores at least 200 of the 625 starts, decided early, the starts
@@ -356,9 +390,13 @@ class DoublePoleTask(Task):
             b, d = balanced[k : k + len(w)], damping[k : k + len(w)]
             if self.velocities:
                 solved = b == MARKOV_STEPS
-                for i in np.flatnonzero(solved)[:1]:
+                for i in np.flatnonzero(solved):
                     # The champion's 100,000-action test repeats this trial: known.
-                    self._remember(genome.with_weights(w[i]), MARKOV_STEPS)
+                    winner = genome.with_weights(w[i])
+                    self._remember(winner, MARKOV_STEPS)
+                    if self.robust(winner):
+                        break  # the first solving trial; those after it do not count
+                    solved[i] = False  # its balance hangs on the last bits: not solved
                 out.append(Evaluation(b.astype(np.float64), solved))
                 k += len(w)
                 continue
@@ -383,17 +421,19 @@ class DoublePoleTask(Task):
         """The tests of a run's champion ``best``, which ``summary.json`` records (the
         engine's held-out test hook; ``seed`` is not needed: the task is deterministic):
         ``test_balanced``, T of its trial of ``test_actions`` = 100,000 actions from s0,
-        and ``generalization``, its score of the 625 starts, both observed as the task
-        observes; ``passed`` the task's solving criterion (T = 100,000 with velocities;
-        also a score of at least 200 without)."""
+        ``test_perturbed``, T of the same test with the forces scaled by 1 ± 2^-40, and
+        ``generalization``, its score of the 625 starts, all observed as the task observes;
+        ``passed`` the task's solving criterion (T = 100,000 in all three long tests; also a
+        score of at least 200 without velocities)."""
         cached = self._tested
         if cached is not None and cached[0] == best:
             return dict(cached[1])
         test = self.champion_test(best, early=False)
-        passed = test["test_balanced"] == TEST_STEPS and (self.velocities or test["solved"])
+        passed = test["solved"]
         out = {
             "test_actions": TEST_STEPS,
             "test_balanced": test["test_balanced"],
+            "test_perturbed": test["perturbed"],
             "generalization": test["generalization"],
             "generalization_starts": len(generalization_starts()),
             "passed": bool(passed),
