@@ -59,6 +59,7 @@ __all__ = [
     "sigmoid_array",
     "sin",
     "sin_array",
+    "sincos_array",
     "standard_normal",
     "tanh",
     "tanh_array",
@@ -104,6 +105,10 @@ _L3, _L5, _L7, _L9, _L11, _L13, _L15, _L17, _L19, _L21, _L23 = (
 )
 
 _TWO_PI = 6.283185307179586
+# The two nests of sincos_array side by side (a column per step), sin's led by a 0.
+_SINCOS = np.array(
+    [[0.0, _S17, _S15, _S13, _S11, _S9, _S7, _S5], [_C18, _C16, _C14, _C12, _C10, _C8, _C6, _C4]]
+).T
 
 
 # -- scalar forms (also compiled by numba) -----------------------------------------------
@@ -388,33 +393,49 @@ def _cos_reduced_array(z: np.ndarray) -> np.ndarray:
     return 1.0 + z * p
 
 
-def _sin_cos_array(x: np.ndarray, shift: int) -> np.ndarray:
+def sincos_array(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(:func:`sin`, :func:`cos`) elementwise, with one argument reduction for both."""
     x = np.asarray(x, dtype=np.float64)
     with np.errstate(all="ignore"):
-        finite = (x >= -1e15) & (x <= 1e15)  # False for NaN
+        finite = np.abs(x) <= 1e15  # False for NaN and the infinities
         xf = np.where(finite, x, 0.0)
         k = np.floor(xf * _TWO_OVER_PI + 0.5)
         t = xf - k * _PIO2_1
         w = k * _PIO2_2
         r = t - w
-        r = r + (((t - r) - w) - (k * _PIO2_3 + k * _PIO2_3T))
+        r += ((t - r) - w) - (k * _PIO2_3 + k * _PIO2_3T)
         q = (k - 4.0 * np.floor(k * 0.25)).astype(np.int64)
-        q = (q + shift) & 3
         z = r * r
-        s = _sin_reduced_array(r, z)
-        c = _cos_reduced_array(z)
-        y = np.where(q == 0, s, np.where(q == 1, c, np.where(q == 2, -s, -c)))
-        return np.where(finite, y, np.nan)
+        # Both polynomials at once, as in _sin_reduced and _cos_reduced (sin's starts with a
+        # 0·z + S17, exact); rows: sin's nest of z, cos's.
+        zz = np.broadcast_to(z, (2, *z.shape))
+        steps = _SINCOS.reshape(8, 2, *(1,) * z.ndim)
+        p = zz * steps[0]
+        for coefficient in steps[1:]:
+            p += coefficient
+            p *= zz
+        p[0] += _S3
+        p[1] += _C2
+        s = r + r * z * p[0]
+        c = 1.0 + z * p[1]
+        odd = (q & 1) != 0
+        sin_x = np.where(odd, c, s)
+        cos_x = np.where(odd, s, c)
+        np.negative(sin_x, out=sin_x, where=(q & 2) != 0)  # quadrants 2, 3
+        np.negative(cos_x, out=cos_x, where=((q + 1) & 2) != 0)  # quadrants 1, 2
+        sin_x[~finite] = np.nan
+        cos_x[~finite] = np.nan
+        return sin_x, cos_x
 
 
 def sin_array(x: np.ndarray) -> np.ndarray:
     """:func:`sin` elementwise."""
-    return _sin_cos_array(x, 0)
+    return sincos_array(x)[0]
 
 
 def cos_array(x: np.ndarray) -> np.ndarray:
     """:func:`cos` elementwise."""
-    return _sin_cos_array(x, 1)
+    return sincos_array(x)[1]
 
 
 def log_array(x: np.ndarray) -> np.ndarray:

@@ -161,10 +161,9 @@ def arm_vector(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(dx, dy)``: the vector from the first joint to the tip,
     ``dx = l1 sin θ1 + l2 sin θ2``, ``dy = l1 cos θ1 − l2 cos θ2`` (angles in degrees)."""
-    a1 = np.radians(theta1)
-    a2 = np.radians(theta2)
-    dx = params.l1 * fpmath.sin_array(a1) + params.l2 * fpmath.sin_array(a2)
-    dy = params.l1 * fpmath.cos_array(a1) - params.l2 * fpmath.cos_array(a2)
+    sin, cos = fpmath.sincos_array(np.radians(np.stack((theta1, theta2))))
+    dx = params.l1 * sin[0] + params.l2 * sin[1]
+    dy = params.l1 * cos[0] - params.l2 * cos[1]
     return dx, dy
 
 
