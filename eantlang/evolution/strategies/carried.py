@@ -7,12 +7,12 @@ mean, step size, covariance and paths — and a child that copies its parent's s
 continues a copy of its parent's.  Each phase draws its samples from its own job's
 generator (:meth:`~.cmaes.CMAES.rebind`), so the result does not depend on the workers.
 
-``cma`` has no state to write down but its pickle, which a run directory must never load.
-What a checkpoint keeps instead is how the state came about: the start point, the step
-size, the population and, for every phase, its seed words and the fitness told after each
-ask (None: asked but not told).  :meth:`CarriedCMAES.strategy` rebuilds the state from
-that by replaying the same asks and tells — no trial runs again — whenever the live object
-is missing: after a resume.  Between this process and its workers the live object travels
+What a checkpoint keeps is how the state came about: the start point, the step size, the
+population and, for every phase, its seed words and the fitness told after each ask (None:
+asked but not told).  :meth:`CarriedCMAES.strategy` rebuilds the state from that by
+replaying the same asks and tells — no trial runs again — whenever the live object is
+missing: after a resume.  The CMA-ES computes the same bits on every CPU, so the replay
+equals the run on any machine.  Between this process and its workers the live object travels
 as it is (pickled in memory, never read from a file), so a worker does not replay.
 """
 
@@ -113,7 +113,7 @@ class CarriedCMAES:
         sigma0, popsize = data["sigma0"], data["popsize"]
         if isinstance(sigma0, bool) or not isinstance(sigma0, (int, float)) or not sigma0 > 0:
             raise ValueError("carried CMA-ES: sigma0 is not a number > 0")
-        if type(popsize) is not int or popsize < 2 or x0.size < 2 or not np.isfinite(x0).all():
+        if type(popsize) is not int or popsize < 2 or x0.size < 1 or not np.isfinite(x0).all():
             raise ValueError("carried CMA-ES: bad popsize or start point")
         if not isinstance(data["phases"], list):
             raise ValueError("carried CMA-ES: phases is not a list")
