@@ -5,7 +5,7 @@ crawling robot with the 10,000 of GA-IS (Tsuchiya, Kimura & Kobayashi, IAS-8 200
 package holds the methods measured beside EANT here, each a function
 ``run(task, seed, budget) -> RunRecord`` on a :class:`eantlang.tasks.crawler.CrawlerTask`:
 
-- :mod:`.cmaes_fixed`: CMA-ES (``cma``) on the fixed initial structure of figure 9(a);
+- :mod:`.cmaes_fixed`: CMA-ES (the project's) on the fixed initial structure of figure 9(a);
 - :mod:`.neat_crawler`: neat-python on the same task (and on XOR);
 - :mod:`.ga_is`: the GA-IS policy of Tsuchiya et al. (section 3 of the seed paper) trained
   by a plain genetic algorithm, without the importance sampling;

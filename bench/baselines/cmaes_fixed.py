@@ -2,29 +2,33 @@
 
 What a user would pick instead of neuroevolution: keep the network of figure 9(a) (one
 linear neuron per joint reading θ1, θ2 and the touch sensor) and optimise its six input
-weights with CMA-ES (Hansen's ``cma`` package), default population ``4 + ⌊3 ln n⌋`` = 9 for
-n = 6.  Every evaluated candidate is one trial; the run stops at the first trial that
-reaches the target.  When ``cma`` reports a stop condition (converged or stuck) the search
-restarts from fresh random weights with the same settings, so the budget is always spent;
-the number of restarts is recorded.
+weights with CMA-ES (the project's, :class:`eantlang.evolution.strategies.CMAES`), default
+population ``4 + ⌊3 ln n⌋`` = 9 for n = 6.  Every evaluated candidate is one trial; the run
+stops at the first trial that reaches the target.  When the CMA-ES meets a stop criterion
+(converged or stuck) the search restarts from fresh random weights with the same settings,
+so the budget is always spent; the number of restarts is recorded.
 
 Settings: start point ``N(0, 2²)`` per weight (2 is the crawler's weight scale,
 ``CrawlerTask.weight_scale``; the engine's initial weights are ``N(0, 1²)``, half of it,
 ``EvolutionConfig.initial_weight_scale``), initial step size ``sigma0`` = 1, the best of
 0.5, 1, 2 and 4 on seeds 1000..1007
 (``python -m bench.baselines.tune --method cmaes``: means of 7,626, 4,863, 8,054 and 7,219
-trials to learn).  Sampling draws from the run's own ``numpy.random.Generator``
-through ``cma``'s ``randn`` option (``seed = nan``: ``cma`` does not touch ``np.random``).
-The strategy is the engine's :class:`eantlang.evolution.strategies.CMAES` (with cma's stop
-criteria on), driven by the engine's loop (:func:`eantlang.evolution.exploitation.drive`).
+trials to learn, measured with the ``cma`` package that the project used before its own
+CMA-ES).  The start points and the samples are drawn from the run's own
+``numpy.random.Generator`` through :mod:`eantlang.evaluation.fpmath` (the same numbers on
+every CPU).  The strategy is the engine's :class:`~eantlang.evolution.strategies.CMAES`
+(with its stop criteria on), driven by the engine's loop
+(:func:`eantlang.evolution.exploitation.drive`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from eantlang.evaluation import fpmath
 from eantlang.evolution.exploitation import Problem, drive
 from eantlang.evolution.strategies import CMAES
+from eantlang.evolution.strategies.cmaes import default_popsize
 from eantlang.tasks.crawler import CrawlerTask
 
 from . import RunRecord, TrialLog, child_rng, initial_structure, input_weight_mask
@@ -46,7 +50,7 @@ def run(
     best_w = problem.w0
     restarts = 0
     while not log.done:
-        strategy = CMAES(rng.normal(0.0, scale, n), sigma0, rng, stopping=True)
+        strategy = CMAES(fpmath.normal(rng, 0.0, scale, n), sigma0, rng, stopping=True)
         found = drive(strategy, problem, log)
         if found.best is not None:
             best_w = problem.full(found.best[None, :])[0]
@@ -56,7 +60,7 @@ def run(
         METHOD,
         seed,
         restarts=restarts,
-        popsize=4 + int(3 * np.log(n)),
+        popsize=default_popsize(n),
         genome=_text(genome, best_w),
     )
 

@@ -9,7 +9,8 @@ count is then the evaluations before that generation plus the champion's index +
 pop × (gen − 1) + index).  The tests are not evaluations.
 
 - :func:`run_cmaes`: Igel's set-up, only the weights of a fixed fully connected network
-  searched by CMA-ES (Hansen's ``cma``), no structure search.
+  searched by the project's CMA-ES (:class:`eantlang.evolution.strategies.CMAES`, its stop
+  criteria on), no structure search.
   With velocities the network has no hidden neuron: one tanh neuron reading the six inputs
   and a bias (7 weights), as Igel's.  Without velocities, a fully connected recurrent
   network of two tanh neurons (the output and one hidden neuron), each reading the three
@@ -27,7 +28,6 @@ pop × (gen − 1) + index).  The tests are not evaluations.
 from __future__ import annotations
 
 import random
-import warnings
 from pathlib import Path
 from typing import Any
 
@@ -44,10 +44,10 @@ NEAT_CONFIGS = {
     "dpole": Path(__file__).with_name("neat_dpole.cfg"),
     "dpole-nv": Path(__file__).with_name("neat_dpole_nv.cfg"),
 }
-#: CMA-ES' settings per task: the initial step size, the population (None: cma's default
+#: CMA-ES' settings per task: the initial step size, the population (None: CMA-ES' default
 #: ``4 + ⌊3 ln n⌋``) and the restart window (a fresh CMA-ES from a new random start after
 #: this many evaluations in which the current one's best has not risen by more than the
-#: engine's ``PROGRESS``, 0.1 %; 0: restart only when cma's own stop criteria end it).
+#: engine's ``PROGRESS``, 0.1 %; 0: restart only when the CMA-ES' own stop criteria end it).
 #: Tuned on seeds >= 1000, the grids in docs/dpole.md ("Larger populations, and a CMA-ES
 #: that carries on").
 CMAES_SETTINGS: dict[str, dict[str, Any]] = {
@@ -95,7 +95,8 @@ def run_cmaes(task_name: str, seed: int, budget: int, **settings: Any) -> dict:
     """One seeded run of CMA-ES on the fixed network; a dict of the run's facts.
     ``settings`` override the task's :data:`CMAES_SETTINGS` (``sigma0``, ``popsize``,
     ``stagnation``)."""
-    import cma
+    from eantlang.evaluation import fpmath
+    from eantlang.evolution.strategies import CMAES
 
     chosen = dict(CMAES_SETTINGS[task_name])
     unknown = set(settings) - set(chosen)
@@ -113,42 +114,29 @@ def run_cmaes(task_name: str, seed: int, budget: int, **settings: Any) -> dict:
     count = _Count(budget)
     restarts = 0
     while not count.done:
-        opts = {
-            "seed": np.nan,
-            "randn": lambda k, m: rng.standard_normal((k, m)),
-            "verbose": -9,
-            "verb_log": 0,
-            "verb_disp": 0,
-            "verb_filenameprefix": "",
-        }
-        if popsize is not None:
-            opts["popsize"] = int(popsize)
         # The first run starts at 0 (Igel's); a restart from a random point, N(0, 1) each.
-        x0 = np.zeros(n) if restarts == 0 or not window else rng.standard_normal(n)
+        x0 = np.zeros(n) if restarts == 0 or not window else fpmath.standard_normal(rng, n)
         best, since = -np.inf, count.used
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            es = cma.CMAEvolutionStrategy(x0.tolist(), sigma0, opts)
-            while not count.done and not es.stop():
-                x = np.asarray(es.ask(), dtype=np.float64)
-                x = x[: count.budget - count.used]
-                w = np.tile(template, (len(x), 1))
-                w[:, free] = x
-                ev = task.evaluate(genome, w, 0)
-                hits = np.flatnonzero(ev.solved)
-                if hits.size:
-                    count.solved_at = count.used + int(hits[0]) + 1
-                    count.winner = genome.with_weights(w[hits[0]])
-                count.used += len(x)
-                top = float(np.max(ev.fitness))
-                count.best = max(count.best, top)
-                if top > best + (PROGRESS * abs(best) if np.isfinite(best) else 0.0):
-                    best, since = top, count.used
-                if count.done or len(x) < es.popsize:
-                    break
-                es.tell(list(x), list(-ev.fitness))
-                if window and count.used - since >= window:
-                    break
+        es = CMAES(x0, sigma0, rng, popsize=popsize, stopping=True)
+        while not count.done and not es.stopped():
+            x = es.ask()[: count.budget - count.used]
+            w = np.tile(template, (len(x), 1))
+            w[:, free] = x
+            ev = task.evaluate(genome, w, 0)
+            hits = np.flatnonzero(ev.solved)
+            if hits.size:
+                count.solved_at = count.used + int(hits[0]) + 1
+                count.winner = genome.with_weights(w[hits[0]])
+            count.used += len(x)
+            top = float(np.max(ev.fitness))
+            count.best = max(count.best, top)
+            if top > best + (PROGRESS * abs(best) if np.isfinite(best) else 0.0):
+                best, since = top, count.used
+            if count.done or len(x) < es.popsize:
+                break
+            es.tell(ev.fitness)
+            if window and count.used - since >= window:
+                break
         if not count.done:
             restarts += 1
     return _record("cmaes", task, seed, count, restarts=restarts, weights=n)

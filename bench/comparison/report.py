@@ -249,10 +249,10 @@ def write_docs(data: dict, docs: Path = DOCS) -> Path:
         "",
         '- **EANT (ES)**, **EANT2 (CMA-ES)**: `eantlang.evolution.evolve(make_task("crawler"), '
         "EvolutionConfig(strategy=...))`, from copies of the minimal structure of figure 9(a).",
-        "- **CMA-ES, fixed net 9(a)** (`bench/baselines/cmaes_fixed.py`): the `cma` package "
-        "on the six input weights of the initial structure, population 4 + ⌊3 ln 6⌋ = 9, "
-        "σ0 = 1, start N(0, 2²), restarted from fresh weights when `cma` stops; every "
-        "candidate is a trial.",
+        "- **CMA-ES, fixed net 9(a)** (`bench/baselines/cmaes_fixed.py`): the project's "
+        "CMA-ES on the six input weights of the initial structure, population "
+        "4 + ⌊3 ln 6⌋ = 9, σ0 = 1, start N(0, 2²), restarted from fresh weights when it "
+        "stops; every candidate is a trial.",
         "- **neat-python** (`bench/baselines/neat_crawler.py`, `neat_crawler.cfg`): NEAT with "
         "3 inputs and 2 tanh outputs (δ = δmax · clip(o, −1, 1)), recurrent connections "
         "allowed, population 25; every genome evaluated is a trial. The configuration file "

@@ -151,7 +151,7 @@ def machine() -> dict[str, str]:
     except OSError:
         pass
     versions = {}
-    for pkg in ("eantlang", "numpy", "cma", "neat-python", "matplotlib", "graphviz"):
+    for pkg in ("eantlang", "numpy", "neat-python", "matplotlib", "graphviz"):
         try:
             versions[pkg] = version(pkg)
         except PackageNotFoundError:
