@@ -69,7 +69,7 @@ if TYPE_CHECKING:  # the lazy names, for type checkers and editors
     from .tasks.registry import make_task
 
 # The rest of the facade is imported on first use (PEP 562), so that `import eantlang` and
-# the language commands (`eant check`, `eant fmt`) do not pay for numpy, networkx, cma and
+# the language commands (`eant check`, `eant fmt`) do not pay for numpy, networkx and
 # matplotlib.
 _LAZY = {
     "CheckpointError": "evolution",
