@@ -336,6 +336,9 @@ def test_its_json_state_continues_bit_for_bit():
     bad = json.loads(text) | {"D": [1.0]}
     with pytest.raises(ValueError, match="D"):
         CMAES.from_json(bad, np.random.default_rng(0))
+    partial = {k: v for k, v in json.loads(text).items() if k != "ps"}
+    with pytest.raises(ValueError, match="ps missing"):
+        CMAES.from_json(partial, np.random.default_rng(0))
 
 
 def test_a_pickled_cma_es_continues_bit_for_bit():

@@ -89,6 +89,10 @@ TOLCONDITION = 1e14
 TOLUPSIGMA = 1e20
 #: Flat generations in a row that stop a run (``tolflatfitness``).
 FLAT_GENERATIONS = 2
+#: The keys of a whole state (:meth:`CMAES.to_json`) beyond a restart point's.
+_STATE = (
+    "C", "B", "D", "pc", "ps", "generation", "eigen_at", "decay", "best", "flat", "stop_reason",
+)  # fmt: skip
 
 
 def default_popsize(n: int) -> int:
@@ -354,6 +358,9 @@ class CMAES(Strategy):
         es.sigma = sigma
         if "C" not in data:
             return es
+        missing = sorted(set(_STATE) - set(data))
+        if missing:
+            raise ValueError(f"strategy state: {', '.join(missing)} missing")
         n = es.n
         es.C, es.B = as_matrix(data["C"], "C"), as_matrix(data["B"], "B")
         vectors = {k: np.asarray(data[k], dtype=np.float64) for k in ("D", "pc", "ps")}
@@ -366,5 +373,8 @@ class CMAES(Strategy):
         es.generation, es._eigen_at = int(data["generation"]), int(data["eigen_at"])
         es._decay, es._flat = float(data["decay"]), int(data["flat"])
         es._best = [math.nan if b is None else float(b) for b in data["best"]]
-        es.stop_reason = data["stop_reason"]
+        reason = data["stop_reason"]
+        if reason is not None and not isinstance(reason, str):
+            raise ValueError("strategy state: stop_reason is not a name or null")
+        es.stop_reason = reason
         return es
