@@ -34,9 +34,12 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from eantlang.evaluation.fpmath_jit import exp as _exp
+from eantlang.evaluation.fpmath_jit import tanh as _tanh
 from eantlang.evolution.exploration import PROGRESS
 from eantlang.tasks.dpole import DoublePoleTask
 from eantlang.tasks.dpole.physics import START, advance, failed, force, observe
+from eantlang.tasks.dpole.task import PERTURBED_SCALES
 
 __all__ = ["fixed_network", "run_cmaes", "run_neat"]
 
@@ -210,11 +213,27 @@ def _neat_arrays(genome, config) -> tuple:
 
 @njit(cache=True)
 def _neat_run(
-    node, act, bias, resp, start, src, weight, out_slot, out_sigmoid, s, a, velocities, steps, ring
+    node,
+    act,
+    bias,
+    resp,
+    start,
+    src,
+    weight,
+    out_slot,
+    out_sigmoid,
+    s,
+    a,
+    velocities,
+    steps,
+    ring,
+    scale=1.0,
 ):  # pragma: no cover - compiled
     """At most ``steps`` actions of one neat network (RecurrentNetwork semantics: every node
     reads the previous step's values ``a``) from the physical state ``s``; ``s`` and ``a``
-    are advanced in place.  Returns the actions balanced; ``ring`` gets the damping window."""
+    are advanced in place.  Returns the actions balanced; ``ring`` gets the damping window.
+    The activations are eantlang's (``fpmath``: the same bits on every CPU); ``scale``
+    multiplies every force (the perturbed tests of ``DoublePoleTask``)."""
     n_in = 6 if velocities else 3
     obs = np.empty(n_in)
     o = np.zeros(len(a))
@@ -232,16 +251,16 @@ def _neat_run(
             z = bias[e] + resp[e] * total
             if act[e] == 0:
                 z = max(-60.0, min(60.0, 5.0 * z))
-                v = 1.0 / (1.0 + np.exp(-z))
+                v = 1.0 / (1.0 + _exp(-z))
             elif act[e] == 1:
                 z = max(-60.0, min(60.0, 2.5 * z))
-                v = np.tanh(z)
+                v = _tanh(z)
             else:
                 v = z
             o[node[e]] = v
         y = o[out_slot]
         cur, o = o, cur
-        advance(s, force(y, out_sigmoid))
+        advance(s, force(y, out_sigmoid) * scale)
         if failed(s):
             break
         t_bal = t + 1
@@ -394,6 +413,16 @@ def _neat_eval_many(nets: list[tuple], velocities: bool, steps: int):
     return balanced, sums, finals, values
 
 
+def _neat_robust(arrays, velocities: bool) -> bool:
+    """The perturbed tests of ``DoublePoleTask`` for a neat network: 100,000 actions from s0
+    with every force scaled by each of ``PERTURBED_SCALES``, balanced throughout."""
+    for f in PERTURBED_SCALES:
+        s, a, ring = np.array(START), np.zeros(max(int(arrays[0]), 1)), np.empty(100)
+        if _neat_run(*arrays[1:], s, a, velocities, 100_000, ring, f) < 100_000:
+            return False
+    return True
+
+
 class _Stop(Exception):
     pass
 
@@ -472,7 +501,12 @@ def run_neat(task_name: str, seed: int, budget: int) -> dict:
             f = float(t) if velocities else damping_fitness(t, w)
             g.fitness = f
             count.best = max(count.best, f)
-            if velocities and t == 100_000 and count.solved_at is None:
+            if (
+                velocities
+                and t == 100_000
+                and count.solved_at is None
+                and _neat_robust(arrays, True)
+            ):
                 count.solved_at = count.used
                 count.winner = _neat_facts(arrays, g, task, velocities, grid)
             if f > best_f:
@@ -480,7 +514,7 @@ def run_neat(task_name: str, seed: int, budget: int) -> dict:
         if count.solved_at is None and not velocities and best is not None and best[4] == 1000:
             k = best[0]
             ok, score, t = test(best[2], finals[k], values[k])
-            if ok:
+            if ok and _neat_robust(best[2], False):
                 count.solved_at = best[3]
                 count.winner = {
                     "generalization": score,

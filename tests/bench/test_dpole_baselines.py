@@ -46,8 +46,9 @@ def test_a_run_gives_its_saved_row(run, name, method, seed):
 
 
 def test_a_neat_run_repeats_its_row_on_one_machine():
-    """neat-python's activations and its random.gauss use the C library, whose variants
-    differ by CPU: its rows are not pinned (docs/reliability.md), but a run repeats itself."""
+    """neat-python draws its mutations with random.gauss, which uses the C library, whose
+    variants differ by CPU: its rows are not pinned (docs/reliability.md), but a run repeats
+    itself."""
     a = baselines.run_neat("dpole-nv", 4, 100_000)
     b = baselines.run_neat("dpole-nv", 4, 100_000)
     assert {k: v for k, v in a.items() if k not in TIMES} == {
