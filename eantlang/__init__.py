@@ -57,6 +57,7 @@ _install_hook("svg", _repr_svg)
 if TYPE_CHECKING:  # the lazy names, for type checkers and editors
     from .evaluation import Network, evaluate_reference
     from .evolution import CheckpointError, EvolutionConfig, Result, evolve, resume
+    from .export import ExportError, export_genome, to_c, to_onnx, to_python
     from .graph import GraphError, from_networkx, to_networkx, to_tree
     from .operators import (
         IdSource,
@@ -90,6 +91,11 @@ _LAZY = {
     "crossover": "operators",
     "mutate_structure": "operators",
     "make_task": "tasks.registry",
+    "ExportError": "export",
+    "export_genome": "export",
+    "to_c": "export",
+    "to_onnx": "export",
+    "to_python": "export",
 }
 
 
@@ -116,6 +122,7 @@ __all__ = [
     "CheckpointError",
     "EantError",
     "EvolutionConfig",
+    "ExportError",
     "FileError",
     "ForwardJumper",
     "Gene",
@@ -144,6 +151,7 @@ __all__ = [
     "dumps",
     "evaluate_reference",
     "evolve",
+    "export_genome",
     "from_networkx",
     "load",
     "loads",
@@ -153,7 +161,10 @@ __all__ = [
     "problems",
     "resume",
     "select",
+    "to_c",
     "to_networkx",
+    "to_onnx",
+    "to_python",
     "to_tree",
     "validate",
 ]
