@@ -38,6 +38,7 @@ COMMANDS: dict[str, str] = {
     "cross": "print the crossover child of two genomes of one lineage",
     "crawl": "run one trial of the crawling robot, or print its optimum v*",
     "evolve": "evolve a controller by EANT",
+    "export": "write a genome's controller as C, Python or ONNX",
     "lsp": "run the language server (LSP over stdio) for editors",
 }
 ORDER = tuple(COMMANDS)
