@@ -11,8 +11,9 @@ a deep chain keeps a short table).  Within a level the neurons are grouped by ac
 and arity; a group's k-th terms are one ``Gather`` from the table times their weights, added in term
 order, so every neuron's sum is taken from left to right as the interpreter takes it.
 
-The activations are the runtime's (``Sigmoid``, ``Tanh``, ``Relu``, ``Exp``), not fpmath's,
-so outputs agree with the interpreter to a few ulps rather than bit for bit.  Needs the
+The activations are built on the runtime's ``Exp``, ``Tanh`` and ``Relu`` (``sigmoid`` in
+fpmath's two branches, ``gauss`` as ``Exp(-s·s)``), not fpmath's, so outputs agree with
+the interpreter to a few ulps rather than bit for bit.  Needs the
 optional extra ``eantlang[onnx]`` (``onnx``; ``onnxruntime`` runs the model).
 """
 
@@ -96,6 +97,7 @@ def to_onnx(genome: Genome, name: str | None = None) -> Any:
     # The table: slot 0 the constant 1, then the inputs and the state, then the values of
     # the levels computed so far that a shallower level, an output or the state still reads.
     one = const([1.0], np.float64, "one")
+    zero = const([0.0], np.float64, "zero")
     table = node("Concat", [one, "inputs", "state"], "table", axis=0)
     base: list[tuple[str, int]] = [("b", 0)]
     base += [("x", k) for k in range(n_in)] + [("r", k) for k in range(n_rec)]
@@ -129,7 +131,7 @@ def to_onnx(genome: Genome, name: str | None = None) -> Any:
                     t = node("Mul", [t, const(w, np.float64, "w")], "term")
                 total = t if total is None else node("Add", [total, t], "sum")
             assert total is not None
-            level.append(_activate(node, act, total))
+            level.append(_activate(node, act, total, one, zero))
             computed += [("v", i) for i in members]
         values = level[0] if len(level) == 1 else node("Concat", level, "level", axis=0)
         kept = [key for key in keys if key[0] != "v" or needed[key[1]] < d]
@@ -191,11 +193,18 @@ def _key(kind: str, operand: int) -> tuple[str, int]:
     return ("b", 0) if kind == "b" else (kind, operand)
 
 
-def _activate(node: Any, act: str, total: str) -> str:
+def _activate(node: Any, act: str, total: str, one: str, zero: str) -> str:
     if act == "linear":
         return total
     if act == "sigmoid":
-        return node("Sigmoid", [total], "sigmoid")
+        # fpmath's two branches, 1/(1 + e) for s >= 0 and e/(1 + e) below, e = e^-|s|: the
+        # runtime's own Sigmoid flushes results below about 1e-45 to 0.
+        e = node("Exp", [node("Neg", [node("Abs", [total], "abs")], "neg")], "exp")
+        d = node("Add", [e, one], "denominator")
+        up = node("Div", [one, d], "upper")
+        down = node("Div", [e, d], "lower")
+        positive = node("GreaterOrEqual", [total, zero], "positive")
+        return node("Where", [positive, up, down], "sigmoid")
     if act == "tanh":
         return node("Tanh", [total], "tanh")
     if act == "relu":
