@@ -247,7 +247,8 @@ def _source(genome: Genome, sched: Schedule, p: str) -> str:
     else:
         for j, part in enumerate(parts):
             out.append(
-                f"static void {p}_part{j}(const double *in, const double *r, double *v)\n{{\n"
+                f"static void {p}_part{j}(const double *restrict in, const double *restrict r,\n"
+                f"    double *restrict v)\n{{\n"
                 "    (void)in;\n    (void)r;\n"
                 + "\n".join(_body(part, p, lambda k: f"v[{k}]", "r"))
                 + "\n}\n"
