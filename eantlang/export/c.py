@@ -142,7 +142,8 @@ def to_c(genome: Genome, name: str | None = None) -> tuple[str, str]:
 def _about(genome: Genome, sched: Schedule) -> str:
     what = f"genome {comment_text(genome.name)}" if genome.name else "an unnamed genome"
     return (
-        f"{what} ({len(genome)} genes, {len(sched.neurons)} neurons), "
+        f"{what} ({len(genome)} gene{'s' * (len(genome) != 1)}, {len(sched.neurons)} "
+        f"neuron{'s' * (len(sched.neurons) != 1)}), "
         f"exported by eantlang {__version__}"
     )
 

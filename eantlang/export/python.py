@@ -64,7 +64,8 @@ def to_python(genome: Genome, name: str | None = None) -> str:
     what = f"genome {comment_text(genome.name)}" if genome.name else "an unnamed genome"
     ids = ", ".join(f"N{i}" for i in sched.recurrent_ids)
     lines = [
-        f"# The controller of {what} ({len(genome)} genes, {len(plan.order)} neurons),",
+        f"# The controller of {what} ({len(genome)} gene{'s' * (len(genome) != 1)}, "
+        f"{len(plan.order)} neuron{'s' * (len(plan.order) != 1)}),",
         f"# exported by eantlang {__version__}.  It needs the standard library only.",
         "#",
         "#     c = Controller()",
