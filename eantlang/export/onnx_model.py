@@ -97,7 +97,13 @@ def to_onnx(genome: Genome, name: str | None = None) -> Any:
     # The table: slot 0 the constant 1, then the inputs and the state, then the values of
     # the levels computed so far that a shallower level, an output or the state still reads.
     one = const([1.0], np.float64, "one")
-    zero = const([0.0], np.float64, "zero")
+    scalars: dict[float, str] = {1.0: one}
+
+    def scalar(value: float) -> str:
+        if value not in scalars:
+            scalars[value] = const([value], np.float64, "c")
+        return scalars[value]
+
     table = node("Concat", [one, "inputs", "state"], "table", axis=0)
     base: list[tuple[str, int]] = [("b", 0)]
     base += [("x", k) for k in range(n_in)] + [("r", k) for k in range(n_rec)]
@@ -131,7 +137,7 @@ def to_onnx(genome: Genome, name: str | None = None) -> Any:
                     t = node("Mul", [t, const(w, np.float64, "w")], "term")
                 total = t if total is None else node("Add", [total, t], "sum")
             assert total is not None
-            level.append(_activate(node, act, total, one, zero))
+            level.append(_activate(node, act, total, scalar))
             computed += [("v", i) for i in members]
         values = level[0] if len(level) == 1 else node("Concat", level, "level", axis=0)
         kept = [key for key in keys if key[0] != "v" or needed[key[1]] < d]
@@ -193,17 +199,17 @@ def _key(kind: str, operand: int) -> tuple[str, int]:
     return ("b", 0) if kind == "b" else (kind, operand)
 
 
-def _activate(node: Any, act: str, total: str, one: str, zero: str) -> str:
+def _activate(node: Any, act: str, total: str, scalar: Any) -> str:
     if act == "linear":
         return total
     if act == "sigmoid":
         # fpmath's two branches, 1/(1 + e) for s >= 0 and e/(1 + e) below, e = e^-|s|: the
         # runtime's own Sigmoid flushes results below about 1e-45 to 0.
         e = node("Exp", [node("Neg", [node("Abs", [total], "abs")], "neg")], "exp")
-        d = node("Add", [e, one], "denominator")
-        up = node("Div", [one, d], "upper")
+        d = node("Add", [e, scalar(1.0)], "denominator")
+        up = node("Div", [scalar(1.0), d], "upper")
         down = node("Div", [e, d], "lower")
-        positive = node("GreaterOrEqual", [total, zero], "positive")
+        positive = node("GreaterOrEqual", [total, scalar(0.0)], "positive")
         return node("Where", [positive, up, down], "sigmoid")
     if act == "tanh":
         return node("Tanh", [total], "tanh")
