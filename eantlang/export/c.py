@@ -19,6 +19,8 @@ function (compile time grows faster than linearly with a function's size).
 
 from __future__ import annotations
 
+import textwrap
+
 from .._version import __version__
 from ..evaluation import fpmath
 from ..evaluation.activations import ACTIVATION_TABLE
@@ -158,12 +160,16 @@ def _header(genome: Genome, sched: Schedule, p: str) -> str:
         f" * {p}_step(&s, in, out) computes one time step: it reads {p}_INPUTS values in[],",
         f" * writes {p}_OUTPUTS values out[] and carries the recurrent state in s; call",
         f" * {p}_reset(&s) before the first step (and to start again).",
-        f" * Inputs: {inputs or 'none'}.",
-        f" * Outputs: {outputs} (output neuron times its weight).",
     ]
+    for text in (
+        f"Inputs: {inputs or 'none'}.",
+        f"Outputs: {outputs} (output neuron times its weight).",
+    ):
+        lines += [" * " + line for line in textwrap.wrap(text, 84)]
     if n_rec:
         ids = ", ".join(f"N{i}" for i in sched.recurrent_ids)
-        lines.append(f" * State: r[k] is the previous step's output of {ids}.")
+        text = f"State: r[k] is the previous step's output of, in order, {ids}."
+        lines += [" * " + line for line in textwrap.wrap(text, 84)]
     lines += [
         " */",
         f"#ifndef EANT_{p}_H",
@@ -182,7 +188,11 @@ def _header(genome: Genome, sched: Schedule, p: str) -> str:
         for k, x in enumerate(genome.inputs)
         if comment_text(x) == x  # a name of the language: a macro name too
     ]
-    member = f"double r[{n_rec}];" if n_rec else "char unused; /* no recurrent jumper */"
+    member = (
+        f"double r[{n_rec}]; /* the recurrent values: see above */"
+        if n_rec
+        else "char unused; /* no recurrent jumper: no state */"
+    )
     lines += [
         "",
         f"typedef struct {{\n    {member}\n}} {p}_state;",
