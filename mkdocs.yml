@@ -32,6 +32,7 @@ nav:
   - Command line: cli.md
   - Editors and notebooks: editors.md
   - Evaluation: evaluation.md
+  - Exporting controllers: export.md
   - Drawing: drawing.md
   - Operators: operators.md
   - Crawling robot: crawler.md
