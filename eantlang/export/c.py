@@ -15,6 +15,10 @@ previous step (a genome without recurrent jumpers still has a state type, with o
 member, since C99 has no empty struct).  A large genome's step is split into static
 functions of at most :data:`PART_TERMS` terms, so that a C compiler never meets one huge
 function (compile time grows faster than linearly with a function's size).
+
+fpmath's functions are written here by hand (the Python export copies their source): a
+change to fpmath must be made here too, and ``tests/export/test_export_bits.py``, which
+compares the two over the whole range of doubles, fails until it is.
 """
 
 from __future__ import annotations

@@ -141,3 +141,24 @@ def test_drawn_genomes_bit_for_bit(tmp_path_factory, gs, seed):
         assert same_bits(out[:20], evaluate_reference(g, xs[:20])), str(g)
         if k < 3:  # a clean interpreter per genome costs more than the C program
             assert same_bits(run_python(g, xs, directory / f"py{k}"), ref), str(g)
+
+
+@needs_cc
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(gs=drawn, seed=st.integers(0, 2**32 - 1))
+def test_drawn_genomes_split_into_parts_bit_for_bit(tmp_path_factory, gs, seed):
+    # Parts of at most 3 terms: the large genomes' path (static functions over a stack
+    # array of registers) on small genomes of every kind, with and without inputs or state.
+    import eantlang.export.c as c_export
+
+    directory = tmp_path_factory.mktemp("parts")
+    before = c_export.PART_TERMS
+    c_export.PART_TERMS = 3
+    try:
+        gs = [*gs, eantlang.parse("N0/2:tanh B=0.5 N1/1:sigmoid B=-1\nN2/2 B=3 B")]
+        runs = [random_inputs(len(g.inputs), 200, seed + k) for k, g in enumerate(gs)]
+        outs = run_c(gs, runs, directory / "c")
+    finally:
+        c_export.PART_TERMS = before
+    for g, xs, out in zip(gs, runs, outs, strict=True):
+        assert same_bits(out, interpreter(g, xs)), str(g)
