@@ -215,15 +215,16 @@ def _header(genome: Genome, sched: Schedule, p: str) -> str:
 
 def _source(genome: Genome, sched: Schedule, p: str) -> str:
     acts = {n.activation for n in sched.neurons}
-    needed = list(dict.fromkeys(f for a in sorted(acts) for f in _NEEDS.get(a, ())))
-    needed.sort(key=list(_functions("x")).index)
     functions = _functions(p)
+    needed = sorted(  # in order of definition: each after what it calls
+        {f for a in acts for f in _NEEDS.get(a, ())}, key=list(functions).index
+    )
     out = [
         f"/* {p}.c: the controller of {_about(genome, sched)}.",
         " *",
         " * Bit for bit the interpreter's step where double is IEEE binary64 evaluated without",
         " * extended precision (FLT_EVAL_METHOD 0) and nothing is contracted into fused",
-        " * multiply-adds (the pragmas below; gcc: also -ffp-contract=off on the command line).",
+        " * multiply-adds (the pragmas below ask for that). Never compile it with -ffast-math.",
         " */",
         "#if defined(__GNUC__) && !defined(__clang__)",
         '#pragma GCC optimize ("fp-contract=off")',
