@@ -1,4 +1,4 @@
-"""Issue 17 items 7-9 on the command line: each attack of the hostile user's report, run
+"""On the command line: each attack of the hostile user's report, run
 through the real ``eant`` (subprocess), ends in one clear line and exit 2 — never an
 "internal error", a traceback, a file written where it must not be, or silence."""
 

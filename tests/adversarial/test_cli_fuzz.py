@@ -1,4 +1,4 @@
-"""A hypothesis-driven fuzz of the command line (issue 17): random argument vectors over
+"""A hypothesis-driven fuzz of the command line: random argument vectors over
 every command, with random genome-ish and binary files, never give a traceback, never an
 exit status outside 0/1/2, and never touch a file outside the run's temporary directory.
 

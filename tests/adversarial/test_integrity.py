@@ -1,4 +1,4 @@
-"""Attacks on resume (issue 17, items 3, 4 and 7): edited checkpoints and settings,
+"""Attacks on resume: edited checkpoints and settings,
 mismatched files, hostile JSON, module names in task ids."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """SIGKILL at random points of a run, then ``--resume``: the files of the uninterrupted run.
 
-Issue 17: a kill can land anywhere — between checkpoints, inside an atomic write, while the
+A kill can land anywhere — between checkpoints, inside an atomic write, while the
 results are written — and resuming must still give, byte for byte, what a run that was never
 interrupted gives (docs/reliability.md, "Resume").  Each case draws its kill time from its
 own seed, uniformly over the uninterrupted run's wall time, so the suite covers every phase

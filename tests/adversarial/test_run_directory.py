@@ -1,4 +1,4 @@
-"""Attacks on the run directory (issue 17, items 1, 2 and 5): user files, foreign
+"""Attacks on the run directory: user files, foreign
 directories, ``--force``, concurrent runs, stray temporary files.  The CLI is the surface
 where a user meets them, so most run ``python -m eantlang`` in a subprocess."""
 

@@ -1,5 +1,5 @@
 """bench/evolve.py runs a task's variant (``--task-option``) and judges only the default task
-by issue 15's targets."""
+by the engine's targets."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``eant check`` and ``eant fmt`` exactly as shared/spec/cli.md says: exit 0 / 1 / 2, one
+"""``eant check`` and ``eant fmt`` exactly as docs/cli.md says: exit 0 / 1 / 2, one
 line on stderr per error (``FILE:LINE:COL: error[CODE]: message``), never a traceback."""
 
 import os

@@ -1,4 +1,4 @@
-"""Tests of ``eant evolve`` (contract: shared/spec/cli.md, the evolve row)."""
+"""Tests of ``eant evolve`` (contract: docs/cli.md, the evolve row)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``eant evolve --from FILE`` and run files (``--config``, ``--dump-config``), issue 12
+"""``eant evolve --from FILE`` and run files (``--config``, ``--dump-config``)
 items 2 and 3."""
 
 import json

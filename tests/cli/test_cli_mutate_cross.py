@@ -1,4 +1,4 @@
-"""Tests of ``eant mutate`` and ``eant cross`` (contract: shared/spec/cli.md)."""
+"""Tests of ``eant mutate`` and ``eant cross`` (contract: docs/cli.md)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The argument types shared by every command (issue 11 item 7, issue 17 item 9): strict
+"""The argument types shared by every command: strict
 integers and numbers, bounds stated in --help and enforced as argparse errors, every error
 with its command's prefix."""
 

@@ -1,4 +1,4 @@
-"""Start-up: each subcommand imports what it uses, when it runs (issue 13, item 3)."""
+"""Start-up: each subcommand imports what it uses, when it runs."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The command-line contract (shared/spec/cli.md), rows check, fmt, eval, draw, mutate and
+"""The command-line contract (docs/cli.md), rows check, fmt, eval, draw, mutate and
 cross, and its general rules, read as an outside tester would.
 
 Most cases run ``eantlang.cli.main`` in the process (fast); a few run the installed ``eant``

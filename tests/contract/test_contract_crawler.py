@@ -1,5 +1,5 @@
-"""Contract audit: ``shared/spec/crawler.md`` and the ``crawl``/``evolve`` rows of
-``shared/spec/cli.md``, checked against an independent reference written from the contract.
+"""Contract audit: ``docs/crawler.md`` and the ``crawl``/``evolve`` rows of
+``docs/cli.md``, checked against an independent reference written from the contract.
 
 The reference below (``ref_*``) uses plain Python and the ``math`` module only, nothing of
 :mod:`eantlang.tasks.crawler`; its network is :func:`eantlang.evaluation.evaluate_reference`,

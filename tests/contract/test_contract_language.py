@@ -1,4 +1,4 @@
-"""The genome language contract (shared/spec/genome-language.md), read sentence by sentence.
+"""The genome language contract (docs/language.md), read sentence by sentence.
 
 Written as an outside tester would: only the public API (``eantlang.loads``, ``load``,
 ``parse``, ``dumps``, ``problems``, ``validate``, ``Network``, ``evaluate_reference``) and an

@@ -403,7 +403,7 @@ def test_layer_of_a_batch_matches_one_by_one():
 
 
 def test_a_batch_sums_left_to_right_as_one_row_does():
-    # Issue 17.6: merging the two reads of x into one weight (a matrix product) gives 1;
+    # merging the two reads of x into one weight (a matrix product) gives 1;
     # the contract's left-to-right sum gives (-1e300 + 1) + 1e300 = 0, in a batch as alone.
     g = parse("genome {\n  inputs x y\n  N0/3 Ix=-1 Iy Ix\n}")
     one = Network(g).step([1e300, 1.0])

@@ -1,4 +1,4 @@
-"""The self-adaptive ES of many structures stepped as one (issue 13): bit for bit what each
+"""The self-adaptive ES of many structures stepped as one: bit for bit what each
 structure's own ES gives, and the same phases as one structure at a time."""
 
 from __future__ import annotations

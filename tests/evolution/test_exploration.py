@@ -1,4 +1,4 @@
-"""Structural selection: protection holds (issue 15, item 4), as properties over random
+"""Structural selection: protection holds, as properties over random
 populations, and the rule is the old one wherever the old one kept every protected
 structure."""
 

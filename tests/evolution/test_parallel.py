@@ -1,4 +1,4 @@
-"""The worker path batches too (issue 13, item 2): one job per worker and generation, each
+"""The worker path batches too: one job per worker and generation, each
 running its chunk of structures side by side, with the in-process result bit for bit."""
 
 from __future__ import annotations

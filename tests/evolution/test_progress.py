@@ -1,4 +1,4 @@
-"""Progress off a terminal (issue 12, item 7): plain log lines every few seconds, no
+"""Progress off a terminal: plain log lines every few seconds, no
 control characters; nothing when quiet."""
 
 import io

@@ -1,4 +1,4 @@
-"""The search's mechanisms (issue 15): protection in a run, the thesis preset, forced
+"""The search's mechanisms: protection in a run, the thesis preset, forced
 mutation off, weight restarts, the activation of new neurons, several CMA-ES runs per
 structure.  Small budgets: each run takes well under a second."""
 

@@ -1,4 +1,4 @@
-"""Exploitation side by side (issue 13): every ES generation of all structures in one
+"""Exploitation side by side: every ES generation of all structures in one
 ``Task.evaluate_many`` call gives the very phases that the structures run one by one give."""
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ def test_engine_defaults_fill_the_fields_a_task_leaves():
     filled = cfg.for_task(plain)
     assert {name: getattr(filled, name) for name in TASK_FIELDS} == TASK_FIELDS
     assert filled.for_task(plain) is filled  # nothing left to fill in
-    crawler = cfg.for_task(make_task("crawler"))  # the crawler chooses three (issue 15)
+    crawler = cfg.for_task(make_task("crawler"))  # the crawler chooses three
     assert crawler.stagnation_trials == 500 and crawler.operation_weights is not None
     assert crawler.for_task(make_task("crawler")) is crawler
 

@@ -1,5 +1,5 @@
 """The parser: the grammar's edge cases, positions, error messages, and that arbitrary text
-only ever raises the language's own errors (contract: shared/spec/genome-language.md)."""
+only ever raises the language's own errors (contract: docs/language.md)."""
 
 import pytest
 from hypothesis import given

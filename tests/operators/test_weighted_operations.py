@@ -1,5 +1,5 @@
 """The weighted choice of structural operations (``mutate_structure(weights=...)``) and the
-activation of new sub-networks (issue 15: the thesis' three operations at 1/3 each)."""
+activation of new sub-networks (the thesis' three operations at 1/3 each)."""
 
 from __future__ import annotations
 

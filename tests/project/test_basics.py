@@ -1,4 +1,4 @@
-"""Packaging basics (issue 12, item 7): ``python -m eantlang``, ``py.typed``, the LICENSE,
+"""Packaging basics: ``python -m eantlang``, ``py.typed``, the LICENSE,
 one version, a CHANGELOG, and the README's genome sample in canonical form."""
 
 import re

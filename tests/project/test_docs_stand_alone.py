@@ -81,6 +81,8 @@ def _text_files() -> list[Path]:
     # The benchmarks' docstrings, comments and the templates of the pages they generate;
     # not their recorded measurements (bench/results/).
     files += [p for p in _files("bench", "*.py") if "results" not in p.relative_to(ROOT).parts]
+    # The tests' docstrings and comments too (this file's own cases excepted).
+    files += [p for p in _files("tests", "*.py") if p != Path(__file__).resolve()]
     return [p for p in files if "__pycache__" not in p.parts]
 
 

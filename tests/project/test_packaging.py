@@ -1,11 +1,11 @@
 """The built wheel is complete: it ships the grammar as package data and every subpackage,
 installs into a fresh virtual environment outside the checkout, and ``eant check`` runs
-there without the source tree (issue 2, "Packaging").
+there without the source tree.
 
 The fresh environment gets the wheel *with its dependencies*, resolved by pip from the
 declared requirements (its cache and the package index), exactly as a user's ``pip install``
 would: nothing is borrowed from the test environment, so a dependency missing from
-pyproject.toml fails here (issue 12: lark's strict mode needs interegular).  It takes 20 to
+pyproject.toml fails here (lark's strict mode needs interegular).  It takes 20 to
 60 s, so it is in the slow suite; ``.ci/run`` runs the README's plain install (no extras)
 with the everyday commands in it on every run.
 """

@@ -1,4 +1,4 @@
-"""Issue 12, item 1: every command works on the plain install, and a failure of the
+"""Every command works on the plain install, and a failure of the
 installation itself (lark without interegular) is reported as what it is — a configuration
 error, exit 2 — never as a syntax error at 1:1 of the user's file."""
 

@@ -1,4 +1,4 @@
-"""The crawler's simulation core and its optimum (contract: shared/spec/crawler.md)."""
+"""The crawler's simulation core and its optimum (contract: docs/crawler.md)."""
 
 from __future__ import annotations
 

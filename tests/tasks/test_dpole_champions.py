@@ -2,7 +2,7 @@
 
 ``bench/dpole.py --write-docs`` keeps every solving champion of the comparison in
 ``bench/results/<task>.champions.eant`` (named ``method_seed``) beside its row in
-``bench/results/<task>.json``.  Issue 14's target: every solving champion without
+``bench/results/<task>.json``.  The target: every solving champion without
 velocities balances 100,000 actions from s0 and scores at least 200 of the 625 starts.
 These tests load the saved genomes and run both tests again: the fast ones on the champions
 with the lowest recorded scores of each method (the ones nearest the limit), the slow one on

@@ -1,4 +1,4 @@
-"""The double pole's physics against the contract (shared/spec/double-pole.md), re-derived.
+"""The double pole's physics against the contract (docs/dpole.md), re-derived.
 
 The equations of motion are re-derived here independently, from the Lagrangian of a cart
 with two uniform rods (mass-matrix form, solved by numpy), and integrated by a generic RK4;

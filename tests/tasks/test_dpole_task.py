@@ -1,5 +1,5 @@
 """The tasks dpole and dpole-nv: registry, fitness and solving, the champion's tests, what
-counts as an evaluation, and the results of eant evolve (shared/spec/double-pole.md)."""
+counts as an evaluation, and the results of eant evolve (docs/dpole.md)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Double-pole trials: counting, fitness formulas, the 625-start grid, the runners agreeing
-with the plain-Python reference (shared/spec/double-pole.md, "Trials, fitness,
+with the plain-Python reference (docs/dpole.md, "Trials, fitness,
 evaluations")."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Honest Gymnasium tasks (issue 12, items 4 and 5): a trial is K seeded episodes, each one
+"""Honest Gymnasium tasks: a trial is K seeded episodes, each one
 interaction, its fitness their mean; "solved" needs the champion's mean over 100 fresh
 episodes (seeds disjoint from training); eantlang's environment reachable by id."""
 
