@@ -25,6 +25,8 @@ from lark import Lark, Token, Tree
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from .errors import ConfigurationError, FileError, GenomeSyntaxError, SelectionError
+from .fileio import read_bytes
+from .limits import MAX_TEXT_BYTES
 from .model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper, SourceMap
 
 __all__ = [
@@ -124,8 +126,7 @@ def read_text(path: str | os.PathLike[str]) -> str:
     """Read a genome file as UTF-8; any failure is one clear :class:`FileError`."""
     name = os.fspath(path)
     try:
-        with open(name, "rb") as fh:
-            data = fh.read()
+        data = read_bytes(name, limit=MAX_TEXT_BYTES)
     except FileNotFoundError:
         raise FileError(f"{name}: no such file") from None
     except IsADirectoryError:

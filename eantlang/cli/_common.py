@@ -16,6 +16,7 @@ from typing import NoReturn
 
 from ..errors import EantError, GenomeSyntaxError
 from ..fileio import atomic_write  # the one atomic writer: through symlinks, umask honoured
+from ..limits import MAX_TEXT_BYTES
 from ..model import Genome
 from ..parser import decode_text, loads, read_text, select
 
@@ -159,7 +160,10 @@ def read_file(path: str) -> str:
             raise CliError("-: there is no standard input", USAGE)
         if not hasattr(sys.stdin, "buffer"):
             return sys.stdin.read()
-        return decode_text(sys.stdin.buffer.read(), "-")
+        data = sys.stdin.buffer.read(MAX_TEXT_BYTES + 1)
+        if len(data) > MAX_TEXT_BYTES:
+            raise CliError(f"-: cannot read: larger than {MAX_TEXT_BYTES // 1024**2} MiB", USAGE)
+        return decode_text(data, "-")
     except EantError as exc:
         raise CliError(str(exc), USAGE) from None
 

@@ -22,6 +22,7 @@ import math
 import re
 from collections.abc import Callable
 
+from ..limits import MAX_STEPS
 from ._common import USAGE, CliError, integer
 
 __all__ = [
@@ -38,8 +39,6 @@ __all__ = [
     "pair",
 ]
 
-#: Steps of one trial or episode, at most (a trial's arrays grow linearly with it).
-MAX_STEPS = 10**6
 #: Structural mutations of one ``eant mutate``.  Each costs time linear in the genome's size;
 #: the size compounds (every neuron is chosen with probability P), so it is bounded too.
 MAX_COUNT = 1_000

@@ -108,8 +108,10 @@ def print_error(exc: GenomeSyntaxError | GenomeValidationError, fmt: str | None 
 def _text_of(path: str | None) -> str | None:
     if not path or path == "-":
         return None
+    from ..fileio import read_bytes
+    from ..limits import MAX_TEXT_BYTES
+
     try:
-        with open(path, encoding="utf-8") as fh:
-            return fh.read()
+        return read_bytes(path, limit=MAX_TEXT_BYTES).decode("utf-8")
     except (OSError, UnicodeDecodeError):
         return None

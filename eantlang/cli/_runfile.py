@@ -180,10 +180,11 @@ def read(path: str) -> RunSpec:
     """The :class:`RunSpec` of the run file at ``path``; a :class:`CliError` (exit 2) naming
     the file and line for an unreadable file, a TOML error, an unknown key or a bad value."""
     from ..evolution.config import ConfigError, EvolutionConfig
+    from ..fileio import read_bytes
+    from ..limits import MAX_TEXT_BYTES
 
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
+        raw = read_bytes(path, limit=MAX_TEXT_BYTES)
         text = raw.decode("utf-8")
     except FileNotFoundError:
         raise CliError(f"{path}: no such file", USAGE) from None
@@ -247,7 +248,7 @@ def read(path: str) -> RunSpec:
         if key not in names:
             raise bad("evolution", key, f"unknown field of EvolutionConfig ({', '.join(names)})")
         try:
-            EvolutionConfig(**_alone(key, value))  # the field's own validator
+            EvolutionConfig(**_alone(key, value, evolution))  # the field's own validator
         except ConfigError as exc:
             raise bad("evolution", key, str(exc).removeprefix("EvolutionConfig: ")) from None
         spec.evolution[key] = value
@@ -258,13 +259,19 @@ def read(path: str) -> RunSpec:
     return spec
 
 
-def _alone(key: str, value: Any) -> dict[str, Any]:
+def _alone(key: str, value: Any, table: dict[str, Any]) -> dict[str, Any]:
     # A field checked on its own; mu and lam also check mu <= lam: give the other one room.
+    # The sizes of a generation are bounded by the budget: the table's, if it is one.
+    budget = table.get("budget")
+    sized = {}
+    generation = ("lam", "cmaes_popsize", "initial_structures", "offspring", "mu")
+    if key in generation and type(budget) is int and budget >= 1:
+        sized = {"budget": budget}
     if key == "mu":
-        return {"mu": value, "lam": value if isinstance(value, int) and value > 6 else 6}
+        return {"mu": value, "lam": value if isinstance(value, int) and value > 6 else 6, **sized}
     if key == "lam":
-        return {"lam": value, "mu": 1}
-    return {key: value}
+        return {"lam": value, "mu": 1, **sized}
+    return {key: value, **sized}
 
 
 def _line_of(text: str, table: str | None, key: str | None) -> int | None:

@@ -13,6 +13,7 @@ import argparse
 import json
 import os
 
+from ..limits import MAX_FRAMES
 from ..tasks.crawler import CrawlerError, CrawlerParams, optimal_velocity
 from ._common import (
     OK,
@@ -66,7 +67,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="draw the waveforms of figure 9(c) to this file; the format follows its "
         f"extension ({', '.join(PLOT_FORMATS)})",
     )
-    p.add_argument("--animate", metavar="GIF", help="write an animation of the trial (.gif)")
+    p.add_argument(
+        "--animate",
+        metavar="GIF",
+        help=f"write an animation of the trial (.gif): one frame per step, at most "
+        f"{MAX_FRAMES:,} (--steps {MAX_FRAMES - 1:,})",
+    )
     add_backend_option(p)
     p.set_defaults(func=run)
 
@@ -122,6 +128,15 @@ def run_and_report(args: argparse.Namespace, genome, params: CrawlerParams) -> i
     ``--plot`` and ``--animate`` files, then its fitness, or its record with ``--json``."""
     from ..tasks.crawler import run_trial
 
+    if args.animate and params.steps + 1 > MAX_FRAMES:
+        # Before the trial: matplotlib holds every frame in memory until the GIF is written.
+        raise CliError(
+            f"eant {args.command}: error: argument --animate: a trial of {params.steps:,} "
+            f"steps makes {params.steps + 1:,} frames, at most {MAX_FRAMES:,} (every frame "
+            f"is held in memory until the GIF is written); use --steps {MAX_FRAMES - 1} "
+            "or fewer",
+            USAGE,
+        )
     try:
         trial = run_trial(genome, params, backend=args.backend)
     except CrawlerError as exc:

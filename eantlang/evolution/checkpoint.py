@@ -40,7 +40,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigurationError, EantError
-from ..fileio import atomic_write
+from ..fileio import atomic_write, read_bytes
+from ..limits import MAX_JSON_BYTES, MAX_STEP_SIZE
 from ..model import Genome
 from .records import (
     HISTORY_FIELDS,
@@ -111,19 +112,65 @@ def write_settings(
     atomic_write(Path(directory) / SETTINGS, _dump(data), exclusive=exclusive)
 
 
+def _bounded_int(text: str) -> int:
+    # More digits than int() converts (4,300) would raise a bare ValueError; no file
+    # eantlang writes has an integer of more than 40 digits (an RNG state's 128 bits).
+    if len(text.lstrip("-")) > 100:
+        raise ValueError(f"an integer of {len(text.lstrip('-')):,} digits")
+    return int(text)
+
+
+def loads_json(text: str) -> Any:
+    """JSON as eantlang writes it, with no integer of more than 100 digits (ValueError;
+    RecursionError for nesting too deep).  NaN and infinities are read (and refused by
+    :func:`non_finite`, naming the field)."""
+    return json.loads(text, parse_int=_bounded_int)
+
+
+def non_finite(data: Any, where: str = "") -> str | None:
+    """The dotted name of the first number in ``data`` that is NaN or infinite (``NaN``,
+    ``Infinity``, ``1e400`` in a file), or None."""
+    if isinstance(data, float) and not math.isfinite(data):
+        return where or "(the document)"
+    if isinstance(data, dict):
+        items = data.items()
+    elif isinstance(data, list):
+        items = enumerate(data)
+    else:
+        return None
+    for key, value in items:
+        found = non_finite(value, f"{where}.{key}" if where else str(key))
+        if found:
+            return found
+    return None
+
+
+def read_json_text(path: Path) -> str:
+    """The text of a run directory's JSON file: a regular file of at most
+    :data:`~eantlang.limits.MAX_JSON_BYTES` (OSError, UnicodeDecodeError)."""
+    return read_bytes(path, limit=MAX_JSON_BYTES).decode("utf-8")
+
+
 def _read_json(path: Path, fmt: str) -> dict[str, Any]:
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_json_text(path)
     except FileNotFoundError:
         raise CheckpointError(f"{path}: missing; is this an eantlang run directory?") from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except OSError as exc:
+        raise CheckpointError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
         raise CheckpointError(f"{path}: cannot read: {exc}") from None
     try:
-        data = json.loads(text)
+        data = loads_json(text)
     except json.JSONDecodeError as exc:
         raise CheckpointError(f"{path}: corrupt (not JSON: {exc})") from None
     except RecursionError:  # 10^5 nested brackets: no file eantlang writes nests that deep
         raise CheckpointError(f"{path}: corrupt (JSON nested too deeply)") from None
+    except ValueError as exc:
+        raise CheckpointError(f"{path}: corrupt ({exc})") from None
+    bad = non_finite(data)
+    if bad is not None:
+        raise CheckpointError(f"{path}: corrupt (field {bad!r} is not a finite number)")
     if not isinstance(data, dict) or data.get("format") != fmt:
         raise CheckpointError(f"{path}: not an eantlang {fmt[9:]} file (format is not {fmt!r})")
     if type(data.get("version")) is not int or data.get("version") != FORMAT_VERSION:
@@ -170,7 +217,7 @@ def read_settings(directory: str | os.PathLike[str]) -> dict[str, Any]:
 def _changed_field(directory: Path, settings: dict[str, Any]) -> str | None:
     """The first settings field whose digest differs from the checkpoint's record of it."""
     try:
-        recorded = json.loads((directory / CHECKPOINT).read_text(encoding="utf-8"))["settings"]
+        recorded = loads_json(read_json_text(directory / CHECKPOINT))["settings"]
         now = settings_fields(settings)
         keys = list(dict.fromkeys([*recorded, *now]))
         return next((k for k in keys if recorded.get(k) != now.get(k)), None)
@@ -350,7 +397,7 @@ class RunState:
             st._check()
         except ConfigurationError:
             raise  # a broken installation, not a corrupt checkpoint
-        except (KeyError, TypeError, ValueError, EantError) as exc:
+        except (KeyError, TypeError, ValueError, OverflowError, EantError) as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise CheckpointError(f"{where}: corrupt checkpoint ({first})") from None
         if not st.population and not st.finished:
@@ -383,8 +430,11 @@ class RunState:
         for sp in self.population:
             if not 0 <= sp.id < self.next_species or not 0 <= sp.born <= self.generation:
                 raise ValueError(f"species {sp.id} has an id or birth out of range")
-            if not np.all(np.isfinite(sp.sigmas)):
-                raise ValueError(f"species {sp.id} has non-finite step sizes")
+            if not np.all(np.isfinite(sp.sigmas)) or np.any(sp.sigmas > MAX_STEP_SIZE):
+                raise ValueError(
+                    f"species {sp.id} has step sizes that are not finite or above "
+                    f"{MAX_STEP_SIZE:g}"
+                )
             finite_or_nan(sp.fitness, f"species {sp.id}'s fitness")
         finite_or_nan(self.best_fitness, "best fitness")
         if self.solved and not self.finished:

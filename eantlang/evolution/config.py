@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import EantError
 from ..evaluation import fpmath
+from ..limits import MAX_POPULATION, MAX_STEP_SIZE, SMALL_POPULATION, population_limit
 from ..operators import OperatorError
 from ..operators.structural import THESIS_WEIGHTS, check_weights
 from ..tasks.base import DEFAULT_WEIGHT_SCALE
@@ -243,6 +244,23 @@ class EvolutionConfig:
                     f"but got hidden_activation={self.hidden_activation!r}"
                 )
         _int(self, "cmaes_runs", 1)
+        for name in ("sigma0", "cmaes_sigma0", "initial_weight_scale"):
+            value = getattr(self, name)
+            if value is not None and value > MAX_STEP_SIZE:
+                raise ConfigError(
+                    f"EvolutionConfig: expected {name} <= {MAX_STEP_SIZE:g} (a larger step "
+                    f"size or weight overflows the first mutation) but got {name}={value!r}"
+                )
+        limit = population_limit(self.budget)
+        for name in ("lam", "cmaes_popsize", "initial_structures", "offspring"):
+            value = getattr(self, name)
+            if value is not None and value > limit:
+                raise ConfigError(
+                    f"EvolutionConfig: expected {name} <= {limit:,} but got {name}={value!r} "
+                    f"(one generation never needs more than the budget, {self.budget:,} "
+                    f"interactions, or {SMALL_POPULATION} when that is less; and never more "
+                    f"than {MAX_POPULATION:,}: each is a weight vector in memory)"
+                )
         if type(self.cmaes_carry) is not bool or (self.cmaes_carry and self.cmaes_runs > 1):
             raise ConfigError(
                 "EvolutionConfig: cmaes_carry is true or false, and true needs cmaes_runs 1 "

@@ -24,14 +24,13 @@
 from __future__ import annotations
 
 import fcntl
-import json
 import os
 from pathlib import Path
 from typing import Any
 
 from ..errors import EantError
 from ..fileio import TEMP_PREFIX, remove_stray_temporaries
-from .checkpoint import CHECKPOINT, SETTINGS, digest, write_settings
+from .checkpoint import CHECKPOINT, SETTINGS, digest, loads_json, read_json_text, write_settings
 
 __all__ = [
     "RUN_FILES",
@@ -150,7 +149,7 @@ def _is_run(out: Path) -> bool:
     """True when ``out`` carries eantlang's marker: a ``settings.json`` of the run format
     whose digest matches (a foreign or hand-made file is no marker)."""
     try:
-        data = json.loads((out / SETTINGS).read_text(encoding="utf-8"))
+        data = loads_json(read_json_text(out / SETTINGS))
     except (OSError, UnicodeDecodeError, ValueError, RecursionError):
         return False
     return (

@@ -113,10 +113,14 @@ def test_two_runs_racing_for_one_directory_leave_one_consistent_run(tmp_path):
 def test_stray_temporary_files_are_removed_on_resume(tmp_path):
     d = tmp_path / "r"
     evolve(make_task("xor"), SMALL, seed=3, out=d)
-    stray = d / ".eant-abc123.tmp"
+    stray = d / ".eant-abc12_45.tmp"  # the names mkstemp makes: 8 characters
     stray.write_text("half a file")
+    mine = [d / ".eant-notes", d / ".eant-abc123.tmp", d / ".eant-abc12_45.tmp.bak"]
+    for path in mine:
+        path.write_text("a user's file")
     resume(d)
     assert not stray.exists()
+    assert all(p.read_text() == "a user's file" for p in mine)
 
 
 def test_files_honour_the_umask(tmp_path):

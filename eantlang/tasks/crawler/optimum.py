@@ -59,11 +59,21 @@ class _Programme:
     start: tuple[int, int]
 
 
+def max_useful_move(params: CrawlerParams) -> int:
+    """The largest integer joint change that can matter: the width of the wider joint
+    range, rounded up (any larger change ends on a limit, as this one does)."""
+    (lo1, hi1), (lo2, hi2) = params.theta1_range, params.theta2_range
+    return math.ceil(max(hi1 - lo1, hi2 - lo2))
+
+
 @functools.lru_cache(maxsize=64)
 def _programme(params: CrawlerParams) -> _Programme:
-    d = math.floor(params.delta_max)
-    moves = np.arange(-d, d + 1, dtype=np.float64)
     (lo1, hi1), (lo2, hi2) = params.theta1_range, params.theta2_range
+    # A change beyond a joint's whole range lands on its limit, as the change of the range's
+    # width (rounded up) does: the moves up to that width reach every pose that larger ones
+    # reach, so v* is the same and the arrays stay small whatever δmax (10^9, 1e308).
+    d = min(math.floor(params.delta_max), max_useful_move(params))
+    moves = np.arange(-d, d + 1, dtype=np.float64)
     t1 = _joint_values(params.theta0[0], lo1, hi1, moves)
     t2 = _joint_values(params.theta0[1], lo2, hi2, moves)
     next1 = _successors(t1, lo1, hi1, moves)

@@ -22,6 +22,7 @@ import numpy as np
 
 from ...errors import EantError
 from ...evaluation import fpmath
+from ...limits import MAX_STEPS
 
 __all__ = [
     "DEFAULT_PARAMS",
@@ -131,6 +132,11 @@ class CrawlerParams:
             raise CrawlerError(f"CrawlerParams: expected an int but got steps={steps!r}")
         if steps < 1:
             raise CrawlerError(f"CrawlerParams: steps must be at least 1 but got steps={steps!r}")
+        if steps > MAX_STEPS:
+            raise CrawlerError(
+                f"CrawlerParams: steps must be at most {MAX_STEPS:,} (a trial's arrays grow "
+                f"with it) but got steps={steps!r}"
+            )
         put("steps", int(steps))
 
     @property

@@ -1,0 +1,289 @@
+"""Memory and time without bound, and files that are no files: each attack ends in one line
+and exit 2 before anything large is allocated (``docs/reliability.md``, "Bounded work").
+
+Every command that would allocate without its bound runs in a subprocess whose address
+space is limited (RLIMIT_AS), so that a regression fails the test instead of the machine.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from eantlang.evolution import CheckpointError, EvolutionConfig, evolve, resume
+from eantlang.evolution.checkpoint import digest
+from eantlang.evolution.config import ConfigError
+from eantlang.tasks.registry import make_task
+
+ROOT = Path(__file__).resolve().parents[2]
+EANT = Path(sys.executable).with_name("eant")
+HANDMADE = str(ROOT / "examples" / "crawler_handmade.eant")
+#: The address space of every command run here: numpy, numba and matplotlib fit in it, a
+#: table of gigabytes does not.
+LIMIT = 3 * 1024**3
+
+
+def _limit() -> None:
+    resource.setrlimit(resource.RLIMIT_AS, (LIMIT, LIMIT))
+
+
+def eant(*argv, cwd, timeout=120):
+    env = {k: v for k, v in os.environ.items() if k != "EANT_DEBUG"}
+    return subprocess.run(
+        [str(EANT), *map(str, argv)],
+        cwd=cwd,
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        env=env,
+        timeout=timeout,
+        preexec_fn=_limit,
+    )
+
+
+def one_line(r, status=2):
+    err = r.stderr.decode("utf-8", "replace")
+    assert r.returncode == status, err
+    assert len(err.splitlines()) == 1, err
+    assert "Traceback" not in err and "internal error" not in err, err
+    return err
+
+
+# -- the crawler's v* and its δmax ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("delta", ["1000000000", "1e308"])
+def test_a_huge_delta_max_gives_the_same_optimum_in_small_memory(tmp_path, delta):
+    # A change beyond a joint's range lands on its limit: the moves up to the range's width
+    # reach every pose, so v* is that of --delta-max 169 (the wider range), computed small.
+    ref = eant("crawl", "--optimum", "--delta-max", "169", cwd=tmp_path)
+    r = eant("crawl", "--optimum", "--delta-max", delta, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == ref.stdout and float(r.stdout) > 14
+
+
+def test_evolve_crawler_with_a_huge_delta_max_runs(tmp_path):
+    r = eant(
+        "evolve",
+        "crawler",
+        "--delta-max",
+        "100000",
+        "--budget",
+        "20",
+        "--steps",
+        "20",
+        "--quiet",
+        "--out",
+        "r",
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr
+
+
+def test_a_trial_with_a_huge_delta_max_runs(tmp_path):
+    r = eant("crawl", HANDMADE, "--delta-max", "1e308", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+
+
+# -- a generation larger than the budget ------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("initial_structures", 10**9),
+        ("lam", 10**8),
+        ("cmaes_popsize", 10**8),
+        ("offspring", 10**9),
+    ],
+)
+def test_a_run_file_generation_beyond_the_budget_is_refused(tmp_path, key, value):
+    (tmp_path / "run.toml").write_text(
+        f'task = "xor"\n\n[evolution]\nbudget = 50\n{key} = {value}\n'
+    )
+    err = one_line(eant("evolve", "--config", "run.toml", "--quiet", cwd=tmp_path))
+    assert f"run.toml:5: evolution.{key}: expected {key} <= 100" in err
+    assert "budget" in err
+    assert not (tmp_path / "runs").exists()
+
+
+def test_the_generation_limit_follows_the_budget():
+    assert EvolutionConfig(budget=5).lam == 6  # the defaults of a short run stay
+    EvolutionConfig(budget=5000, lam=5000)
+    with pytest.raises(ConfigError, match="lam <= 5,000"):
+        EvolutionConfig(budget=5000, lam=5001)
+    with pytest.raises(ConfigError, match="lam <= 100,000"):
+        EvolutionConfig(budget=10**9, lam=10**6)
+
+
+@pytest.mark.parametrize("key", ["sigma0", "cmaes_sigma0", "initial_weight_scale"])
+def test_a_step_size_that_overflows_is_refused_before_the_run(tmp_path, key):
+    (tmp_path / "run.toml").write_text(f'task = "xor"\n\n[evolution]\n{key} = 1e308\n')
+    err = one_line(eant("evolve", "--config", "run.toml", "--quiet", cwd=tmp_path))
+    assert f"evolution.{key}: expected {key} <= 1e+100" in err
+    assert not (tmp_path / "runs").exists()
+
+
+# -- animations -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("command", [["crawl"], ["trial", "crawler"]])
+def test_an_animation_of_too_many_frames_is_refused_before_the_trial(tmp_path, command):
+    err = one_line(eant(*command, HANDMADE, "--steps", "20000", "--animate", "a.gif", cwd=tmp_path))
+    assert err.startswith(f"eant {command[0]}: error: argument --animate:")
+    assert "20,001 frames, at most 2,000" in err and "--steps 1999" in err
+    assert not (tmp_path / "a.gif").exists()
+
+
+# -- files that are no regular files ----------------------------------------------------------
+
+
+@pytest.fixture
+def fifo(tmp_path):
+    path = tmp_path / "pipe.eant"
+    os.mkfifo(path)
+    return path
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["check", "{f}"],
+        ["fmt", "{f}"],
+        ["crawl", "{f}"],
+        ["trial", "xor", "{f}"],
+        ["eval", "{f}", "--inputs", "[[1, 1]]"],
+        ["evolve", "xor", "--from", "{f}", "--quiet", "--out", "r"],
+        ["evolve", "--config", "{f}", "--quiet"],
+        ["eval", HANDMADE, "--inputs", "{f}"],
+    ],
+)
+@pytest.mark.parametrize("kind", ["fifo", "/dev/zero"])
+def test_a_fifo_or_a_device_is_refused_at_once(tmp_path, fifo, argv, kind):
+    f = str(fifo) if kind == "fifo" else kind
+    r = eant(*[a.replace("{f}", f) for a in argv], cwd=tmp_path, timeout=30)
+    err = one_line(r)
+    assert "not a regular file" in err or "neither a JSON list nor a readable file" in err
+
+
+def test_standard_input_of_a_device_is_bounded(tmp_path):
+    with open("/dev/zero", "rb") as zero:
+        r = subprocess.run(
+            [str(EANT), "check", "-"],
+            stdin=zero,
+            capture_output=True,
+            timeout=60,
+            preexec_fn=_limit,
+            cwd=tmp_path,
+        )
+    err = one_line(r)
+    assert "larger than 64 MiB" in err
+
+
+def _finished_run(tmp_path: Path) -> Path:
+    r = eant("evolve", "xor", "--budget", "30", "--quiet", "--out", "r", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    return tmp_path / "r"
+
+
+@pytest.mark.parametrize("name", ["settings.json", "checkpoint.json"])
+@pytest.mark.parametrize("kind", ["fifo", "/dev/zero"])
+def test_a_run_file_that_is_no_regular_file_is_refused(tmp_path, name, kind):
+    d = _finished_run(tmp_path)
+    (d / name).unlink()
+    if kind == "fifo":
+        os.mkfifo(d / name)
+    else:
+        os.symlink(kind, d / name)
+    err = one_line(eant("evolve", "--resume", "r", "--quiet", cwd=tmp_path, timeout=30))
+    assert name in err
+
+
+# -- forged run files, their digests recomputed -----------------------------------------------
+
+
+class _Stop(Exception):
+    pass
+
+
+def _cut(tmp_path: Path) -> Path:
+    d = tmp_path / "cut"
+
+    def stop(record):
+        raise _Stop
+
+    with pytest.raises(_Stop):
+        evolve(
+            make_task("crawler", steps=20),
+            EvolutionConfig(budget=400),
+            seed=1,
+            out=d,
+            callback=stop,
+        )
+    return d
+
+
+def _forge(path: Path, change) -> None:
+    data = json.loads(path.read_text())
+    change(data)
+    data["digest"] = digest(data)
+    path.write_text(json.dumps(data, indent=1) + "\n")
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        (lambda d: d["rng"]["state"].update(state=10**40), "corrupt checkpoint"),
+        (
+            lambda d: d["population"][0].update(sigmas=[1e308] * len(d["population"][0]["sigmas"])),
+            "step sizes",
+        ),
+    ],
+    ids=["rng-10^40", "sigmas-1e308"],
+)
+def test_a_forged_checkpoint_is_refused(tmp_path, change, words):
+    d = _cut(tmp_path)
+    _forge(d / "checkpoint.json", change)
+    with pytest.raises(CheckpointError, match=words):
+        resume(d)
+    err = one_line(eant("evolve", "--resume", d, "--quiet", cwd=tmp_path))
+    assert "checkpoint.json" in err
+
+
+def test_forged_settings_of_too_many_steps_are_refused(tmp_path):
+    d = _cut(tmp_path)
+    (d / "checkpoint.json").unlink()
+    _forge(d / "settings.json", lambda s: s["task_options"].update(steps=10**7))
+    err = one_line(eant("evolve", "--resume", d, "--quiet", cwd=tmp_path))
+    assert "1,000,000" in err
+
+
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        ("NaN", "not a finite number"),
+        ("Infinity", "not a finite number"),
+        ("-Infinity", "not a finite number"),
+        ("1" * 5000, "5,000 digits"),
+        ("1e400", "not a finite number"),
+    ],
+)
+@pytest.mark.parametrize("field", ["seed", "delta_max"])
+def test_hostile_numbers_in_settings_are_one_line(tmp_path, value, words, field):
+    d = _cut(tmp_path)
+    text = (d / "settings.json").read_text()
+    data = json.loads(text)
+    if field == "seed":
+        old = f'"seed": {data["seed"]}'
+        text = text.replace(old, f'"seed": {value}', 1)
+    else:
+        data["task_options"]["delta_max"] = 123.5
+        text = json.dumps(data, indent=1).replace("123.5", value)
+    (d / "settings.json").write_text(text)
+    err = one_line(eant("evolve", "--resume", d, "--quiet", cwd=tmp_path))
+    assert "settings.json" in err and words in err
