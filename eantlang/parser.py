@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 import sys
 from collections.abc import Sequence
 from importlib import resources
@@ -189,6 +190,27 @@ class _Builder:
     def error(self, message: str, line: int, column: int) -> GenomeSyntaxError:
         return GenomeSyntaxError(message, line, column, file=self.file, text=self.text)
 
+    def too_long(self, tok: Token, what: str, digits: int) -> GenomeSyntaxError:
+        limit = sys.get_int_max_str_digits()
+        return self.error(
+            f"{what} holds an integer of {digits:,} digits; eantlang reads ids, arities and "
+            f"output counts of at most {limit:,} digits (the most Python converts)",
+            tok.line,
+            tok.column,
+        )
+
+    def gene(self, tok: Token) -> Gene:
+        digits = _too_long(str(tok).partition("=")[0])
+        if digits is not None:
+            raise self.too_long(tok, f"gene '{str(tok)[:12]}...'", digits)
+        return _gene(tok)
+
+    def integer(self, tok: Token, what: str) -> int:
+        digits = _too_long(str(tok))
+        if digits is not None:
+            raise self.too_long(tok, what, digits)
+        return int(tok)
+
     def start(self, tree: Tree) -> list[Genome]:
         kids = tree.children
         if not kids:
@@ -248,13 +270,13 @@ class _Builder:
                     names[str(v)] = None
                 inputs = tuple(names)
             elif key.type == "OUTPUTS":
-                outputs = int(values[0])
+                outputs = self.integer(values[0], "'outputs'")
             else:
                 activation = str(values[0])
         if genes_tree is not None:
             # `genes` holds the GENE tokens only (newlines are filtered out by the grammar).
             toks = genes_tree.children
-            genes = tuple(map(_gene, toks))
+            genes = tuple(self.gene(t) for t in toks)
             lines = tuple([t.line for t in toks])
             columns = tuple([t.column for t in toks])
         else:
@@ -276,6 +298,17 @@ class _Builder:
             close.column if close is not None else None,
         )
         return Genome(genes, inputs, name, activation, outputs, source)
+
+
+def _too_long(text: str) -> int | None:
+    """The digits of the longest integer in ``text`` if Python converts none that long
+    (:func:`sys.get_int_max_str_digits`, 4,300 by default), else None."""
+    limit = sys.get_int_max_str_digits()
+    longest = max((len(run) for run in _DIGITS.findall(text)), default=0)
+    return longest if limit and longest > limit else None
+
+
+_DIGITS = re.compile(r"[0-9]+", re.ASCII)
 
 
 def _gene(tok: str) -> Gene:
