@@ -12,7 +12,7 @@ import sys
 from ..diagnostics import Diagnostic, word_end
 from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
 from ..fmt import format_text
-from ._common import OK, PROBLEMS, USAGE, CliError, atomic_write, each_file, fail, read_file
+from ._common import OK, PROBLEMS, CliError, atomic_write, each_file, fail, read_file
 from ._report import add_format_option, dump_json, from_error, print_diagnostics, resolve
 
 
@@ -83,7 +83,9 @@ def _format(path: str, check: bool, write: bool, how: str, collected: list[Diagn
             try:
                 atomic_write(path, canonical)
             except OSError as exc:
-                return fail(CliError(f"{path}: cannot write: {exc.strerror or exc}", USAGE))
+                return fail(
+                    CliError(f"eant fmt: error: {path}: cannot write: {exc.strerror or exc}")
+                )
     elif not check:
         sys.stdout.write(canonical)
     return status

@@ -298,7 +298,7 @@ def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, tas
         )
     if data is not None and data["finished"]:
         # Its last generation was cut short by the budget: start again from the settings.
-        rundir.remove_run_files(out)
+        rundir.remove_run_files(out, settings["task"])
     elif data is not None:
         # The same state under the new settings first, then the settings: interrupted
         # between the two, the same extension finds the checkpoint above.

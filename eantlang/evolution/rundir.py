@@ -29,36 +29,50 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import EantError
-from ..fileio import TEMP_PREFIX, remove_stray_temporaries
+from ..fileio import remove_stray_temporaries
 from .checkpoint import CHECKPOINT, SETTINGS, digest, loads_json, read_json_text, write_settings
 
 __all__ = [
     "RUN_FILES",
     "SUMMARY",
+    "TASK_FILES",
     "RunDirectory",
     "RunError",
     "create",
     "remove_run_files",
     "reopen",
+    "run_files",
 ]
 
 SUMMARY = "summary.json"
 
 #: The files of a run directory, as :func:`eantlang.evolution.evolve` and
-#: :func:`eantlang.evolution.resume` write them (the task's own files come on top:
-#: :meth:`eantlang.tasks.base.Task.artifacts`).  ``settings.json`` last: the marker goes
-#: when everything else has gone.
+#: :func:`eantlang.evolution.resume` write them, in the order they are deleted: the results
+#: first, the checkpoint after them (until then a finished run is still a finished run),
+#: ``settings.json`` — the marker — never deleted (a replacing run writes its own over it).
 RUN_FILES = (
     SUMMARY,
     "history.csv",
     "best.eant",
     "fitness.png",
     "best.svg",
-    "waveforms.png",
-    "dpole.png",
     CHECKPOINT,
     SETTINGS,
 )
+
+#: The files a task writes beside them (:meth:`eantlang.tasks.base.Task.artifacts`): only
+#: a run of that task deletes them (a user's ``waveforms.png`` beside an XOR run stays).
+TASK_FILES: dict[str, tuple[str, ...]] = {
+    "crawler": ("waveforms.png",),
+    "dpole": ("dpole.png",),
+    "dpole-nv": ("dpole.png",),
+}
+
+
+def run_files(task: str) -> tuple[str, ...]:
+    """The files a run of ``task`` writes, in the order they are deleted (the task's own
+    with the results, ``checkpoint.json`` and ``settings.json`` last)."""
+    return (*RUN_FILES[:-2], *TASK_FILES.get(task, ()), CHECKPOINT, SETTINGS)
 
 
 class RunError(EantError, ValueError):
@@ -101,7 +115,8 @@ def create(
         raise RunError(f"{out}: cannot create the run directory: {exc.strerror}") from None
     rd = RunDirectory(out, _lock(out))
     try:
-        if _is_run(out):
+        replacing = _is_run(out)
+        if replacing:
             if not force:
                 raise RunError(
                     f"{out}: already holds a run; resume it with --resume {out}, replace it "
@@ -119,7 +134,10 @@ def create(
                     "eantlang writes a run only into a new or empty directory"
                 )
         try:
-            write_settings(out, settings, exclusive=True)
+            # Replacing: the old marker is written over, never deleted first, so that the
+            # directory is a run's at every moment (an interrupted --force is taken up by
+            # --force or --resume alike).
+            write_settings(out, settings, exclusive=not replacing)
         except FileExistsError:
             raise RunError(f"{out}: another run started there at the same moment") from None
         except OSError as exc:
@@ -139,10 +157,31 @@ def reopen(out: str | os.PathLike[str]) -> RunDirectory:
 
         raise CheckpointError(f"{out}: no such run directory")
     rd = RunDirectory(out, _lock(out))
-    if _is_run(out):
-        # Left by a write that SIGKILL interrupted: never part of the run's files.
-        remove_stray_temporaries(out)
+    try:
+        if _is_run(out):
+            _check_own_files(out)
+            # Left by a write that SIGKILL interrupted: never part of the run's files.
+            remove_stray_temporaries(out)
+    except BaseException:
+        rd.close()
+        raise
     return rd
+
+
+def _check_own_files(out: Path) -> None:
+    """Every run file in ``out`` is a regular file of its own: a symbolic link (or a FIFO,
+    a directory...) put in a run file's place is refused, since writing the run's file there
+    would write somewhere else (``history.csv -> /elsewhere/victim``)."""
+    from .checkpoint import CheckpointError
+
+    for name in (*RUN_FILES, *sorted({n for names in TASK_FILES.values() for n in names})):
+        path = out / name
+        if path.is_symlink() or (os.path.lexists(path) and not path.is_file()):
+            what = "a symbolic link" if path.is_symlink() else "not a regular file"
+            raise CheckpointError(
+                f"{path}: is {what}; a run directory holds its own files only, and the run "
+                "would write there (remove it, or copy the file it points to in its place)"
+            )
 
 
 def _is_run(out: Path) -> bool:
@@ -193,7 +232,10 @@ def _holder(out: Path) -> str:
 
 
 def _replace_finished(out: Path) -> None:
-    """Delete the run files of the finished run in ``out``; refuse an unfinished run."""
+    """Delete the run files of the run in ``out`` but its marker (:func:`create` writes the
+    new settings over it): a finished run, or one that holds nothing but its settings (it
+    has done no work: a run killed before its first generation ended, or a --force
+    interrupted after deleting the checkpoint); refuse an unfinished run."""
     from .checkpoint import CheckpointError, read_checkpoint, read_settings
 
     try:
@@ -204,29 +246,30 @@ def _replace_finished(out: Path) -> None:
             f"{out}: --force replaces only a finished run, and this one cannot be read "
             f"({exc}); delete the directory yourself if the run is of no use"
         ) from None
-    if data is None or not data["finished"]:
+    worked = data is not None or any(
+        os.path.lexists(out / name) for name in run_files(settings["task"])[:-1]
+    )
+    if worked and (data is None or not data["finished"]):
         raise RunError(
             f"{out}: holds an unfinished run; continue it with --resume {out} (--force "
             "replaces only a finished run), or delete the directory yourself"
         )
+    _check_own_files(out)
+    _remove(out, settings["task"])
+
+
+def _remove(out: Path, task: str) -> None:
     try:
-        for path in sorted(out.iterdir()):
-            if path.name.startswith(TEMP_PREFIX) and path.is_file():
-                path.unlink(missing_ok=True)
-        for name in RUN_FILES:  # settings.json last: until then the directory is a run's
+        remove_stray_temporaries(out)
+        for name in run_files(task)[:-1]:  # the results, then the checkpoint; the marker kept
             (out / name).unlink(missing_ok=True)
     except OSError as exc:
-        raise RunError(f"{out}: cannot replace the finished run: {exc.strerror}") from None
+        raise RunError(f"{out}: cannot replace the run: {exc.strerror}") from None
 
 
-def remove_run_files(out: Path) -> None:
-    """Delete the run files of the run in ``out`` but its ``settings.json`` (in the order
-    of :data:`RUN_FILES`: ``summary.json`` first, so that a run interrupted here has not
-    written its results, ``checkpoint.json`` last): the run starts again from its
+def remove_run_files(out: Path, task: str) -> None:
+    """Delete the run files of the run of ``task`` in ``out`` but its ``settings.json``
+    (in :func:`run_files`' order: ``summary.json`` first, so that a run interrupted here has
+    not written its results, ``checkpoint.json`` last): the run starts again from its
     settings."""
-    try:
-        for name in RUN_FILES:
-            if name != SETTINGS:
-                (out / name).unlink(missing_ok=True)
-    except OSError as exc:
-        raise RunError(f"{out}: cannot remove the run's files: {exc.strerror}") from None
+    _remove(out, task)
