@@ -380,11 +380,26 @@ def render(dot: graphviz.Digraph, fmt: str) -> bytes:
     """
     if fmt not in FORMATS:
         raise DrawError(f"cannot render format {fmt!r}; expected one of " + ", ".join(FORMATS))
+    import subprocess
+
+    from .procs import die_with_parent
+
     try:
-        # quiet: layout warnings of dot would break the one-line-on-stderr rule of the CLI.
-        return dot.pipe(format=fmt, quiet=True)
-    except graphviz.ExecutableNotFound:
+        # dot dies with this process (a killed eant draw leaves no dot running); its
+        # layout warnings on stderr are dropped (the CLI's one line on stderr).
+        done = subprocess.run(
+            [dot.engine, f"-T{fmt}"],
+            input=dot.source.encode("utf-8"),
+            capture_output=True,
+            preexec_fn=die_with_parent,
+            check=False,
+        )
+    except FileNotFoundError:
         raise GraphvizNotFoundError() from None
+    if done.returncode != 0:
+        reason = done.stderr.decode("utf-8", "replace").strip().splitlines()
+        raise DrawError(f"dot failed: {reason[0] if reason else f'exit {done.returncode}'}")
+    return done.stdout
 
 
 def format_of(path: str | os.PathLike[str]) -> str:

@@ -147,6 +147,12 @@ def atomic_path(
             os.unlink(tmp)
         else:
             os.replace(tmp, target)
+    except OSError as exc:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        if exc.filename is None:  # a write that failed (ENOSPC): name the file written
+            raise OSError(exc.errno, exc.strerror or str(exc), target) from None
+        raise
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)

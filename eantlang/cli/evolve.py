@@ -18,7 +18,9 @@ usage errors and bad run directories.  The engine is
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import signal
 import sys
 import warnings
 from pathlib import Path
@@ -453,6 +455,14 @@ def _recorded_task(settings: dict, make_task):
         return None
 
 
+class _Terminated(Exception):
+    """SIGTERM during a run: stopped as Ctrl-C stops it (workers ended, a resume hint)."""
+
+
+def _terminate(signum, frame) -> None:
+    raise _Terminated
+
+
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
@@ -534,7 +544,19 @@ def run(args: argparse.Namespace) -> int:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        from ..procs import worker_init
+
+        # Workers die with this process (SIGKILL included) and leave Ctrl-C to it.
+        executor = ProcessPoolExecutor(
+            workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=worker_init,
+            initargs=(os.getpid(),),
+        )
+    from concurrent.futures.process import BrokenProcessPool
+
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    stopped = False
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
@@ -564,14 +586,27 @@ def run(args: argparse.Namespace) -> int:
         for w in caught:
             if str(w.message).startswith("best.svg"):
                 print(f"eant evolve: warning: {w.message}", file=sys.stderr)
-    except KeyboardInterrupt:
-        print(
-            f"eant evolve: interrupted; continue with: eant evolve --resume {out}", file=sys.stderr
-        )
+    except (KeyboardInterrupt, _Terminated) as exc:
+        stopped = True
+        what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
+        print(f"eant evolve: {what}; continue with: eant evolve --resume {out}", file=sys.stderr)
+        if isinstance(exc, _Terminated):
+            return 128 + signal.SIGTERM
         raise
+    except BrokenProcessPool:
+        stopped = True
+        raise CliError(
+            f"eant evolve: error: a worker process died (killed, or out of memory); "
+            f"continue with: eant evolve --resume {out}",
+            USAGE,
+        ) from None
     finally:
+        signal.signal(signal.SIGTERM, previous)
         if executor is not None:
-            executor.shutdown(cancel_futures=True)
+            if stopped:  # their jobs are of no use: do not wait for them
+                for process in list(getattr(executor, "_processes", {}).values()):
+                    process.kill()
+            executor.shutdown(wait=True, cancel_futures=True)
     outcome = (
         f"solved after {result.interactions:,} interactions"
         if result.solved

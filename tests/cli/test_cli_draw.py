@@ -7,7 +7,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import graphviz
 import pytest
 
 from eantlang.cli import main
@@ -92,10 +91,7 @@ def test_missing_binary_by_path(
 def test_missing_binary_by_backend(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    def no_dot(*args: object, **kwargs: object) -> bytes:
-        raise graphviz.ExecutableNotFound(["dot", "-Tpng"])
-
-    monkeypatch.setattr(graphviz.Digraph, "pipe", no_dot)
+    monkeypatch.setenv("PATH", str(tmp_path / "no-graphviz-here"))
     status, _, err = run(capsys, FIG5, "-o", str(tmp_path / "x.png"))
     assert status == 2 and err.count("\n") == 1
     assert err.startswith("eant draw: the graphviz 'dot' program was not found")
