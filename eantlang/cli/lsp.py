@@ -7,8 +7,10 @@ install it and exits 2.
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 
-from ._common import OK, USAGE, CliError
+from ._common import USAGE, CliError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,5 +41,7 @@ def run(args: argparse.Namespace) -> int:
         )
     from ..lsp.server import main
 
-    main()
-    return OK
+    status = main()
+    # pygls closed standard output on exit: nothing more goes there (nor fails to).
+    sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - for the rest of the process
+    return status

@@ -85,9 +85,10 @@ class Codec:
         """Code units of ``chars`` in the negotiated encoding."""
         if chars.isascii() or self.encoding == "utf-32":
             return len(chars)
+        # surrogatepass: a lone surrogate (which a client may send) is one code unit.
         if self.encoding == "utf-8":
-            return len(chars.encode("utf-8"))
-        return len(chars.encode("utf-16-le")) // 2
+            return len(chars.encode("utf-8", "surrogatepass"))
+        return len(chars.encode("utf-16-le", "surrogatepass")) // 2
 
     def _raw(self, line: int) -> str:
         return self.lines[line - 1] if 1 <= line <= len(self.lines) else ""
@@ -145,6 +146,8 @@ class EantLanguageServer(LanguageServer):
         super().__init__("eant", __version__, text_document_sync_kind=T.TextDocumentSyncKind.Full)
         self._analyses: dict[str, tuple[str, Analysis, Codec]] = {}
         self._pending: dict[str, asyncio.TimerHandle] = {}
+        #: The protocol's end: ``shutdown`` then ``exit`` is status 0, anything else 1.
+        self.shut_down = False
 
     def analysis(self, uri: str) -> Analysis:
         """The analysis of the document's current text (made once per text)."""
@@ -152,7 +155,7 @@ class EantLanguageServer(LanguageServer):
 
     def state(self, uri: str) -> tuple[Analysis, Codec]:
         """The analysis of the document's current text and its position codec."""
-        text = self.workspace.get_text_document(uri).source
+        text = self.text_of(uri)
         cached = self._analyses.get(uri)
         if cached is not None and cached[0] == text:
             return cached[1], cached[2]
@@ -163,6 +166,14 @@ class EantLanguageServer(LanguageServer):
         result = (Analysis(text, _path_of(uri)), Codec(text, encoding))
         self._analyses[uri] = (text, *result)
         return result
+
+    def text_of(self, uri: str) -> str:
+        """The text of an open document; ``""`` for one the client has not opened (the
+        server never reads a file from disk: it could be missing, a FIFO that blocks every
+        request, or a device that never ends)."""
+        if unquote(uri) not in self.workspace.text_documents:
+            return ""
+        return self.workspace.get_text_document(uri).source
 
     def at(self, uri: str, position: T.Position) -> tuple[Analysis, Codec, int, int]:
         """The analysis, its codec, and the 1-based line and column of a request's position."""
@@ -225,6 +236,10 @@ def _symbols(top: list[Symbol], codec: Codec) -> list[T.DocumentSymbol]:
 def build_server() -> EantLanguageServer:
     """A new server with every feature registered (start it with ``start_io()``)."""
     ls = EantLanguageServer()
+
+    @ls.feature(T.SHUTDOWN)
+    def shutdown(ls: EantLanguageServer, params: None = None) -> None:
+        ls.shut_down = True
 
     @ls.feature(T.TEXT_DOCUMENT_DID_OPEN)
     def did_open(ls: EantLanguageServer, params: T.DidOpenTextDocumentParams) -> None:
@@ -397,8 +412,11 @@ def build_server() -> EantLanguageServer:
     return ls
 
 
-def main() -> None:
-    """Serve over stdin and stdout until the client says exit."""
+def main() -> int:
+    """Serve over stdin and stdout until the client says exit; the exit status the
+    protocol asks for: 0 after ``shutdown`` and ``exit``, 1 otherwise (an ``exit`` without
+    ``shutdown``, or the client gone)."""
     server = build_server()
     with contextlib.suppress(KeyboardInterrupt):
         server.start_io()
+    return 0 if server.shut_down else 1
