@@ -4,6 +4,7 @@ exit ends ``eant lsp`` with 0 and an exit without shutdown with 1 (the protocol'
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import queue
@@ -80,10 +81,8 @@ class Client:
         )
 
     def finish(self, timeout: float = 20) -> tuple[int, str]:
-        try:
+        with contextlib.suppress(OSError):
             self.p.stdin.close()
-        except OSError:
-            pass
         try:
             self.p.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
