@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import difflib
 import math
 import re
 import tomllib
@@ -218,7 +219,10 @@ def read(path: str) -> RunSpec:
                 raise bad(None, key, "expected a table")
             continue
         if key not in top:
-            known = ", ".join([*top, *(f"[{t}]" for t in tables)])
+            close = difflib.get_close_matches(key, [*top, *tables], n=1)
+            known = f"did you mean {close[0]!r}?" if close else (
+                ", ".join([*top, *(f"[{t}]" for t in tables)])
+            )
             raise bad(None, key, f"unknown key (a run file has {known})")
         try:
             checked = top[key].check(value)
@@ -246,7 +250,9 @@ def read(path: str) -> RunSpec:
     names = [f.name for f in dataclasses.fields(EvolutionConfig)]
     for key, value in evolution.items():
         if key not in names:
-            raise bad("evolution", key, f"unknown field of EvolutionConfig ({', '.join(names)})")
+            close = difflib.get_close_matches(key, names, n=1)
+            known = f"did you mean {close[0]!r}?" if close else ", ".join(names)
+            raise bad("evolution", key, f"unknown field of EvolutionConfig ({known})")
         try:
             EvolutionConfig(**_alone(key, value, evolution))  # the field's own validator
         except ConfigError as exc:

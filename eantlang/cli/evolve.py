@@ -29,6 +29,7 @@ from ..errors import EantError
 from ..printer import dumps
 from ._common import (
     OK,
+    PROBLEMS,
     USAGE,
     CliError,
     add_backend_option,
@@ -257,25 +258,21 @@ def _initial_genome(spec, task):
                 "eant evolve: error: --genome picks a block of --from's file; give --from"
             )
         return None
+    # One rule with eant crawl and eant trial: the genome may declare any subset of the
+    # task's inputs, in any order; an input the task does not have, or another number of
+    # outputs, is a problem of the genome (exit 1).
     unknown = [n for n in genome.inputs if n not in task.inputs]
-    missing = [n for n in task.inputs if n not in genome.inputs]
-    if unknown or missing:
-        parts = []
-        if unknown:
-            parts.append(f"unknown input(s) {' '.join(unknown)}")
-        if missing:
-            parts.append(f"missing input(s) {' '.join(missing)}")
+    if unknown:
         raise CliError(
-            f"eant evolve: error: {where}: the genome's inputs do not match task {task.name}'s: "
-            f"{' and '.join(parts)}; the task's inputs are {' '.join(task.inputs)} (declare "
-            "them all in the `inputs` header, in any order: a genome need not read every one)",
-            USAGE,
+            f"{where}: error: {task.name}: the genome reads input(s) {', '.join(unknown)}, but "
+            f"the {task.name} task's inputs are {', '.join(task.inputs)}",
+            PROBLEMS,
         )
     if len(genome.structure.outputs) != task.outputs:
         raise CliError(
-            f"eant evolve: error: {where}: the genome has {len(genome.structure.outputs)} "
-            f"output(s) but task {task.name} takes {task.outputs}",
-            USAGE,
+            f"{where}: error: {task.name}: the genome has {len(genome.structure.outputs)} "
+            f"output(s) but the {task.name} task takes {task.outputs}",
+            PROBLEMS,
         )
     return genome.replace(inputs=tuple(task.inputs))
 

@@ -115,9 +115,11 @@ def run(args: argparse.Namespace) -> int:
     if task.startswith("gym:"):
         _refuse(args, task, ("--start", "--generalization", "--plot", "--animate"))
         return _gym(args)
+    from ..tasks.registry import TASK_NAMES, did_you_mean
+
     raise CliError(
-        f"eant trial: error: unknown task {task!r}; expected crawler, xor, dpole, dpole-nv "
-        "or gym:<environment id>",
+        f"eant trial: error: unknown task {task!r}{did_you_mean(task, TASK_NAMES)}; expected "
+        "crawler, xor, dpole, dpole-nv or gym:<environment id>",
         USAGE,
     )
 

@@ -24,7 +24,7 @@ task is compared on.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from ..errors import EantError
@@ -85,8 +85,21 @@ def _make(name: str, options: dict[str, Any], *, allow_imports: bool) -> Task:
 
         return GymTask(name[4:], allow_imports=allow_imports, **options)
     raise TaskError(
-        f"unknown task {name!r}; expected crawler, xor, dpole, dpole-nv or gym:<environment id>"
+        f"unknown task {name!r}{did_you_mean(name, TASK_NAMES)}; expected crawler, xor, "
+        "dpole, dpole-nv or gym:<environment id>"
     )
+
+
+#: The task names of the registry (besides ``gym:<environment id>``).
+TASK_NAMES = ("crawler", "xor", "dpole", "dpole-nv")
+
+
+def did_you_mean(word: str, choices: Sequence[str]) -> str:
+    """``" (did you mean 'x'?)"`` for the closest of ``choices`` (difflib), or ``""``."""
+    import difflib
+
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def explicit_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:

@@ -62,20 +62,19 @@ def test_from_matches_inputs_by_name(tmp_path, capsys, write_file):
     assert "inputs theta1 theta2 touch" in settings["initial"]
 
 
-@pytest.mark.parametrize(
-    ("header", "message"),
-    [
-        ("inputs theta1 theta2 touch speed", "unknown input(s) speed"),
-        ("inputs theta1 touch", "missing input(s) theta2"),
-    ],
-)
-def test_from_names_unknown_and_missing_inputs(capsys, write_file, header, message):
-    path = write_file(
-        "bad.eant", f"genome b {{\n  {header}\n  outputs 2\n  N0/1 Itouch\n  N1/1 Itheta1\n}}\n"
-    )
+def test_from_names_unknown_inputs_and_takes_a_subset(capsys, write_file):
+    # One rule with eant crawl and eant trial: any subset of the task's inputs, in any
+    # order; an input the task does not have is a problem of the genome (exit 1).
+    body = "  outputs 2\n  N0/1 Itouch\n  N1/1 Itheta1\n}\n"
+    path = write_file("bad.eant", "genome b {\n  inputs theta1 theta2 touch speed\n" + body)
     status, out, err = run(capsys, "evolve", "crawler", "--from", path, "--dump-config")
-    assert status == 2 and out == ""
-    assert err.startswith("eant evolve: error: ") and message in err and len(err.splitlines()) == 1
+    assert status == 1 and out == ""
+    assert err.startswith(f"{path}: error: crawler: ") and "input(s) speed" in err
+    assert len(err.splitlines()) == 1
+    path = write_file("sub.eant", "genome b {\n  inputs theta1 touch\n" + body)
+    status, out, err = run(capsys, "evolve", "crawler", "--from", path, "--dump-config")
+    assert status == 0, err
+    assert "inputs theta1 theta2 touch" in out
 
 
 def test_from_checks_outputs_and_genome_choice(capsys, write_file):
@@ -83,7 +82,7 @@ def test_from_checks_outputs_and_genome_choice(capsys, write_file):
         "one.eant", "genome a {\n  inputs theta1 theta2 touch\n  outputs 1\n  N0/1 Itouch\n}\n"
     )
     status, _, err = run(capsys, "evolve", "crawler", "--from", path, "--dump-config")
-    assert status == 2 and "1 output(s) but task crawler takes 2" in err
+    assert status == 1 and "1 output(s) but the crawler task takes 2" in err
     status, _, err = run(capsys, "evolve", "crawler", "--genome", "a", "--dump-config")
     assert status == 2 and "give --from" in err
 
