@@ -287,3 +287,49 @@ def test_hostile_numbers_in_settings_are_one_line(tmp_path, value, words, field)
     (d / "settings.json").write_text(text)
     err = one_line(eant("evolve", "--resume", d, "--quiet", cwd=tmp_path))
     assert "settings.json" in err and words in err
+
+
+# -- integers of more digits than Python converts ---------------------------------------------
+
+BIG = "1" * 5000
+
+
+@pytest.mark.parametrize(
+    ("text", "where"),
+    [
+        (f"N{BIG}/1 Ix\n", "1:1"),
+        (f"N0/{BIG} Ix\n", "1:1"),
+        (f"N0/2 Ix JR{BIG}\n", "1:9"),
+        (f"genome g {{\n  outputs {BIG}\n  N0/1 Ix\n}}\n", "2:11"),
+    ],
+    ids=["id", "arity", "jumper", "outputs"],
+)
+def test_a_number_of_5000_digits_is_a_genome_problem_at_its_position(tmp_path, text, where):
+    from eantlang import loads
+    from eantlang.errors import GenomeSyntaxError
+
+    (tmp_path / "big.eant").write_text(text)
+    for command in (["check"], ["fmt"], ["crawl"], ["eval", "--inputs", "[[1]]"]):
+        argv = [command[0], "big.eant", *command[1:]]
+        err = one_line(eant(*argv, cwd=tmp_path), status=1)
+        assert err.startswith(f"big.eant:{where}: error[syntax]:") and "5,000 digits" in err
+    with pytest.raises(GenomeSyntaxError, match="5,000 digits"):
+        loads(text)
+
+
+def test_a_failed_write_names_its_file(tmp_path, monkeypatch):
+    # A full disk fails the write or the fsync with an OSError without a file name: the
+    # atomic writer names the file it was writing, not "standard output".
+    import errno
+
+    from eantlang import fileio
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(fileio.os, "fsync", full)
+    target = tmp_path / "history.csv"
+    with pytest.raises(OSError) as caught:
+        fileio.atomic_write(target, "x\n")
+    assert caught.value.filename == str(target) and caught.value.errno == errno.ENOSPC
+    assert not target.exists() and not fileio.stray_temporaries(tmp_path)
