@@ -51,8 +51,10 @@ def test_command_prints_what_the_page_shows(workdir, command, expected):
         [str(EANT), *argv[1:]], cwd=workdir, capture_output=True, text=True, timeout=300
     )
     assert done.stdout + done.stderr == expected
-    # Genome problems exit 1, usage errors (`eant CMD: error: ...`) 2.
-    status = 1 if "error[" in expected else 2 if expected.startswith("eant ") else 0
+    # Genome problems exit 1 (`FILE:LINE:COL: error[CODE]`, or `FILE: error: TASK: ...` for
+    # a genome that does not fit its task), usage errors (`eant CMD: error: ...`) 2.
+    unfit = ": error: " in expected and not expected.startswith("eant ")
+    status = 1 if "error[" in expected or unfit else 2 if expected.startswith("eant ") else 0
     assert done.returncode == status
 
 
