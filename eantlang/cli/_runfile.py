@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import difflib
 import math
 import re
 import tomllib
@@ -180,10 +181,11 @@ def read(path: str) -> RunSpec:
     """The :class:`RunSpec` of the run file at ``path``; a :class:`CliError` (exit 2) naming
     the file and line for an unreadable file, a TOML error, an unknown key or a bad value."""
     from ..evolution.config import ConfigError, EvolutionConfig
+    from ..fileio import read_bytes
+    from ..limits import MAX_TEXT_BYTES
 
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
+        raw = read_bytes(path, limit=MAX_TEXT_BYTES)
         text = raw.decode("utf-8")
     except FileNotFoundError:
         raise CliError(f"{path}: no such file", USAGE) from None
@@ -217,7 +219,10 @@ def read(path: str) -> RunSpec:
                 raise bad(None, key, "expected a table")
             continue
         if key not in top:
-            known = ", ".join([*top, *(f"[{t}]" for t in tables)])
+            close = difflib.get_close_matches(key, [*top, *tables], n=1)
+            known = f"did you mean {close[0]!r}?" if close else (
+                ", ".join([*top, *(f"[{t}]" for t in tables)])
+            )
             raise bad(None, key, f"unknown key (a run file has {known})")
         try:
             checked = top[key].check(value)
@@ -245,9 +250,11 @@ def read(path: str) -> RunSpec:
     names = [f.name for f in dataclasses.fields(EvolutionConfig)]
     for key, value in evolution.items():
         if key not in names:
-            raise bad("evolution", key, f"unknown field of EvolutionConfig ({', '.join(names)})")
+            close = difflib.get_close_matches(key, names, n=1)
+            known = f"did you mean {close[0]!r}?" if close else ", ".join(names)
+            raise bad("evolution", key, f"unknown field of EvolutionConfig ({known})")
         try:
-            EvolutionConfig(**_alone(key, value))  # the field's own validator
+            EvolutionConfig(**_alone(key, value, evolution))  # the field's own validator
         except ConfigError as exc:
             raise bad("evolution", key, str(exc).removeprefix("EvolutionConfig: ")) from None
         spec.evolution[key] = value
@@ -258,13 +265,19 @@ def read(path: str) -> RunSpec:
     return spec
 
 
-def _alone(key: str, value: Any) -> dict[str, Any]:
+def _alone(key: str, value: Any, table: dict[str, Any]) -> dict[str, Any]:
     # A field checked on its own; mu and lam also check mu <= lam: give the other one room.
+    # The sizes of a generation are bounded by the budget: the table's, if it is one.
+    budget = table.get("budget")
+    sized = {}
+    generation = ("lam", "cmaes_popsize", "initial_structures", "offspring", "mu")
+    if key in generation and type(budget) is int and budget >= 1:
+        sized = {"budget": budget}
     if key == "mu":
-        return {"mu": value, "lam": value if isinstance(value, int) and value > 6 else 6}
+        return {"mu": value, "lam": value if isinstance(value, int) and value > 6 else 6, **sized}
     if key == "lam":
-        return {"lam": value, "mu": 1}
-    return {key: value}
+        return {"lam": value, "mu": 1, **sized}
+    return {key: value, **sized}
 
 
 def _line_of(text: str, table: str | None, key: str | None) -> int | None:

@@ -18,7 +18,9 @@ usage errors and bad run directories.  The engine is
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import signal
 import sys
 import warnings
 from pathlib import Path
@@ -27,6 +29,7 @@ from ..errors import EantError
 from ..printer import dumps
 from ._common import (
     OK,
+    PROBLEMS,
     USAGE,
     CliError,
     add_backend_option,
@@ -255,25 +258,21 @@ def _initial_genome(spec, task):
                 "eant evolve: error: --genome picks a block of --from's file; give --from"
             )
         return None
+    # One rule with eant crawl and eant trial: the genome may declare any subset of the
+    # task's inputs, in any order; an input the task does not have, or another number of
+    # outputs, is a problem of the genome (exit 1).
     unknown = [n for n in genome.inputs if n not in task.inputs]
-    missing = [n for n in task.inputs if n not in genome.inputs]
-    if unknown or missing:
-        parts = []
-        if unknown:
-            parts.append(f"unknown input(s) {' '.join(unknown)}")
-        if missing:
-            parts.append(f"missing input(s) {' '.join(missing)}")
+    if unknown:
         raise CliError(
-            f"eant evolve: error: {where}: the genome's inputs do not match task {task.name}'s: "
-            f"{' and '.join(parts)}; the task's inputs are {' '.join(task.inputs)} (declare "
-            "them all in the `inputs` header, in any order: a genome need not read every one)",
-            USAGE,
+            f"{where}: error: {task.name}: the genome reads input(s) {', '.join(unknown)}, but "
+            f"the {task.name} task's inputs are {', '.join(task.inputs)}",
+            PROBLEMS,
         )
     if len(genome.structure.outputs) != task.outputs:
         raise CliError(
-            f"eant evolve: error: {where}: the genome has {len(genome.structure.outputs)} "
-            f"output(s) but task {task.name} takes {task.outputs}",
-            USAGE,
+            f"{where}: error: {task.name}: the genome has {len(genome.structure.outputs)} "
+            f"output(s) but the {task.name} task takes {task.outputs}",
+            PROBLEMS,
         )
     return genome.replace(inputs=tuple(task.inputs))
 
@@ -453,6 +452,14 @@ def _recorded_task(settings: dict, make_task):
         return None
 
 
+class _Terminated(Exception):
+    """SIGTERM during a run: stopped as Ctrl-C stops it (workers ended, a resume hint)."""
+
+
+def _terminate(signum, frame) -> None:
+    raise _Terminated
+
+
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
@@ -534,7 +541,19 @@ def run(args: argparse.Namespace) -> int:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        from ..procs import worker_init
+
+        # Workers die with this process (SIGKILL included) and leave Ctrl-C to it.
+        executor = ProcessPoolExecutor(
+            workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=worker_init,
+            initargs=(os.getpid(),),
+        )
+    from concurrent.futures.process import BrokenProcessPool
+
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    stopped = False
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
@@ -564,14 +583,27 @@ def run(args: argparse.Namespace) -> int:
         for w in caught:
             if str(w.message).startswith("best.svg"):
                 print(f"eant evolve: warning: {w.message}", file=sys.stderr)
-    except KeyboardInterrupt:
-        print(
-            f"eant evolve: interrupted; continue with: eant evolve --resume {out}", file=sys.stderr
-        )
+    except (KeyboardInterrupt, _Terminated) as exc:
+        stopped = True
+        what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
+        print(f"eant evolve: {what}; continue with: eant evolve --resume {out}", file=sys.stderr)
+        if isinstance(exc, _Terminated):
+            return 128 + signal.SIGTERM
         raise
+    except BrokenProcessPool:
+        stopped = True
+        raise CliError(
+            f"eant evolve: error: a worker process died (killed, or out of memory); "
+            f"continue with: eant evolve --resume {out}",
+            USAGE,
+        ) from None
     finally:
+        signal.signal(signal.SIGTERM, previous)
         if executor is not None:
-            executor.shutdown(cancel_futures=True)
+            if stopped:  # their jobs are of no use: do not wait for them
+                for process in list(getattr(executor, "_processes", {}).values()):
+                    process.kill()
+            executor.shutdown(wait=True, cancel_futures=True)
     outcome = (
         f"solved after {result.interactions:,} interactions"
         if result.solved
