@@ -252,9 +252,19 @@ class DoublePoleTask(Task):
     def perturbed(self, genome: Genome) -> list[int]:
         """T of the 100,000-action test from s0 with every force scaled by each of
         :data:`PERTURBED_SCALES` (its own weights, observed as the task observes)."""
+        start = np.array(physics.START)
+        if self.backend != "compiled":  # the numpy network, action by action: the same bits
+            w = genome.weights[None, :]
+            return [
+                int(
+                    run_population(
+                        genome, w, velocities=self.velocities, steps=TEST_STEPS, scale=f
+                    )[0][0]
+                )
+                for f in PERTURBED_SCALES
+            ]
         from .compiled import resume
 
-        start = np.array(physics.START)
         return [
             resume(
                 genome, start, np.zeros(1), velocities=self.velocities, steps=TEST_STEPS, scale=f

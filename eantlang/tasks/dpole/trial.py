@@ -57,15 +57,17 @@ def _act_rows(
     balanced: np.ndarray,
     window: np.ndarray,
     t: int,
+    scale: float,
 ) -> int:
     """Action ``t`` (0-based) of every live row: advance, check, count, keep the window;
-    returns the number of rows still alive."""
+    returns the number of rows still alive.  Every force is multiplied by ``scale`` (1.0
+    but in the champions' perturbed tests)."""
     n = 0
     for b in range(states.shape[0]):
         if not alive[b]:
             continue
         s = states[b]
-        advance(s, force(y[b], sigmoid))
+        advance(s, force(y[b], sigmoid) * scale)
         if failed(s):
             alive[b] = False
         else:
@@ -97,13 +99,15 @@ def run_population(
     velocities: bool = True,
     steps: int = MARKOV_STEPS,
     start: Sequence[float] | np.ndarray | None = None,
+    scale: float = 1.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Trials of the topology of ``genome`` with each row of ``weights`` (P, len(genome)),
     simulated together by the numpy network: returns ``(balanced, damping)``, each (P,):
     the actions balanced (of at most ``steps``) and Gruau's damping fitness.
 
     ``start``: one state (4 or 6 values; θ2 = θ̇2 = 0 when 4) for every row, or one per
-    row (P, 4|6); default s0.  Every row's recurrent state starts at 0.
+    row (P, 4|6); default s0.  Every row's recurrent state starts at 0.  ``scale`` multiplies every
+    force (the champions' perturbed tests; 1.0 changes nothing).
     """
     from ...evaluation import Network
 
@@ -125,7 +129,8 @@ def run_population(
     for t in range(steps):
         _observe_rows(states, velocities, obs)
         y = np.asarray(network.step(obs[:, columns]), dtype=np.float64).reshape(p, -1)[:, 0]
-        if _act_rows(states, np.ascontiguousarray(y), sigmoid, alive, balanced, window, t) == 0:
+        y = np.ascontiguousarray(y)
+        if _act_rows(states, y, sigmoid, alive, balanced, window, t, float(scale)) == 0:
             break
     return balanced, damping_of(balanced, window_sums(balanced, window))
 
