@@ -16,7 +16,8 @@ Measured (CPU time of this process, ``time.process_time``, best of a few repetit
    and 1,000 genes; against a hand-written numpy rollout of the 1,000 10-gene controllers
    (one linear layer, 3 inputs and a bias to 2 outputs, all 1,000 stepped together with the
    physics vectorised: the fastest numpy can do), a hand-written compiled loop of the same
-   controllers (numba, no interpreter: the machine's speed) and the numpy backend
+   controllers (numba, no interpreter: the machine's speed; both baselines compute ``sin``
+   and ``cos`` with :mod:`eantlang.evaluation.fpmath`, as the kernel does) and the numpy backend
    (:func:`eantlang.tasks.crawler.run_population`, per controller, on a subset).
 2. **Engine**: trials/s of ``eant evolve crawler --target 1.0 --budget 20000`` (the target
    is unreachable, so the whole budget is spent) on the compiled and the numpy backend,
@@ -54,6 +55,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from eantlang.evaluation import fpmath  # noqa: E402
 from eantlang.model import Bias, Genome, Input, Neuron, RecurrentJumper  # noqa: E402
 from eantlang.tasks.crawler import INPUTS, CrawlerParams, run_batch, run_population  # noqa: E402
 
@@ -153,8 +155,9 @@ def numpy_rollout(w: np.ndarray, p: CrawlerParams = PARAMS) -> np.ndarray:
     t2 = np.full(b, p.theta0[1])
     x0 = np.zeros(b)
     rad = np.pi / 180
-    dx = p.l1 * np.sin(t1 * rad) + p.l2 * np.sin(t2 * rad)
-    dy = p.l1 * np.cos(t1 * rad) - p.l2 * np.cos(t2 * rad)
+    sin, cos = fpmath.sincos_array(np.stack((t1 * rad, t2 * rad)))
+    dx = p.l1 * sin[0] + p.l2 * sin[1]
+    dy = p.l1 * cos[0] - p.l2 * cos[1]
     obs = np.ones((b, 4))
     total = np.zeros(b)
     ground = p.H - 1e-9
@@ -167,8 +170,9 @@ def numpy_rollout(w: np.ndarray, p: CrawlerParams = PARAMS) -> np.ndarray:
         d = p.delta_max * np.clip(np.nan_to_num(o), -1, 1)
         t1 = np.clip(t1 + d[:, 0], lo1, hi1)
         t2 = np.clip(t2 + d[:, 1], lo2, hi2)
-        ndx = p.l1 * np.sin(t1 * rad) + p.l2 * np.sin(t2 * rad)
-        dy = p.l1 * np.cos(t1 * rad) - p.l2 * np.cos(t2 * rad)
+        sin, cos = fpmath.sincos_array(np.stack((t1 * rad, t2 * rad)))
+        ndx = p.l1 * sin[0] + p.l2 * sin[1]
+        dy = p.l1 * cos[0] - p.l2 * cos[1]
         moved = np.where(touch, dx - ndx, 0.0)
         x0 += moved
         total += moved
@@ -179,14 +183,17 @@ def numpy_rollout(w: np.ndarray, p: CrawlerParams = PARAMS) -> np.ndarray:
 def _compiled_loop():
     from numba import njit
 
+    from eantlang.evaluation.fpmath_jit import cos as _cos
+    from eantlang.evaluation.fpmath_jit import sin as _sin
+
     @njit(cache=True)
     def loop(w, p, out):  # pragma: no cover - compiled
         l1, l2, h, lo1, hi1, lo2, hi2, th1, th2, dmax, steps = p
         rad = np.pi / 180
         for b in range(w.shape[0]):
             t1, t2, total = th1, th2, 0.0
-            dx = l1 * np.sin(t1 * rad) + l2 * np.sin(t2 * rad)
-            dy = l1 * np.cos(t1 * rad) - l2 * np.cos(t2 * rad)
+            dx = l1 * _sin(t1 * rad) + l2 * _sin(t2 * rad)
+            dy = l1 * _cos(t1 * rad) - l2 * _cos(t2 * rad)
             for _ in range(int(steps)):
                 touch = 1.0 if -dy >= h - 1e-9 else 0.0
                 x1 = (t1 - lo1) / (hi1 - lo1)
@@ -197,8 +204,8 @@ def _compiled_loop():
                 o2 = 0.0 if o2 != o2 else min(max(o2, -1.0), 1.0)
                 t1 = min(max(t1 + dmax * o1, lo1), hi1)
                 t2 = min(max(t2 + dmax * o2, lo2), hi2)
-                ndx = l1 * np.sin(t1 * rad) + l2 * np.sin(t2 * rad)
-                dy = l1 * np.cos(t1 * rad) - l2 * np.cos(t2 * rad)
+                ndx = l1 * _sin(t1 * rad) + l2 * _sin(t2 * rad)
+                dy = l1 * _cos(t1 * rad) - l2 * _cos(t2 * rad)
                 if touch:
                     total += dx - ndx
                 dx = ndx
