@@ -377,7 +377,8 @@ def write_docs(data: dict, docs: Path = DOCS) -> Path:
     out += [
         "## Time per method",
         "",
-        "Total CPU-side wall time of all runs of each method (every task and variant), "
+        "Total CPU-side wall time of all runs of each method (the crawler, its variants and "
+        "XOR; the double pole's run times are in its tables above), "
         "summed over the worker processes:",
         "",
         "| method | seconds |",
