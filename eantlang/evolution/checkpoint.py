@@ -340,9 +340,13 @@ class RunState:
         }
 
     @classmethod
-    def from_json(cls, data: dict[str, Any], where: str) -> RunState:
+    def from_json(
+        cls, data: dict[str, Any], where: str, *, fitness_bound: float = math.inf
+    ) -> RunState:
         """The state of a checkpoint document (as :func:`read_checkpoint` returns it);
-        anything ill-formed raises :class:`CheckpointError` naming ``where``."""
+        anything ill-formed raises :class:`CheckpointError` naming ``where``, a fitness
+        above ``fitness_bound`` (the task's :attr:`~eantlang.tasks.base.Task.fitness_bound`:
+        no trial of the task gives it) among them, naming its field."""
         from ..parser import loads
         from ..validate import validate
 
@@ -395,6 +399,7 @@ class RunState:
                     )
                 )
             st._check()
+            st._check_fitness(fitness_bound)
         except ConfigurationError:
             raise  # a broken installation, not a corrupt checkpoint
         except (KeyError, TypeError, ValueError, OverflowError, EantError) as exc:
@@ -403,6 +408,18 @@ class RunState:
         if not st.population and not st.finished:
             raise CheckpointError(f"{where}: corrupt checkpoint (empty population)")
         return st
+
+    def _check_fitness(self, bound: float) -> None:
+        """No recorded fitness above ``bound`` (ValueError naming the field)."""
+        fields = [(f"population[{k}].fitness", sp.fitness) for k, sp in enumerate(self.population)]
+        fields.append(("best.fitness", self.best_fitness))
+        fields += [(f"history[{k}][2]", r.best_fitness) for k, r in enumerate(self.history)]
+        for field, value in fields:
+            if value > bound:  # NaN compares False: the worst fitness, always possible
+                raise ValueError(
+                    f"field {field!r} is {value!r}, above {bound!r}, the largest fitness a "
+                    f"trial of task {self.task!r} gives"
+                )
 
     def _check(self) -> None:
         """Every value in its range and consistent with the others (ValueError naming the

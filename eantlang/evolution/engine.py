@@ -229,13 +229,14 @@ def _resume(
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
     if budget is not None and budget != config.budget:
-        settings = _extend(out, settings, config.budget, budget, task.name)
+        settings = _extend(out, settings, config.budget, budget, task)
         config = config.replace(budget=budget)
     data = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
     if data is None:
         state = initial_state(task, config, seed, initial)
     else:
-        state = RunState.from_json(data, str(out / "checkpoint.json"))
+        where = str(out / "checkpoint.json")
+        state = RunState.from_json(data, where, fitness_bound=task.fitness_bound)
         if state.interactions > config.budget:
             raise CheckpointError(
                 f"{out / 'checkpoint.json'}: corrupt checkpoint (interactions "
@@ -274,7 +275,7 @@ def _said(options: dict[str, Any], key: str) -> str:
     return f"{key}={options[key]!r}" if key in options else f"no {key}"
 
 
-def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, task: str):
+def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, run_task: Task):
     """Record ``budget``, larger than the ``recorded`` one, in the settings of the run in
     ``out`` (see :func:`resume`); the settings as read back."""
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < recorded:
@@ -284,13 +285,13 @@ def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, tas
         )
     extended = {k: v for k, v in settings.items() if k not in ("format", "version", "digest")}
     extended["config"] = {**settings["config"], "budget": budget}
-    seed = settings["seed"]
+    seed, task = settings["seed"], run_task.name
     try:  # an extension interrupted between its two writes below: the checkpoint is new
         data = read_checkpoint(out, task=task, seed=seed, settings=extended)
     except CheckpointError:
         data = read_checkpoint(out, task=task, seed=seed, settings=settings)
     if data is not None:  # every value checked before anything is written
-        RunState.from_json(data, str(out / CHECKPOINT))
+        RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=run_task.fitness_bound)
     if data is not None and data["solved"]:
         raise RunError(
             f"{out}: the run is solved (after {data['interactions']:,} interactions); a larger "

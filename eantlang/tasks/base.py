@@ -29,6 +29,8 @@ field                         default       meaning
                                             that a configuration leaves None
 ``ignores_seeds``             ``False``     ``evaluate`` ignores its seed (a deterministic
                                             task): the engine draws none and passes 0
+``fitness_bound``             ``inf``       the largest fitness a trial can give: a
+                                            checkpoint recording more is refused
 ============================  ============  ==========================================
 
 and its methods: :meth:`Task.evaluate` (required), :meth:`Task.evaluate_many` (batched across
@@ -45,6 +47,7 @@ name).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -111,6 +114,10 @@ class Task:
     #: True for a deterministic task, whose :meth:`evaluate` ignores ``seed``: the engine
     #: then draws no task seeds (it passes 0), which changes no result of such a task.
     ignores_seeds: bool = False
+    #: The largest finite fitness a trial of the task can give, from the task's definition
+    #: (the crawler's arm, XOR's 4): a checkpoint that records a larger one was not written
+    #: by a run of this task and is refused.  Infinite (no bound) by default.
+    fitness_bound: float = math.inf
 
     def __getstate__(self) -> tuple[dict[str, Any], dict[str, dict]]:
         # A task sent to worker processes pickles; a mapping proxy (read-only parameters
@@ -210,7 +217,7 @@ class _Adapted(Task):
         self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
         self.outputs = inner.outputs  # type: ignore[attr-defined]
         fields = ("activation", "initial_bias", "weight_scale", "optimise_outputs", "fitness_unit")
-        for field in (*fields, "episodes", "evolution_defaults", "ignores_seeds"):
+        for field in (*fields, "episodes", "evolution_defaults", "ignores_seeds", "fitness_bound"):
             if hasattr(inner, field):
                 setattr(self, field, getattr(inner, field))
         self.target = getattr(inner, "target", None)

@@ -57,6 +57,8 @@ class XorTask(Task):
     target = 4.0
     #: No fitness solves XOR (the four answers' sides of 0.5 do): no target line in plots.
     fitness_target = None
+    #: ``4 − Σ (y − t)²`` with the sum of squares >= 0: no trial gives more than 4.
+    fitness_bound = 4.0
     fitness_unit = "4 − sum of squared errors"
     #: Deterministic: the engine draws no task seeds for it.
     ignores_seeds = True

@@ -47,6 +47,22 @@ OPTIONS: tuple[str, ...] = ("delta_max", "steps", "theta0", "target", "backend")
 _PARAMS = OPTIONS[:3]
 
 
+def fitness_bound(params: CrawlerParams) -> float:
+    """The largest fitness a crawler trial can give, in cm per step, from the arm's geometry.
+
+    The fitness is the mean of the steps' rewards ``dx(θ(t)) − dx(θ(t+1))`` (0 when the tip
+    does not touch), ``dx = l1 sin θ1 + l2 sin θ2``.  Joint j moves by at most δmax in one
+    step (the joint limits only shorten a move) and stays in its range, and
+    ``|sin a − sin b| <= min(|a − b|, 2)``: so ``l_j · sin θj`` changes by at most
+    ``l_j · min(δmax, hi_j − lo_j, 2 rad)`` per step, and no step's reward, nor their mean,
+    exceeds the sum over both joints.  A relative 1e-9 covers the rounding of the
+    arithmetic (the defaults: 54 cm × 10° = 9.42478 cm per step; v* is 2.2)."""
+    bound = 0.0
+    for length, (lo, hi) in ((params.l1, params.theta1_range), (params.l2, params.theta2_range)):
+        bound += length * min(math.radians(params.delta_max), math.radians(hi - lo), 2.0)
+    return bound * (1 + 1e-9)
+
+
 class CrawlerTask(Task):
     """The crawler as a task for the evolution engine (:class:`eantlang.tasks.base.Task`).
 
@@ -105,6 +121,7 @@ class CrawlerTask(Task):
         self.target_fraction = float(target_fraction)
         self.v_star = optimal_velocity(params)
         self.target = self.target_fraction * self.v_star
+        self.fitness_bound = fitness_bound(params)
 
     def __repr__(self) -> str:
         return f"CrawlerTask({self.params!r}, target_fraction={self.target_fraction!r})"

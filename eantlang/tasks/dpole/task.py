@@ -21,6 +21,7 @@ network action by action (:func:`eantlang.tasks.dpole.trial.run_population`).
 
 from __future__ import annotations
 
+import math
 import os
 from collections import OrderedDict
 from collections.abc import Sequence
@@ -138,6 +139,13 @@ class DoublePoleTask(Task):
         self.inputs: tuple[str, ...] = INPUTS if velocities else INPUTS_NV
         #: The Markov fitness that solves (None: solving is the champion's test).
         self.target: float | None = float(MARKOV_STEPS) if velocities else None
+        #: The largest fitness a trial gives.  With velocities the fitness is T, the
+        #: actions balanced, of at most MARKOV_STEPS.  Without, it is Gruau's damping
+        #: fitness 0.1 · T/1000 + 0.9 · 0.75 / Σ (spec.damping_fitness): its first term is
+        #: at most 0.1, but Σ, the sum of |x| + |ẋ| + |θ1| + |θ̇1| over the last 100
+        #: states, has no lower bound above 0 (a controller that brings the cart and the
+        #: first pole to rest makes it as small as it likes), so neither has the fitness.
+        self.fitness_bound: float = float(MARKOV_STEPS) if velocities else math.inf
         if not velocities:
             self.fitness_unit = "Gruau's damping fitness"
         self.weight_scale = 2.0

@@ -1,0 +1,138 @@
+"""A forged checkpoint whose digest is recomputed and whose fitness no trial of the task can
+give (a champion of fitness 1e308) is refused in one line naming the field, exit 2: every
+task declares the largest fitness it gives (``Task.fitness_bound``, ``docs/reliability.md``,
+"Integrity")."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from eantlang.evolution import CheckpointError, EvolutionConfig, evolve, resume
+from eantlang.evolution.checkpoint import digest
+from eantlang.tasks.base import Task
+from eantlang.tasks.crawler.task import fitness_bound
+from eantlang.tasks.registry import make_task
+
+EANT = Path(sys.executable).with_name("eant")
+
+
+class _Stop(Exception):
+    pass
+
+
+def _cut(tmp_path: Path, task: str, **options) -> Path:
+    """A run of ``task`` stopped after its first generation's checkpoint."""
+    d = tmp_path / "cut"
+
+    def stop(record):
+        raise _Stop
+
+    with pytest.raises(_Stop):
+        evolve(
+            make_task(task, **options), EvolutionConfig(budget=400), seed=1, out=d, callback=stop
+        )
+    return d
+
+
+def _forge(path: Path, change) -> None:
+    data = json.loads(path.read_text())
+    change(data)
+    data["digest"] = digest(data)
+    path.write_text(json.dumps(data, indent=1) + "\n")
+
+
+def _eant(*argv, cwd):
+    env = {k: v for k, v in os.environ.items() if k != "EANT_DEBUG"}
+    return subprocess.run(
+        [str(EANT), *map(str, argv)], cwd=cwd, capture_output=True, env=env, timeout=300
+    )
+
+
+def _set_best(value):
+    def change(data):
+        data["best"]["fitness"] = value
+
+    return change
+
+
+def _set_species(value):
+    def change(data):
+        data["population"][0]["fitness"] = value
+
+    return change
+
+
+def _set_history(value):
+    def change(data):
+        data["history"][0][2] = value
+
+    return change
+
+
+@pytest.mark.parametrize(
+    ("task", "options", "change", "field"),
+    [
+        ("crawler", {"steps": 20}, _set_best(1e308), "best.fitness"),
+        ("crawler", {"steps": 20}, _set_best(9.5), "best.fitness"),  # just above 54 cm × 10°
+        ("crawler", {"steps": 20}, _set_species(1e308), "population[0].fitness"),
+        ("crawler", {"steps": 20}, _set_history(1e308), "history[0][2]"),
+        ("xor", {}, _set_best(4.5), "best.fitness"),
+    ],
+    ids=["crawler-best", "crawler-best-9.5", "crawler-species", "crawler-history", "xor-best"],
+)
+def test_a_fitness_above_the_tasks_bound_is_refused(tmp_path, task, options, change, field):
+    d = _cut(tmp_path, task, **options)
+    _forge(d / "checkpoint.json", change)
+    with pytest.raises(CheckpointError, match=rf"field '{re.escape(field)}'"):
+        resume(d)
+    r = _eant("evolve", "--resume", d, "--quiet", cwd=tmp_path)
+    err = r.stderr.decode()
+    assert r.returncode == 2, err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert err.startswith("eant evolve: error: ") and "checkpoint.json" in err
+    assert f"field '{field}'" in err and "largest fitness" in err
+
+
+def test_a_fitness_within_the_bound_resumes(tmp_path):
+    # The bound only refuses: an untouched checkpoint resumes to the uninterrupted files.
+    d = _cut(tmp_path, "xor")
+    assert resume(d).interactions > 0
+
+
+def test_every_task_declares_its_bound():
+    assert Task.fitness_bound == math.inf  # the protocol's default: no bound
+    assert make_task("xor").fitness_bound == 4.0
+    assert make_task("dpole").fitness_bound == 100_000.0
+    # Gruau's damping fitness divides by a sum of the state that has no lower bound above 0.
+    assert make_task("dpole-nv").fitness_bound == math.inf
+    crawler = make_task("crawler")
+    assert crawler.fitness_bound == pytest.approx(54 * math.radians(10))
+    assert crawler.v_star < crawler.fitness_bound
+    wide = make_task("crawler", delta_max=169)
+    assert wide.v_star < wide.fitness_bound == fitness_bound(wide.params)
+
+
+def test_no_crawler_trial_exceeds_its_bound():
+    # Random controllers of the minimal structure, weights of every scale: their trials stay
+    # below the bound the arm's geometry gives.
+    from eantlang.parser import parse
+
+    g = parse(
+        "genome c {\n  inputs theta1 theta2 touch\n  N0/3 Itheta1 Itheta2 Itouch\n"
+        "  N1/3 Itheta1 Itheta2 Itouch\n}\n"
+    )
+    rng = np.random.default_rng(0)
+    for delta in (1.0, 10.0, 169.0):
+        task = make_task("crawler", delta_max=delta, steps=30, backend="numpy")
+        weights = rng.normal(scale=30.0, size=(500, len(g)))
+        fitness = task.evaluate(g, weights, 0).fitness
+        assert np.nanmax(fitness) <= task.fitness_bound
