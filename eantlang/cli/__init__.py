@@ -21,7 +21,7 @@ from typing import NoReturn
 
 from .. import __version__
 from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
-from ._common import OK, PROBLEMS, USAGE, CliError, OneLineParser, fail
+from ._common import OK, PROBLEMS, USAGE, CliError, OneLineParser, fail, shown
 
 __all__ = ["main"]
 
@@ -103,7 +103,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ProblemsShown:
         return PROBLEMS
     except CliError as exc:
-        return fail(_prefixed(exc, prefix))
+        return fail(exc, prefix)
     except ConfigurationError as exc:
         # eantlang's installation, not the user's input: never reported at a file's 1:1.
         return fail(CliError(f"{prefix}: configuration error: {exc}", USAGE))
@@ -112,9 +112,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return PROBLEMS
     except EantError as exc:
         # Unreadable files, genomes not found, values that do not fit: the user's arguments.
-        return fail(_prefixed(CliError(str(exc).splitlines()[0], USAGE), prefix))
+        return fail(CliError(str(exc).splitlines()[0], USAGE), prefix)
     except KeyboardInterrupt:
-        print("eant: interrupted", file=sys.stderr)
+        print(f"{prefix}: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:
         # The reader went away (``eant fmt big.eant | head``): not an error of eant's.
@@ -133,8 +133,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         name = getattr(args, "command", None) or "eant"
         print(
-            f"eant {name}: internal error: {type(exc).__name__}: {exc} "
-            "(set EANT_DEBUG=1 for the traceback)".replace("\n", " "),
+            shown(
+                f"eant {name}: internal error: {type(exc).__name__}: {exc} "
+                "(set EANT_DEBUG=1 for the traceback)"
+            ),
             file=sys.stderr,
         )
         # eantlang's own failure, never a problem of the user's input (exit 1).
@@ -144,17 +146,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _silence_stdout() -> None:
     with contextlib.suppress(OSError, ValueError, AttributeError):
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-
-
-def _prefixed(exc: CliError, prefix: str) -> CliError:
-    """``exc`` with the command's prefix (``eant evolve: error: ...``) if it has none.
-
-    Problems of the input (status 1: the lineage of two genomes, an operation that applies
-    nowhere) keep their file prefix, as diagnostics do."""
-    message = str(exc)
-    if exc.status == PROBLEMS or message.startswith("eant"):
-        return exc
-    return CliError(f"{prefix}: error: {message}", exc.status)
 
 
 def run() -> NoReturn:  # pragma: no cover - the console script (tests/cli/test_exit.py)

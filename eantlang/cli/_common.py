@@ -40,9 +40,11 @@ __all__ = [
     "read_genomes",
     "read_selected",
     "select_genome",
+    "shown",
 ]
 
 
+_PREFIX = re.compile(r"eant [a-z]+: ")
 _INTEGER = re.compile(r"-?[0-9]{1,30}", re.ASCII)
 
 
@@ -87,9 +89,35 @@ class OneLineParser(argparse.ArgumentParser):
         raise CliError(f"{self.prog}: error: {message} (see '{self.prog} --help')", USAGE)
 
 
-def fail(exc: CliError) -> int:
-    """Print the error as one line on stderr; return its exit status."""
-    print(str(exc).replace("\n", " "), file=sys.stderr)
+def shown(text: object) -> str:
+    """``text`` as a message may print it: every character that is not printable (a newline,
+    ESC, U+2028, a byte no encoding decoded) as Python writes it in a string literal
+    (``\\n``, ``\\x1b``, ``\\u2028``, ``\\udcff``), the others as they are.  A file
+    named with a newline or an escape sequence stays on its one line and never reaches the
+    terminal raw.  Every line the commands print about a file goes through it."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def prefixed(exc: CliError, prefix: str) -> CliError:
+    """``exc`` with the command's prefix (``eant evolve: error: ...``) if it has none.
+
+    Problems of the input (status 1: the lineage of two genomes, an operation that applies
+    nowhere, a file not in canonical form) keep their file prefix, as diagnostics do."""
+    message = str(exc)
+    if exc.status == PROBLEMS or _PREFIX.match(message):
+        return exc
+    return CliError(f"{prefix}: error: {message}", exc.status)
+
+
+def fail(exc: CliError, prefix: str | None = None) -> int:
+    """Print the error as one line on stderr (with the command's ``prefix``, ``eant check``,
+    when it is given and the error has none: :func:`prefixed`); return its exit status."""
+    if prefix is not None:
+        exc = prefixed(exc, prefix)
+    print(shown(exc), file=sys.stderr)
     return exc.status
 
 
@@ -108,16 +136,22 @@ def eant_files(paths: list[str]) -> list[str]:
     return out
 
 
-def each_file(args: list[str], visit: Callable[[str], int]) -> int:
+def each_file(
+    args: list[str],
+    visit: Callable[[str], int],
+    prefix: str,
+    refused: Callable[[str, CliError], int] | None = None,
+) -> int:
     """Call ``visit(path)`` for every file named (directories: their ``.eant`` files, see
     :func:`eant_files`); the worst exit status.  A directory that cannot be used is reported
-    as one line and the others go on."""
+    as one line (with the command's ``prefix``), or by ``refused(arg, error)`` (which returns
+    the status), and the others go on."""
     status = OK
     for arg in args:
         try:
             paths = eant_files([arg])
         except CliError as exc:
-            status = max(status, fail(exc))
+            status = max(status, fail(exc, prefix) if refused is None else refused(arg, exc))
             continue
         for path in paths:
             status = max(status, visit(path))
@@ -233,4 +267,4 @@ def draw_file(write, path: str) -> None:
         write()
     except (OSError, ValueError, EantError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise CliError(f"{path}: cannot write: {reason}", USAGE) from None
+        raise CliError(f"{shown(path)}: cannot write: {reason}", USAGE) from None

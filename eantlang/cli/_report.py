@@ -29,6 +29,7 @@ __all__ = [
     "print_error",
     "report",
     "resolve",
+    "unreadable",
 ]
 
 
@@ -73,13 +74,27 @@ def print_diagnostics(
     """Print diagnostics in the text formats (``short`` or ``full``) on ``stream`` (stderr)."""
     out = stream if stream is not None else sys.stderr
     for d in diagnostics:
-        print(d.render(text) if fmt == "full" else str(d), file=out)
+        print(_shown(d, text, fmt), file=out)
 
 
 def dump_json(diagnostics: Iterable[Diagnostic], stream: TextIO | None = None) -> None:
     """Print the diagnostics as one JSON array (and a newline)."""
     out = stream if stream is not None else sys.stdout
     print(json.dumps([d.as_json() for d in diagnostics]), file=out)
+
+
+def unreadable(path: str, message: str) -> Diagnostic:
+    """A file that cannot be read (missing, a directory, a FIFO, not UTF-8: ``message``, the
+    one line that says so) as a diagnostic of code ``unreadable``, for ``--format json``: at
+    1:1, or at the line of the first byte that is not UTF-8."""
+    import re
+
+    rest = message[len(path) + 1 :].lstrip() if message.startswith(f"{path}:") else message
+    line = 1
+    at = re.match(r"([0-9]+): (.*)", rest)
+    if at is not None:
+        line, rest = int(at.group(1)), at.group(2)
+    return Diagnostic("unreadable", rest, path, line, 1, line, 1)
 
 
 def from_error(
@@ -102,7 +117,21 @@ def print_error(exc: GenomeSyntaxError | GenomeValidationError, fmt: str | None 
     for d in from_error(exc):
         if how == "full" and d.file not in texts:
             texts[d.file] = _text_of(d.file)
-        print(d.render(texts[d.file]) if how == "full" else str(d), file=sys.stderr)
+        print(_shown(d, texts.get(d.file), how), file=sys.stderr)
+
+
+def _shown(d: Diagnostic, text: str | None, fmt: str) -> str:
+    """The diagnostic in the text format ``fmt``, its file's name and every line with their
+    control characters escaped (a file named with a newline or an escape sequence:
+    :func:`eantlang.cli._common.shown`)."""
+    import dataclasses
+
+    from ._common import shown
+
+    if d.file is not None:
+        d = dataclasses.replace(d, file=shown(d.file))
+    lines = d.render(text) if fmt == "full" else str(d)
+    return "\n".join(shown(line) for line in lines.split("\n"))
 
 
 def _text_of(path: str | None) -> str | None:

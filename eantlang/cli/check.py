@@ -11,8 +11,11 @@ import argparse
 
 from ..diagnostics import Diagnostic, check_text, diagnose
 from ..parser import select
-from ._common import OK, PROBLEMS, USAGE, CliError, each_file, fail, read_file
-from ._report import add_format_option, dump_json, print_diagnostics, resolve
+from ._common import OK, PROBLEMS, USAGE, CliError, each_file, fail, read_file, shown
+from ._report import add_format_option, dump_json, print_diagnostics, resolve, unreadable
+
+#: The start of every error line of the command that is not a problem of a genome.
+PREFIX = "eant check"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -47,7 +50,11 @@ def run(args: argparse.Namespace) -> int:
         collected.extend(found)
         return status
 
-    status = each_file(args.files, visit)
+    def refused(path: str, exc: CliError) -> int:  # in the JSON, as every problem of a file
+        collected.append(unreadable(path, str(exc)))
+        return exc.status
+
+    status = each_file(args.files, visit, PREFIX, refused if how == "json" else None)
     if how == "json":
         dump_json(collected)
     return status
@@ -58,13 +65,15 @@ def _check(path: str, name: str | None, verbose: bool, how: str) -> tuple[int, l
     try:
         text = read_file(path)
     except CliError as exc:
-        return fail(exc), []
+        if how == "json":
+            return exc.status, [unreadable(path, str(exc))]
+        return fail(exc, PREFIX), []
     genomes, found = check_text(text, path)
     if name is not None and genomes:
         try:
             chosen = select(genomes, name, file=path)
         except LookupError as exc:
-            return fail(CliError(str(exc), USAGE)), []
+            return fail(CliError(str(exc), USAGE), PREFIX), []
         found = diagnose(chosen, text)
         genomes = [chosen]
     if how != "json":
@@ -73,5 +82,5 @@ def _check(path: str, name: str | None, verbose: bool, how: str) -> tuple[int, l
         return PROBLEMS, found
     if verbose:
         n = len(genomes)
-        print(f"{path}: ok ({n} genome{'s' * (n != 1)})")
+        print(f"{shown(path)}: ok ({n} genome{'s' * (n != 1)})")
     return OK, found

@@ -46,7 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Cross, print the child; the exit status."""
     if args.file_a == "-" and args.file_b == "-":
-        raise CliError("eant cross: only one of FILE_A and FILE_B can be '-' (stdin)")
+        raise CliError("only one of FILE_A and FILE_B can be '-' (stdin)")
     a, _ = read_selected(args.file_a, args.genome_a or args.genome)
     b, _ = read_selected(args.file_b, args.genome_b or args.genome)
     try:

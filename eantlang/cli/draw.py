@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             format_of(args.output)  # a bad extension is a usage error, before any reading
         except DrawError as exc:
-            raise CliError(f"eant draw: {exc}", USAGE) from None
+            raise CliError(str(exc), USAGE) from None
     genome = read_genome(args.file, args.genome)
     dot = drawing(genome, args.view, weights=args.weights)
     if args.dot:
@@ -61,14 +61,14 @@ def run(args: argparse.Namespace) -> int:
     try:
         save(dot, args.output)
     except GraphvizNotFoundError as exc:
-        raise CliError(f"eant draw: {exc}", USAGE) from None
+        raise CliError(str(exc), USAGE) from None
     except OSError as exc:
         raise CliError(
-            f"eant draw: cannot write {args.output}: {exc.strerror or exc}", USAGE
+            f"{args.output}: cannot write: {exc.strerror or exc}", USAGE
         ) from None
     except graphviz.CalledProcessError as exc:
         detail = (exc.stderr or b"").decode("utf-8", "replace").strip().splitlines()
         raise CliError(
-            f"eant draw: graphviz failed: {detail[0] if detail else exc}", USAGE
+            f"graphviz failed: {detail[0] if detail else exc}", USAGE
         ) from None
     return OK

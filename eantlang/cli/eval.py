@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             out = net.run(rows) if rows else []
     except EantError as exc:  # pragma: no cover - _check_steps catches these first
-        raise CliError(f"eant eval: --inputs: {exc}", USAGE) from None
+        raise CliError(f"--inputs: {exc}", USAGE) from None
     result = [[_json_number(v) for v in row] for row in (out.tolist() if rows else [])]
     print(json.dumps(result))
     return OK
@@ -69,19 +69,19 @@ def _read_inputs(value: str) -> Any:
             text = read_file(value)
         except CliError as exc:
             raise CliError(
-                f"eant eval: --inputs is neither a JSON list nor a readable file: {exc}", USAGE
+                f"--inputs is neither a JSON list nor a readable file: {exc}", USAGE
             ) from None
     where = "--inputs" if text is value else value
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:
         raise CliError(
-            f"eant eval: {where}: invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}",
+            f"{where}: invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}",
             USAGE,
         ) from None
     except (ValueError, RecursionError) as exc:  # e.g. an integer of more than 4300 digits
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise CliError(f"eant eval: {where}: invalid JSON: {message}", USAGE) from None
+        raise CliError(f"{where}: invalid JSON: {message}", USAGE) from None
 
 
 def _check_steps(steps: Any, names: tuple[str, ...]) -> list[list[float]]:
@@ -89,7 +89,7 @@ def _check_steps(steps: Any, names: tuple[str, ...]) -> list[list[float]]:
     try:
         return json_steps(steps, names)
     except InputError as exc:
-        raise CliError(f"eant eval: --inputs: {exc}", USAGE) from None
+        raise CliError(f"--inputs: {exc}", USAGE) from None
 
 
 def _json_number(v: float) -> float | None:

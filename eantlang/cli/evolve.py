@@ -37,6 +37,7 @@ from ._common import (
     nonnegative_int,
     positive_int,
     read_genome,
+    shown,
 )
 from ._options import add_crawler_options, crawler_params, number
 
@@ -498,7 +499,7 @@ def run(args: argparse.Namespace) -> int:
             start, finished = 0, False
             if not args.quiet:
                 print(
-                    f"eant evolve: the run in {out} spent its budget of {recorded.budget:,} "
+                    f"eant evolve: the run in {shown(out)} spent its budget of {recorded.budget:,} "
                     f"interactions; it runs again from its start to {budget:,} (its last "
                     "generation was cut short by the budget)",
                     file=sys.stderr,
@@ -586,10 +587,12 @@ def run(args: argparse.Namespace) -> int:
     except (KeyboardInterrupt, _Terminated) as exc:
         stopped = True
         what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
-        print(f"eant evolve: {what}; continue with: eant evolve --resume {out}", file=sys.stderr)
-        if isinstance(exc, _Terminated):
-            return 128 + signal.SIGTERM
-        raise
+        print(
+            f"eant evolve: {what}; continue with: eant evolve --resume {shown(out)}",
+            file=sys.stderr,
+        )
+        # One line: the status of the signal, without main's "interrupted" after it.
+        return 128 + (signal.SIGTERM if isinstance(exc, _Terminated) else signal.SIGINT)
     except BrokenProcessPool:
         stopped = True
         raise CliError(
@@ -613,6 +616,6 @@ def run(args: argparse.Namespace) -> int:
     when = "; finished earlier" if finished else ""
     print(
         f"{result.task} seed {result.seed}: {outcome}, best fitness {result.best_fitness:.6g} "
-        f"({len(result.best)} genes){when}; results in {out}"
+        f"({len(result.best)} genes){when}; results in {shown(out)}"
     )
     return OK

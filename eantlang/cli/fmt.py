@@ -12,8 +12,18 @@ import sys
 from ..diagnostics import Diagnostic, word_end
 from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
 from ..fmt import format_text
-from ._common import OK, PROBLEMS, CliError, atomic_write, each_file, fail, read_file
-from ._report import add_format_option, dump_json, from_error, print_diagnostics, resolve
+from ._common import OK, PROBLEMS, CliError, atomic_write, each_file, fail, read_file, shown
+from ._report import (
+    add_format_option,
+    dump_json,
+    from_error,
+    print_diagnostics,
+    resolve,
+    unreadable,
+)
+
+#: The start of every error line of the command that is not a problem of a genome.
+PREFIX = "eant fmt"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -40,8 +50,16 @@ def run(args: argparse.Namespace) -> int:
     """Format every file named (directories: their ``.eant`` files); the exit status."""
     how = resolve(getattr(args, "format", None))
     collected: list[Diagnostic] = []
+
+    def refused(path: str, exc: CliError) -> int:  # in the JSON, as every problem of a file
+        collected.append(unreadable(path, str(exc)))
+        return exc.status
+
     status = each_file(
-        args.files, lambda path: _format(path, args.check, args.write, how, collected)
+        args.files,
+        lambda path: _format(path, args.check, args.write, how, collected),
+        PREFIX,
+        refused if how == "json" else None,
     )
     if how == "json":
         dump_json(collected, sys.stderr)
@@ -54,7 +72,10 @@ def _format(path: str, check: bool, write: bool, how: str, collected: list[Diagn
         text = read_file(path)
         canonical = format_text(text, file=path)
     except CliError as exc:
-        return fail(exc)
+        if how == "json":
+            collected.append(unreadable(path, str(exc)))
+            return exc.status
+        return fail(exc, PREFIX)
     except (GenomeSyntaxError, GenomeValidationError) as exc:
         found = from_error(exc, text)
         if how == "json":
@@ -65,16 +86,16 @@ def _format(path: str, check: bool, write: bool, how: str, collected: list[Diagn
     except ConfigurationError:
         raise  # eantlang's installation, reported by main() with exit 2
     except EantError as exc:  # pragma: no cover - parsed genomes always print
-        print(f"{path}: {exc}".replace("\n", " "), file=sys.stderr)
+        print(shown(f"{path}: {exc}"), file=sys.stderr)
         return PROBLEMS
     status = OK
     changed = canonical != text
     if check and changed:
-        hint = f" (run 'eant fmt --write {path}')" if path != "-" else ""
+        hint = f" (run 'eant fmt --write {shown(path)}')" if path != "-" else ""
         if how == "json":
             collected.append(_not_canonical(path, text, canonical, hint))
         else:
-            print(f"{path}: not in canonical form{hint}", file=sys.stderr)
+            print(f"{shown(path)}: not in canonical form{hint}", file=sys.stderr)
         status = PROBLEMS
     if write:
         if path == "-":
@@ -83,9 +104,7 @@ def _format(path: str, check: bool, write: bool, how: str, collected: list[Diagn
             try:
                 atomic_write(path, canonical)
             except OSError as exc:
-                return fail(
-                    CliError(f"eant fmt: error: {path}: cannot write: {exc.strerror or exc}")
-                )
+                return fail(CliError(f"{path}: cannot write: {exc.strerror or exc}"), PREFIX)
     elif not check:
         sys.stdout.write(canonical)
     return status

@@ -124,8 +124,8 @@ def test_stdin_is_strict_utf8_like_a_file(tmp_path, command):
     (tmp_path / "latin1.eant").write_bytes(LATIN1)
     from_file = one_line(eant(command, "latin1.eant", cwd=tmp_path))
     from_stdin = one_line(eant(command, "-", cwd=tmp_path, stdin=LATIN1))
-    assert from_file == "latin1.eant:3: not UTF-8 text (byte 38)\n"
-    assert from_stdin == "-:3: not UTF-8 text (byte 38)\n"
+    assert from_file == f"eant {command}: error: latin1.eant:3: not UTF-8 text (byte 38)\n"
+    assert from_stdin == f"eant {command}: error: -:3: not UTF-8 text (byte 38)\n"
 
 
 # -- 17.9 ----------------------------------------------------------------------------------------

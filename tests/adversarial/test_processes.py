@@ -113,8 +113,7 @@ def test_sigterm_or_ctrl_c_stops_the_workers_with_one_line(session, signum, stat
     assert "Traceback" not in text, text
     assert "continue with: eant evolve --resume r" in text
     assert word in text
-    lines = [line for line in text.splitlines() if line != "eant: interrupted"]
-    assert len(lines) == 1, text
+    assert len(text.splitlines()) == 1, text
     assert _wait_for(lambda: not _group(p.pid), 10), _group(p.pid)
 
 

@@ -129,8 +129,8 @@ def test_unreadable_files_exit_2_with_one_line(capsys, tmp_path, write_file):
         status, _, err = run(capsys, command, missing, ok, latin)
         lines = err.splitlines()
         assert status == 2, command
-        assert lines[0] == f"{missing}: no such file"
-        assert lines[-1].startswith(f"{latin}:1: not UTF-8 text")
+        assert lines[0] == f"eant {command}: error: {missing}: no such file"
+        assert lines[-1].startswith(f"eant {command}: error: {latin}:1: not UTF-8 text")
         assert "Traceback" not in err
 
 

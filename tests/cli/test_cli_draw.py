@@ -94,7 +94,7 @@ def test_missing_binary_by_backend(
     monkeypatch.setenv("PATH", str(tmp_path / "no-graphviz-here"))
     status, _, err = run(capsys, FIG5, "-o", str(tmp_path / "x.png"))
     assert status == 2 and err.count("\n") == 1
-    assert err.startswith("eant draw: the graphviz 'dot' program was not found")
+    assert err.startswith("eant draw: error: the graphviz 'dot' program was not found")
 
 
 def test_invalid_genome(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

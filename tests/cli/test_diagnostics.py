@@ -165,9 +165,11 @@ def test_check_json(capsys, write_file, examples_dir):
 def test_check_json_syntax_error_and_missing_file(capsys, write_file, tmp_path):
     bad = write_file("s.eant", "N0/2 Ix\nIy $\n")
     status, out, err = run(capsys, "check", "--format", "json", bad, tmp_path / "none.eant")
-    assert status == 2 and err.count("\n") == 1 and "no such file" in err
-    (d,) = json.loads(out)
+    # The missing file is in the JSON too (code "unreadable"), with its exit status.
+    assert status == 2 and err == ""
+    d, missing = json.loads(out)
     assert (d["code"], d["line"], d["col"], d["end"]) == ("syntax", 2, 4, {"line": 2, "col": 5})
+    assert (missing["code"], missing["message"]) == ("unreadable", "no such file")
 
 
 def test_fmt_json_on_stderr(capsys, write_file):
