@@ -93,8 +93,15 @@ def _check_id(env_id: str, allow_imports: bool) -> None:
     if env_id in OWN_ENVS:
         register_own()
     if env_id not in gym.registry:
+        import difflib
+
+        # Gymnasium's own did-you-mean is in the error of gym.make, which is not called for
+        # an unknown id: the closest registered id instead (CartPol-v1: CartPole-v1).
+        known = list(dict.fromkeys([*gym.registry, *OWN_ENVS]))
+        close = difflib.get_close_matches(env_id, known, n=1)
+        hint = f" (did you mean 'gym:{close[0]}'?)" if close else ""
         raise GymTaskError(
-            f"gym: cannot make environment {env_id!r}: not a registered environment id"
+            f"gym: cannot make environment {env_id!r}: not a registered environment id{hint}"
         )
 
 

@@ -1,7 +1,7 @@
 """What the commands print about a user's files: one line each, whatever the file is called
 (a newline or an escape sequence in its name never reaches the terminal raw), every error
-line starting with its command, unreadable files in the JSON of ``--format json``
-(``docs/cli.md``)."""
+line starting with its command, unreadable files in the JSON of ``--format json``, a
+did-you-mean for a Gymnasium id (``docs/cli.md``)."""
 
 from __future__ import annotations
 
@@ -174,3 +174,22 @@ def test_json_reports_the_line_of_a_byte_that_is_not_utf8(tmp_path):
     r = eant("fmt", "--format", "json", "missing.eant", cwd=tmp_path)
     assert r.returncode == 2 and r.stdout == b""
     assert json.loads(r.stderr)[0]["code"] == "unreadable"
+
+
+# -- a did-you-mean for a Gymnasium id -----------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("argv", "close"),
+    [
+        (["evolve", "gym:CartPol-v1", "--quiet"], "gym:CartPole-v1"),
+        (["trial", "gym:CartPol-v1", FIG5], "gym:CartPole-v1"),
+        (["evolve", "gym:eantlang/Crawler-v1", "--quiet"], "gym:eantlang/Crawler-v0"),
+    ],
+)
+def test_a_misspelt_gym_id_gets_a_did_you_mean(tmp_path, argv, close):
+    pytest.importorskip("gymnasium")
+    (line,) = lines(eant(*argv, cwd=tmp_path), 2)
+    assert line.startswith(f"eant {argv[0]}: error: gym: ")
+    assert f"(did you mean '{close}'?)" in line
+    assert list(tmp_path.iterdir()) == []
