@@ -23,7 +23,9 @@ from ..parser import decode_text, loads, read_text, select
 OK, PROBLEMS, USAGE = 0, 1, 2
 
 __all__ = [
+    "ANIMATION_FORMATS",
     "OK",
+    "PICTURE_FORMATS",
     "PROBLEMS",
     "USAGE",
     "CliError",
@@ -34,6 +36,7 @@ __all__ = [
     "fail",
     "integer",
     "nonnegative_int",
+    "output_format",
     "positive_int",
     "read_file",
     "read_genome",
@@ -259,6 +262,25 @@ def add_backend_option(parser: argparse.ArgumentParser) -> None:
         help="evaluation backend: compiled (numba, the default) or numpy (the fallback and "
         "oracle; tasks without a compiled path always use it)",
     )
+
+
+#: The formats of every picture a command writes to a file the user names (``eant draw -o``,
+#: ``--plot`` of ``eant crawl`` and ``eant trial``), told by the file's extension: those that
+#: both graphviz and matplotlib write.  Animations (``--animate``) are GIFs.
+PICTURE_FORMATS: tuple[str, ...] = ("svg", "png", "pdf")
+ANIMATION_FORMATS: tuple[str, ...] = ("gif",)
+
+
+def output_format(flag: str, path: str, formats: tuple[str, ...] = PICTURE_FORMATS) -> str:
+    """The format that ``path``'s extension names (any case), one of ``formats``; else a usage
+    error naming ``flag``, before anything runs (matplotlib would write ``X.png`` for ``X``)."""
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext in formats:
+        return ext
+    what = "no extension" if not ext else f"the unknown extension .{ext}"
+    listed = [f".{f}" for f in formats]
+    use = listed[0] if len(listed) == 1 else f"{', '.join(listed[:-1])} or {listed[-1]}"
+    raise CliError(f"argument {flag}: {path!r} has {what}; use {use}", USAGE)
 
 
 def draw_file(write, path: str) -> None:

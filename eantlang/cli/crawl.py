@@ -11,17 +11,19 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 
 from ..limits import MAX_FRAMES
 from ..tasks.crawler import CrawlerError, CrawlerParams, optimal_velocity
 from ._common import (
+    ANIMATION_FORMATS,
     OK,
+    PICTURE_FORMATS,
     PROBLEMS,
     USAGE,
     CliError,
     add_backend_option,
     draw_file,
+    output_format,
     read_genome,
 )
 from ._options import add_crawler_options, crawler_params
@@ -65,7 +67,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--plot",
         metavar="PNG",
         help="draw the waveforms of figure 9(c) to this file; the format follows its "
-        f"extension ({', '.join(PLOT_FORMATS)})",
+        f"extension ({', '.join('.' + f for f in PICTURE_FORMATS)})",
     )
     p.add_argument(
         "--animate",
@@ -77,30 +79,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-#: Extensions ``--plot`` takes (matplotlib's formats that need no extra software).
-PLOT_FORMATS = ("png", "svg", "pdf", "jpg", "jpeg", "webp", "tif", "tiff", "eps", "ps")
-
-
-def _check_extensions(args: argparse.Namespace) -> None:
-    # Before anything runs: matplotlib would silently write X.png for --plot X.
-    for flag, path, known in (
-        ("--plot", args.plot, PLOT_FORMATS),
-        ("--animate", args.animate, ("gif",)),
-    ):
-        if path is None:
-            continue
-        ext = os.path.splitext(path)[1].lower().lstrip(".")
-        if ext not in known:
-            raise CliError(
-                f"eant crawl: error: argument {flag}: {path!r} has "
-                f"{'no extension' if not ext else f'the unknown extension .{ext}'}; "
-                f"use {', '.join('.' + k for k in known)}",
-                USAGE,
-            )
+def check_extensions(args: argparse.Namespace) -> None:
+    """``--plot`` and ``--animate`` name formats the commands write (``eant crawl``, ``eant
+    trial``), checked before anything runs."""
+    if args.plot is not None:
+        output_format("--plot", args.plot)
+    if args.animate is not None:
+        output_format("--animate", args.animate, ANIMATION_FORMATS)
 
 
 def run(args: argparse.Namespace) -> int:
-    _check_extensions(args)
+    check_extensions(args)
     if args.optimum:
         extra = [
             opt

@@ -12,8 +12,8 @@ import sys
 
 import graphviz
 
-from ..draw import VIEWS, DrawError, GraphvizNotFoundError, drawing, format_of, save
-from ._common import OK, USAGE, CliError, read_genome
+from ..draw import VIEWS, GraphvizNotFoundError, drawing, save
+from ._common import OK, PICTURE_FORMATS, USAGE, CliError, output_format, read_genome
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,7 +23,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Draw a genome with graphviz: the network (topology, figure 2(a) of the "
         "paper), the tree program (tree, figure 2(b)) or the linear genome with weights, "
         "integer values and shaded sub-networks (genome, figure 5). The format follows "
-        "OUT's extension (.svg, .png, .pdf); --dot prints the DOT source and needs no "
+        f"OUT's extension ({', '.join('.' + f for f in PICTURE_FORMATS)}); --dot prints the "
+        "DOT source and needs no "
         "graphviz binary. Exit 1 when the genome has problems, 2 for usage errors, "
         "unreadable files or a missing graphviz binary.",
     )
@@ -49,10 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.output is not None:
-        try:
-            format_of(args.output)  # a bad extension is a usage error, before any reading
-        except DrawError as exc:
-            raise CliError(str(exc), USAGE) from None
+        output_format("-o", args.output)  # a bad extension is a usage error, before any reading
     genome = read_genome(args.file, args.genome)
     dot = drawing(genome, args.view, weights=args.weights)
     if args.dot:

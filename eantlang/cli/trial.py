@@ -33,6 +33,7 @@ import math
 from ..errors import EantError
 from ._common import (
     OK,
+    PICTURE_FORMATS,
     PROBLEMS,
     USAGE,
     CliError,
@@ -87,7 +88,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "the number balanced throughout",
     )
     p.add_argument("--seed", type=nonnegative_int, help="gym: the episode's seed (default 0)")
-    p.add_argument("--plot", metavar="PNG", help="double pole, crawler: draw the trial")
+    p.add_argument(
+        "--plot",
+        metavar="PNG",
+        help="double pole, crawler: draw the trial; the format follows the extension "
+        f"({', '.join('.' + f for f in PICTURE_FORMATS)})",
+    )
     p.add_argument("--animate", metavar="GIF", help="double pole, crawler: animate the trial")
     add_backend_option(p)
     p.set_defaults(func=run)
@@ -101,6 +107,9 @@ def _refuse(args: argparse.Namespace, task: str, flags: tuple[str, ...]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
+    from .crawl import check_extensions
+
+    check_extensions(args)
     task = args.task
     if task in ("dpole", "dpole-nv"):
         _refuse(args, task, ("--seed",))

@@ -1,7 +1,7 @@
 """What the commands print about a user's files: one line each, whatever the file is called
 (a newline or an escape sequence in its name never reaches the terminal raw), every error
 line starting with its command, unreadable files in the JSON of ``--format json``, a
-did-you-mean for a Gymnasium id (``docs/cli.md``)."""
+did-you-mean for a Gymnasium id, one list of picture formats (``docs/cli.md``)."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ ROOT = Path(__file__).resolve().parents[2]
 EANT = Path(sys.executable).with_name("eant")
 FIG5 = str(ROOT / "examples" / "fig5.eant")
 HANDMADE = str(ROOT / "examples" / "crawler_handmade.eant")
+DPOLE = str(ROOT / "examples" / "dpole_linear.eant")
 
 #: A file name with a newline and an ANSI escape sequence (red text) in it.
 HOSTILE = "evil\nname\x1b[31m.eant"
@@ -193,3 +194,33 @@ def test_a_misspelt_gym_id_gets_a_did_you_mean(tmp_path, argv, close):
     assert line.startswith(f"eant {argv[0]}: error: gym: ")
     assert f"(did you mean '{close}'?)" in line
     assert list(tmp_path.iterdir()) == []
+
+
+# -- one list of picture formats -----------------------------------------------------------------
+
+PICTURES = [
+    ["draw", HANDMADE, "-o", "{}"],
+    ["crawl", HANDMADE, "--steps", "10", "--plot", "{}"],
+    ["trial", "crawler", HANDMADE, "--steps", "10", "--plot", "{}"],
+    ["trial", "dpole", DPOLE, "--steps", "10", "--plot", "{}"],
+]
+
+
+@pytest.mark.parametrize("template", PICTURES, ids=lambda t: " ".join(t[:2]))
+def test_every_picture_takes_the_same_formats(tmp_path, template):
+    from eantlang.cli._common import PICTURE_FORMATS
+    from eantlang.draw import FORMATS
+
+    assert PICTURE_FORMATS == ("svg", "png", "pdf") and set(PICTURE_FORMATS) <= set(FORMATS)
+    flag = template[-2]
+    for fmt in PICTURE_FORMATS:
+        name = f"p.{fmt.upper() if fmt == 'png' else fmt}"
+        r = eant(*_argv(template, name), cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        head = (tmp_path / name).read_bytes()[:1000]
+        assert {"svg": b"<svg", "png": b"PNG", "pdf": b"%PDF"}[fmt] in head
+    for name in ("p.jpg", "p", "p.svg.txt"):
+        (line,) = lines(eant(*_argv(template, name), cwd=tmp_path), 2)
+        assert line.startswith(f"eant {template[0]}: error: argument {flag}: {name!r} has ")
+        assert line.endswith("; use .svg, .png or .pdf")
+        assert not (tmp_path / name).exists()
