@@ -21,7 +21,7 @@ from typing import NoReturn
 
 from .. import __version__
 from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
-from ._common import OK, PROBLEMS, USAGE, CliError, OneLineParser, fail, shown
+from ._common import OK, PROBLEMS, USAGE, CliError, OneLineParser, ProblemsFound, fail, shown
 
 __all__ = ["main"]
 
@@ -94,13 +94,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"(see '{prefix} --help')"
             )
         )
-    from ._report import ProblemsShown, print_error
+    from ._report import ProblemsShown, print_diagnostics, print_error, resolve
 
     try:
         status = int(args.func(args))
         sys.stdout.flush()  # here, not at exit: a failed write is reported as one line
         return status
     except ProblemsShown:
+        return PROBLEMS
+    except ProblemsFound as exc:
+        print_diagnostics(exc.diagnostics, exc.text, resolve(None))
         return PROBLEMS
     except CliError as exc:
         return fail(exc, prefix)

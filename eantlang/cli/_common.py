@@ -30,6 +30,7 @@ __all__ = [
     "USAGE",
     "CliError",
     "OneLineParser",
+    "ProblemsFound",
     "atomic_write",
     "each_file",
     "eant_files",
@@ -83,6 +84,16 @@ class CliError(Exception):
     def __init__(self, message: str, status: int = USAGE) -> None:
         super().__init__(message)
         self.status = status
+
+
+class ProblemsFound(Exception):
+    """Problems of the user's genome (its diagnostics, and the text they point into): ``eant``
+    prints them in the default format (:mod:`eantlang.cli._report`) and exits with status 1."""
+
+    def __init__(self, diagnostics: list, text: str | None) -> None:
+        super().__init__(f"{len(diagnostics)} problem(s)")
+        self.diagnostics = diagnostics
+        self.text = text
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -182,9 +193,8 @@ def read_genomes(path: str) -> tuple[str, list[Genome]]:
         return text, loads(text, file=path)
     except GenomeSyntaxError as exc:
         from ..diagnostics import from_syntax_error
-        from ._report import report
 
-        report([from_syntax_error(exc, text)], text)
+        raise ProblemsFound([from_syntax_error(exc, text)], text) from None
 
 
 def read_file(path: str) -> str:
@@ -208,17 +218,16 @@ def read_file(path: str) -> str:
 def read_genome(path: str, name: str | None = None, *, valid: bool = True) -> Genome:
     """The one genome of a file (or the one called ``name``), validated unless ``valid=False``.
 
-    Problems of the genome are printed one per line and raise status 1.
+    Problems of the genome raise :class:`ProblemsFound` (printed one per line, status 1).
     """
     from ..diagnostics import diagnose
-    from ._report import report
 
     text, genomes = read_genomes(path)
     genome = select_genome(genomes, name, path)
     if valid:
         found = diagnose(genome, text)
         if found:
-            report(found, text)
+            raise ProblemsFound(found, text)
     return genome
 
 
@@ -226,16 +235,15 @@ def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
     """The valid genome ``name`` of ``path`` (or its only one) and all genomes of the file
     (``eant mutate`` and ``eant cross`` number new neurons above every id of the file).
 
-    Problems of the genome are reported (:mod:`eantlang.cli._report`), status 1.
+    Problems of the genome raise :class:`ProblemsFound` (printed one per line, status 1).
     """
     from ..diagnostics import diagnose
-    from ._report import report
 
     text, genomes = read_genomes(path)
     genome = select_genome(genomes, name, path)
     found = diagnose(genome, text)
     if found:
-        report(found, text)
+        raise ProblemsFound(found, text)
     return genome, genomes
 
 
