@@ -23,26 +23,32 @@ from ..parser import decode_text, loads, read_text, select
 OK, PROBLEMS, USAGE = 0, 1, 2
 
 __all__ = [
+    "ANIMATION_FORMATS",
     "OK",
+    "PICTURE_FORMATS",
     "PROBLEMS",
     "USAGE",
     "CliError",
     "OneLineParser",
+    "ProblemsFound",
     "atomic_write",
     "each_file",
     "eant_files",
     "fail",
     "integer",
     "nonnegative_int",
+    "output_format",
     "positive_int",
     "read_file",
     "read_genome",
     "read_genomes",
     "read_selected",
     "select_genome",
+    "shown",
 ]
 
 
+_PREFIX = re.compile(r"eant [a-z]+: ")
 _INTEGER = re.compile(r"-?[0-9]{1,30}", re.ASCII)
 
 
@@ -80,6 +86,16 @@ class CliError(Exception):
         self.status = status
 
 
+class ProblemsFound(Exception):
+    """Problems of the user's genome (its diagnostics, and the text they point into): ``eant``
+    prints them in the default format (:mod:`eantlang.cli._report`) and exits with status 1."""
+
+    def __init__(self, diagnostics: list, text: str | None) -> None:
+        super().__init__(f"{len(diagnostics)} problem(s)")
+        self.diagnostics = diagnostics
+        self.text = text
+
+
 class OneLineParser(argparse.ArgumentParser):
     """An argument parser whose usage errors are one line (``eant CMD: error: ...``), exit 2."""
 
@@ -87,9 +103,35 @@ class OneLineParser(argparse.ArgumentParser):
         raise CliError(f"{self.prog}: error: {message} (see '{self.prog} --help')", USAGE)
 
 
-def fail(exc: CliError) -> int:
-    """Print the error as one line on stderr; return its exit status."""
-    print(str(exc).replace("\n", " "), file=sys.stderr)
+def shown(text: object) -> str:
+    """``text`` as a message may print it: every character that is not printable (a newline,
+    ESC, U+2028, a byte no encoding decoded) as Python writes it in a string literal
+    (``\\n``, ``\\x1b``, ``\\u2028``, ``\\udcff``), the others as they are.  A file
+    named with a newline or an escape sequence stays on its one line and never reaches the
+    terminal raw.  Every line the commands print about a file goes through it."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def prefixed(exc: CliError, prefix: str) -> CliError:
+    """``exc`` with the command's prefix (``eant evolve: error: ...``) if it has none.
+
+    Problems of the input (status 1: the lineage of two genomes, an operation that applies
+    nowhere, a file not in canonical form) keep their file prefix, as diagnostics do."""
+    message = str(exc)
+    if exc.status == PROBLEMS or _PREFIX.match(message):
+        return exc
+    return CliError(f"{prefix}: error: {message}", exc.status)
+
+
+def fail(exc: CliError, prefix: str | None = None) -> int:
+    """Print the error as one line on stderr (with the command's ``prefix``, ``eant check``,
+    when it is given and the error has none: :func:`prefixed`); return its exit status."""
+    if prefix is not None:
+        exc = prefixed(exc, prefix)
+    print(shown(exc), file=sys.stderr)
     return exc.status
 
 
@@ -108,16 +150,22 @@ def eant_files(paths: list[str]) -> list[str]:
     return out
 
 
-def each_file(args: list[str], visit: Callable[[str], int]) -> int:
+def each_file(
+    args: list[str],
+    visit: Callable[[str], int],
+    prefix: str,
+    refused: Callable[[str, CliError], int] | None = None,
+) -> int:
     """Call ``visit(path)`` for every file named (directories: their ``.eant`` files, see
     :func:`eant_files`); the worst exit status.  A directory that cannot be used is reported
-    as one line and the others go on."""
+    as one line (with the command's ``prefix``), or by ``refused(arg, error)`` (which returns
+    the status), and the others go on."""
     status = OK
     for arg in args:
         try:
             paths = eant_files([arg])
         except CliError as exc:
-            status = max(status, fail(exc))
+            status = max(status, fail(exc, prefix) if refused is None else refused(arg, exc))
             continue
         for path in paths:
             status = max(status, visit(path))
@@ -145,9 +193,8 @@ def read_genomes(path: str) -> tuple[str, list[Genome]]:
         return text, loads(text, file=path)
     except GenomeSyntaxError as exc:
         from ..diagnostics import from_syntax_error
-        from ._report import report
 
-        report([from_syntax_error(exc, text)], text)
+        raise ProblemsFound([from_syntax_error(exc, text)], text) from None
 
 
 def read_file(path: str) -> str:
@@ -171,17 +218,16 @@ def read_file(path: str) -> str:
 def read_genome(path: str, name: str | None = None, *, valid: bool = True) -> Genome:
     """The one genome of a file (or the one called ``name``), validated unless ``valid=False``.
 
-    Problems of the genome are printed one per line and raise status 1.
+    Problems of the genome raise :class:`ProblemsFound` (printed one per line, status 1).
     """
     from ..diagnostics import diagnose
-    from ._report import report
 
     text, genomes = read_genomes(path)
     genome = select_genome(genomes, name, path)
     if valid:
         found = diagnose(genome, text)
         if found:
-            report(found, text)
+            raise ProblemsFound(found, text)
     return genome
 
 
@@ -189,16 +235,15 @@ def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
     """The valid genome ``name`` of ``path`` (or its only one) and all genomes of the file
     (``eant mutate`` and ``eant cross`` number new neurons above every id of the file).
 
-    Problems of the genome are reported (:mod:`eantlang.cli._report`), status 1.
+    Problems of the genome raise :class:`ProblemsFound` (printed one per line, status 1).
     """
     from ..diagnostics import diagnose
-    from ._report import report
 
     text, genomes = read_genomes(path)
     genome = select_genome(genomes, name, path)
     found = diagnose(genome, text)
     if found:
-        report(found, text)
+        raise ProblemsFound(found, text)
     return genome, genomes
 
 
@@ -227,10 +272,29 @@ def add_backend_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+#: The formats of every picture a command writes to a file the user names (``eant draw -o``,
+#: ``--plot`` of ``eant crawl`` and ``eant trial``), told by the file's extension: those that
+#: both graphviz and matplotlib write.  Animations (``--animate``) are GIFs.
+PICTURE_FORMATS: tuple[str, ...] = ("svg", "png", "pdf")
+ANIMATION_FORMATS: tuple[str, ...] = ("gif",)
+
+
+def output_format(flag: str, path: str, formats: tuple[str, ...] = PICTURE_FORMATS) -> str:
+    """The format that ``path``'s extension names (any case), one of ``formats``; else a usage
+    error naming ``flag``, before anything runs (matplotlib would write ``X.png`` for ``X``)."""
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext in formats:
+        return ext
+    what = "no extension" if not ext else f"the unknown extension .{ext}"
+    listed = [f".{f}" for f in formats]
+    use = listed[0] if len(listed) == 1 else f"{', '.join(listed[:-1])} or {listed[-1]}"
+    raise CliError(f"argument {flag}: {path!r} has {what}; use {use}", USAGE)
+
+
 def draw_file(write, path: str) -> None:
     """Run ``write`` (which writes ``path``); a failure is a one-line usage error."""
     try:
         write()
     except (OSError, ValueError, EantError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise CliError(f"{path}: cannot write: {reason}", USAGE) from None
+        raise CliError(f"{shown(path)}: cannot write: {reason}", USAGE) from None
