@@ -20,8 +20,9 @@ from __future__ import annotations
 import argparse
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
+from ..tasks.options import MAX_STEPS, Choice, Int, Kind, Number, Option, Pair, TaskKind
 from ._common import USAGE, CliError, integer
 
 __all__ = [
@@ -31,6 +32,8 @@ __all__ = [
     "MAX_STEPS",
     "OPTIMUM_MEMORY",
     "add_crawler_options",
+    "add_task_flags",
+    "argtype",
     "crawler_params",
     "fraction",
     "integer",
@@ -38,8 +41,6 @@ __all__ = [
     "pair",
 ]
 
-#: Steps of one trial or episode, at most (a trial's arrays grow linearly with it).
-MAX_STEPS = 10**6
 #: Structural mutations of one ``eant mutate``.  Each costs time linear in the genome's size;
 #: the size compounds (every neuron is chosen with probability P), so it is bounded too.
 MAX_COUNT = 1_000
@@ -108,43 +109,126 @@ def pair(what: str = "two angles in degrees as T1,T2 (e.g. 75,50)") -> Callable:
     return parse
 
 
+def argtype(kind: Kind) -> Callable:
+    """The argparse type of a task option's value kind (:mod:`eantlang.tasks.options`):
+    the value strictly spelt, in the kind's bounds."""
+    if isinstance(kind, Int):
+        return integer(kind.low, kind.high, kind.what)
+    if isinstance(kind, Number):
+        return number(kind.low, kind.high, low_open=kind.low_open, what=kind.what)
+    if isinstance(kind, Pair):
+        return pair(kind.what)
+    if isinstance(kind, Choice):
+
+        def parse(text: str) -> str:
+            if text not in kind.choices:
+                raise argparse.ArgumentTypeError(
+                    f"expected {' or '.join(kind.choices)} but got {text!r}"
+                )
+            return text
+
+        parse.__name__ = "choice"
+        return parse
+    raise TypeError(f"no argparse type for {kind!r}")
+
+
+def _bounds(kind: Kind) -> str:
+    if isinstance(kind, Int):
+        return f"{kind.low}..{kind.high:,}" if kind.high is not None else f">= {kind.low}"
+    if isinstance(kind, Number) and kind.low is not None:
+        if kind.high is None:
+            return f"{'>' if kind.low_open else '>='} {kind.low:g}"
+        return f"in {'(' if kind.low_open else '['}{kind.low:g}, {kind.high:g}]"
+    return ""
+
+
+def _shown(value: object) -> str:
+    if isinstance(value, (tuple, list)):
+        return ",".join(f"{v:g}" for v in value)
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def option_help(kind: TaskKind, option: Option) -> str:
+    """The help of a task option's flag: what it is, its bounds and its default."""
+    parts = [option.help]
+    bounds = _bounds(option.kind)
+    if bounds and bounds not in option.help:
+        parts.append(bounds)
+    text = ", ".join(parts)
+    if option.default is not None:
+        text += f" (default {_shown(option.default)})"
+    if kind.name == "crawler" and option.name == "steps":
+        from ..tasks.crawler import CrawlerParams
+
+        defaults = CrawlerParams()
+        text += (
+            f"; v* takes (N+1) × {_grid_cells(defaults) * 8 / 1024:.0f} KiB of memory, at most "
+            f"{_size(OPTIMUM_MEMORY)} (N up to {max_optimum_steps(defaults):,})"
+        )
+    return text
+
+
+def add_task_flags(
+    group: argparse._ArgumentGroup | argparse.ArgumentParser,
+    kinds: tuple[TaskKind, ...],
+    *,
+    skip: tuple[str, ...] = (),
+) -> dict[str, str]:
+    """Add a flag for every option of ``kinds`` that has one (one flag for the options of
+    several tasks that share it, its help naming each task's meaning); returns flag ->
+    argparse dest.  A flag's value is parsed by its option's kind where every task that
+    takes it agrees on the kind, else only as a number, to be checked against the task's
+    own option once the task is known (:func:`task_flag_options`)."""
+    flags: dict[str, list[tuple[TaskKind, Option]]] = {}
+    for kind in kinds:
+        for option in kind.options:
+            if option.flag is not None and option.flag not in skip:
+                flags.setdefault(option.flag, []).append((kind, option))
+    dests = {}
+    for flag, owners in flags.items():
+        kinds_of = {o.kind for _, o in owners}
+        first = owners[0][1]
+        if len(kinds_of) == 1:
+            parse = argtype(first.kind)
+        else:
+            parse = number() if isinstance(first.kind, Number) else argtype(first.kind)
+        seen: dict[str, list[str]] = {}
+        for kind, option in owners:
+            seen.setdefault(option_help(kind, option), []).append(kind.name)
+        help_ = "; ".join(f"{'/'.join(names)}: {text}" for text, names in seen.items())
+        dest = flag.removeprefix("--").replace("-", "_")
+        group.add_argument(flag, dest=dest, type=parse, metavar=first.metavar, help=help_)
+        dests[flag] = dest
+    return dests
+
+
 def add_crawler_options(group: argparse._ArgumentGroup | argparse.ArgumentParser) -> None:
-    """Add the crawler's TASK OPTIONS: ``--delta-max``, ``--steps``, ``--theta0``."""
-    from ..tasks.crawler import CrawlerParams
+    """Add the crawler's TASK OPTIONS: ``--delta-max``, ``--steps``, ``--theta0`` (from the
+    crawler's schema of options)."""
+    from ..tasks.crawler.task import KIND
 
-    defaults = CrawlerParams()
-    group.add_argument(
-        "--delta-max",
-        type=number(0.0, low_open=True, what="a number of degrees"),
-        metavar="DEG",
-        help=f"largest joint change per time step, degrees > 0 (default {defaults.delta_max:g})",
-    )
-    group.add_argument(
-        "--steps",
-        type=integer(1, MAX_STEPS, what="a number of steps"),
-        metavar="N",
-        help=f"time steps per trial, 1..{MAX_STEPS:,} (default {defaults.steps}); v* takes "
-        f"(N+1) × {_grid_cells(defaults) * 8 / 1024:.0f} KiB of memory, at most "
-        f"{_size(OPTIMUM_MEMORY)} (N up to {max_optimum_steps(defaults):,})",
-    )
-    group.add_argument(
-        "--theta0",
-        type=pair(),
-        metavar="T1,T2",
-        help="start pose, degrees (default {:g},{:g})".format(*defaults.theta0),
-    )
+    for option in KIND.options:
+        if option.name in ("delta_max", "steps", "theta0"):
+            group.add_argument(
+                option.flag,
+                type=argtype(option.kind),
+                metavar=option.metavar,
+                help=option_help(KIND, option),
+            )
 
 
-def crawler_params(args: argparse.Namespace, command: str, *, optimum: bool = True):
-    """The :class:`~eantlang.tasks.crawler.CrawlerParams` of the parsed options (defaults for
-    those not given).  Values the task rejects, and a v* table (``optimum``) that would not
-    fit in :data:`OPTIMUM_MEMORY`, are usage errors with the command's prefix."""
+def crawler_params(args: argparse.Namespace | Mapping, command: str, *, optimum: bool = True):
+    """The :class:`~eantlang.tasks.crawler.CrawlerParams` of the parsed options or of a
+    task's options (defaults for those not given).  Values the task rejects, and a v*
+    table (``optimum``) that would not fit in :data:`OPTIMUM_MEMORY`, are usage errors with
+    the command's prefix."""
     from ..tasks.crawler import CrawlerError, CrawlerParams
 
+    values = args if isinstance(args, Mapping) else vars(args)
     changes = {
-        key: getattr(args, key)
+        key: tuple(values[key]) if key == "theta0" else values[key]
         for key in ("delta_max", "steps", "theta0")
-        if getattr(args, key, None) is not None
+        if values.get(key) is not None
     }
     try:
         params = CrawlerParams(**changes)

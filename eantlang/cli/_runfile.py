@@ -18,9 +18,10 @@ A run file sets every field of a run, in TOML (read with the standard library's
     budget = 10000
     strategy = "es"
 
-Validation is declared, not written out per field: the top-level keys and each task's
-options are tables of :class:`Key` (a name and one validator each, the command line's own
-argparse types where the option has a flag), and ``[evolution]`` is checked by
+Validation is declared, not written out per field: the top-level keys are a table of
+:class:`Key` (a name and one validator each), each task's options its own schema (the
+:class:`~eantlang.tasks.options.Option` records of its module, whose value kinds also make
+the command line's flags), and ``[evolution]`` is checked by
 :class:`~eantlang.evolution.EvolutionConfig` itself — one validator per field, each field
 alone first (so that an error points at its line), then all together. Unknown keys and bad
 values are errors naming the file and the key's line, exit 2.
@@ -34,7 +35,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import re
 import tomllib
 from collections.abc import Callable
@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ._common import USAGE, CliError, integer
-from ._options import MAX_SEED, MAX_STEPS
+from ._options import MAX_SEED
 
 __all__ = ["Key", "RunSpec", "dump", "read"]
 
@@ -83,47 +83,18 @@ def _int(low: int, high: int | None = None, what: str = "an integer") -> Callabl
     return check
 
 
-def _number(low: float | None = None, high: float | None = None, *, low_open: bool = False):
-    def check(value: Any) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"expected a number but got {value!r}")
-        value = float(value)
-        if not math.isfinite(value):
-            raise ValueError(f"expected a finite number but got {value!r}")
-        if low is not None and (value <= low if low_open else value < low):
-            raise ValueError(
-                f"expected a number {'>' if low_open else '>='} {low:g} but got {value!r}"
-            )
-        if high is not None and value > high:
-            raise ValueError(f"expected a number <= {high:g} but got {value!r}")
-        return value
-
-    return check
-
-
-def _pair(value: Any) -> list[float]:
-    if not isinstance(value, list) or len(value) != 2:
-        raise ValueError(f"expected two angles [T1, T2] but got {value!r}")
-    return [_number()(v) for v in value]
-
-
 def _task_name(value: Any) -> str:
+    from ..tasks.registry import TaskError, expected_names, kind_of
+
     value = _of_type((str,), "a task name")(value)
-    if value not in ("crawler", "xor", "dpole", "dpole-nv") and not value.startswith("gym:"):
-        raise ValueError(
-            f"expected crawler, xor, dpole, dpole-nv or gym:<environment id> but got {value!r}"
-        )
+    try:
+        kind_of(value)
+    except TaskError:
+        raise ValueError(f"expected {expected_names()} but got {value!r}") from None
     return value
 
 
 _text = _of_type((str,), "a string")
-
-
-def _backend(value: Any) -> str:
-    value = _of_type((str,), "a backend")(value)
-    if value not in ("compiled", "numpy"):
-        raise ValueError(f"expected compiled or numpy but got {value!r}")
-    return value
 
 
 #: The top-level keys of a run file.
@@ -136,26 +107,6 @@ TOP: tuple[Key, ...] = (
     Key("genome", _text, "the block of `from` to start from"),
     Key("initial", _text, "the genome to start from, as text"),
 )
-
-#: Each task's options (``[task_options]``), with the checks of their command-line flags.
-TASK_OPTIONS: dict[str, tuple[Key, ...]] = {
-    "crawler": (
-        Key("delta_max", _number(0.0, low_open=True), "--delta-max"),
-        Key("steps", _int(1, MAX_STEPS, "a number of steps"), "--steps"),
-        Key("theta0", _pair, "--theta0"),
-        Key("target", _number(0.0, 1.0, low_open=True), "--target"),
-        Key("backend", _backend, "--backend"),
-    ),
-    "xor": (),
-    "dpole": (Key("backend", _backend, "--backend"),),
-    "dpole-nv": (Key("backend", _backend, "--backend"),),
-    "gym": (
-        Key("target", _number(), "--target"),
-        Key("max_steps", _int(1, MAX_STEPS, "a number of steps"), "--steps"),
-        Key("episodes", _int(1, 10_000, "a number of episodes"), "--episodes"),
-    ),
-}
-
 
 @dataclass
 class RunSpec:
@@ -170,10 +121,6 @@ class RunSpec:
     initial: str | None = None
     task_options: dict[str, Any] = field(default_factory=dict)
     evolution: dict[str, Any] = field(default_factory=dict)
-
-
-def _task_kind(task: str) -> str:
-    return "gym" if task.startswith("gym:") else task
 
 
 def read(path: str) -> RunSpec:
@@ -231,7 +178,9 @@ def read(path: str) -> RunSpec:
     if options:
         if spec.task is None:
             raise bad("task_options", None, "task options without a `task`")
-        keys = {k.name: k for k in TASK_OPTIONS[_task_kind(spec.task)]}
+        from ..tasks.registry import kind_of
+
+        keys = {o.name: o for o in kind_of(spec.task).options}
         for key, value in options.items():
             if key not in keys:
                 takes = ", ".join(keys) or "no options"

@@ -35,7 +35,7 @@ from ._common import (
     positive_int,
     read_genome,
 )
-from ._options import add_crawler_options, crawler_params, number
+from ._options import add_task_flags, argtype, crawler_params
 
 _DEFAULT_BUDGET = 10_000
 
@@ -124,70 +124,67 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="allow TASK gym:<module>:<id>, which imports <module> to register the environment; "
         "without this flag no task (and no settings.json read by --resume) imports a module",
     )
+    from ..tasks.registry import KINDS
+
     g = p.add_argument_group(
-        "task options (crawler; --steps, the most steps of an episode, and --target also for gym)"
+        "task options (each task's own; --steps, the most steps of an episode, and --target "
+        "also for gym)"
     )
-    add_crawler_options(g)
-    g.add_argument(
-        "--target",
-        type=number(),
-        metavar="FRACTION",
-        help="crawler: the fraction of v* that counts as learned, in (0, 1] (default 0.8); "
-        "gym: the return that solves (default: the environment's reward threshold)",
-    )
-    g.add_argument(
-        "--episodes",
-        type=integer(1, 10_000, what="a number of episodes"),
-        metavar="K",
-        help="gym: episodes per trial, 1..10,000 (default 5); the fitness is their mean return, "
-        "each episode one interaction; solved needs the champion's mean over 100 fresh "
-        "episodes to reach the target too",
-    )
+    add_task_flags(g, KINDS, skip=("--backend",))
     p.set_defaults(func=run)
 
 
-def _task_options(name: str, given: dict[str, object]) -> dict[str, object]:
-    """The task's options from the run file's and the flags' (merged, flags first), checked
-    as the command line checks them; the names are make_task's."""
-    given = {k: v for k, v in given.items() if v is not None}
-    if name == "crawler":
-        from ..tasks.crawler.task import OPTIONS
+def _task_flags() -> dict[str, str]:
+    """Every task option's flag -> its argparse dest (the flags of :func:`register`)."""
+    from ..tasks.registry import KINDS
 
-        bad = sorted(set(given) - set(OPTIONS))
-        if bad:
-            flag = "--" + bad[0].replace("_", "-")
+    return {
+        o.flag: o.flag.removeprefix("--").replace("-", "_")
+        for kind in KINDS
+        for o in kind.options
+        if o.flag is not None
+    }
+
+
+def _task_options(name: str, given: dict[str, object], flags: dict[str, object]) -> dict:
+    """The task's options: the run file's (``given``, already checked) with the flags'
+    (flag -> value) over them, each checked by the task's schema; the names are
+    make_task's."""
+    from ..tasks.registry import kind_of
+
+    kind = kind_of(name)
+    options = {k: v for k, v in given.items() if v is not None}
+    for flag, value in flags.items():
+        if value is None:
+            continue
+        option = kind.by_flag(flag)
+        if option is None:
             raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
-        if "target" in given and not 0 < given["target"] <= 1:
-            # A fraction of v*: above 1 no trial can reach it.
+        try:
+            options[option.name] = option.check(value)
+        except ValueError as exc:
+            reason = str(exc)
+            try:  # the flag's own words, as argparse says them for a single task's flag
+                argtype(option.kind)(_shown(value))
+            except argparse.ArgumentTypeError as words:
+                reason = str(words)
             raise CliError(
-                f"eant evolve: error: argument --target: expected a fraction in (0, 1] of v* "
-                f"for the crawler but got {given['target']:g} (see 'eant evolve --help')",
+                f"eant evolve: error: argument {flag}: {reason} for task {name} "
+                "(see 'eant evolve --help')",
                 USAGE,
-            )
+            ) from None
+    if kind.name == "crawler":
         # The options' checks and v*'s memory, as eant crawl's.
-        crawler_params(argparse.Namespace(**given), "evolve")
-        if "theta0" in given:
-            given["theta0"] = [float(t) for t in given["theta0"]]  # as settings.json has it
-        return given
-    if name.startswith("gym:"):
-        if "steps" in given:
-            given["max_steps"] = given.pop("steps")
-        bad = sorted(set(given) - {"target", "max_steps", "episodes"})
-    else:
-        bad = sorted(set(given) - ({"backend"} if name in ("dpole", "dpole-nv") else set()))
-    if bad:
-        flag = "--" + bad[0].replace("_", "-")
-        raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
-    return given
+        crawler_params(options, "evolve")
+    return options
 
 
 def _flag_options(args: argparse.Namespace) -> dict[str, object]:
+    """The task options' flags given (flag -> value), the backend among them."""
     return {
-        "delta_max": args.delta_max,
-        "steps": args.steps,
-        "theta0": args.theta0,
-        "target": args.target,
-        "episodes": args.episodes,
+        flag: getattr(args, dest)
+        for flag, dest in _task_flags().items()
+        if getattr(args, dest, None) is not None
     }
 
 
@@ -208,13 +205,10 @@ def _spec(args: argparse.Namespace):
         raise CliError(
             "eant evolve: error: give a TASK (crawler, xor, dpole, dpole-nv, gym:<id>) or --resume"
         )
-    options = dict(spec.task_options)
-    if spec.task.startswith("gym:") and "max_steps" in options:
-        options["steps"] = options.pop("max_steps")
-    options.update({k: v for k, v in _flag_options(args).items() if v is not None})
-    if args.backend is not None and _has_backend(spec.task):
-        options["backend"] = args.backend  # the others evaluate on numpy, whichever is named
-    spec.task_options = _task_options(spec.task, options)
+    flags = _flag_options(args)
+    if "--backend" in flags and not _has_backend(spec.task):
+        del flags["--backend"]  # the others evaluate on numpy, whichever is named
+    spec.task_options = _task_options(spec.task, spec.task_options, flags)
     if args.preset is not None:
         from ..evolution.config import PRESETS
 
@@ -224,7 +218,9 @@ def _spec(args: argparse.Namespace):
     if args.strategy is not None:
         spec.evolution["strategy"] = args.strategy
     spec.evolution.setdefault("budget", _DEFAULT_BUDGET)
-    episodes = spec.task_options.get("episodes", 5 if spec.task.startswith("gym:") else 1)
+    from ..tasks.registry import explicit_options
+
+    episodes = explicit_options(spec.task, spec.task_options).get("episodes", 1)
     if spec.evolution["budget"] < episodes:
         raise CliError(
             f"eant evolve: error: a budget of {spec.evolution['budget']} interactions is less "
@@ -307,9 +303,9 @@ def _check_out(name: str) -> None:
 
 def _has_backend(task: str) -> bool:
     """True for the tasks whose backend is an option (recorded in ``settings.json``)."""
-    from ..tasks.registry import explicit_options
+    from ..tasks.registry import kind_of
 
-    return "backend" in explicit_options(task, {})
+    return kind_of(task).option("backend") is not None
 
 
 def _shown(value: object) -> str:
@@ -340,7 +336,7 @@ def _check_resume_flags(args: argparse.Namespace, settings: dict, config, task) 
     ``--quiet``, ``--gym-module`` and ``--dump-config`` only steer how the run is
     carried out."""
     from ..evolution.config import PRESETS
-    from ..tasks.registry import explicit_options
+    from ..tasks.registry import explicit_options, kind_of
 
     where = Path(args.resume) / "settings.json"
 
@@ -377,14 +373,14 @@ def _check_resume_flags(args: argparse.Namespace, settings: dict, config, task) 
             USAGE,
         )
     recorded = explicit_options(name, settings["task_options"])
-    if args.backend is not None and "backend" in recorded and args.backend != recorded["backend"]:
-        raise clash("--backend", args.backend, "backend", recorded["backend"])
-    given = {k: v for k, v in _flag_options(args).items() if v is not None}
-    if given:
-        for key, value in _task_options(name, given).items():
-            if key not in recorded or recorded[key] != value:
-                flag = "--steps" if key == "max_steps" else "--" + key.replace("_", "-")
-                raise clash(flag, value, key, recorded.get(key, "(not set: the task's default)"))
+    flags = _flag_options(args)
+    if "--backend" in flags and "backend" not in recorded:
+        del flags["--backend"]  # a task without a backend: evaluated on numpy
+    kind = kind_of(name)
+    for key, value in _task_options(name, {}, flags).items():
+        if key not in recorded or recorded[key] != value:
+            flag = kind.option(key).flag
+            raise clash(flag, value, key, recorded.get(key, "(not set: the task's default)"))
     if args.from_file is not None or args.genome is not None:
         _check_resume_initial(args, settings, task, where)
     budget = config.budget

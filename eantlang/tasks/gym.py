@@ -33,9 +33,11 @@ from ..errors import EantError
 from ..evaluation import fpmath
 from ..model import Genome
 from .base import Evaluation, Task
+from .options import MAX_STEPS, Int, Number, Option, TaskKind
 
 __all__ = [
     "DEFAULT_EPISODES",
+    "KIND",
     "OWN_ENVS",
     "TEST_EPISODES",
     "GymTask",
@@ -47,6 +49,36 @@ __all__ = [
 DEFAULT_EPISODES = 5
 #: Fresh episodes of the held-out test of a run's champion.
 TEST_EPISODES = 100
+
+#: The schema of a ``gym:<id>`` task's options; ``target`` and ``max_steps`` left out are
+#: the environment's own (its reward threshold, its step limit).
+SCHEMA: tuple[Option, ...] = (
+    Option("target", Number(), None, "the return that solves", "--target", "RETURN"),
+    Option(
+        "max_steps",
+        Int(1, MAX_STEPS, "a number of steps"),
+        None,
+        "the most steps of an episode",
+        "--steps",
+        "N",
+    ),
+    Option(
+        "episodes",
+        Int(1, 10_000, "a number of episodes"),
+        DEFAULT_EPISODES,
+        "episodes per trial; the fitness is their mean return",
+        "--episodes",
+        "K",
+    ),
+)
+
+
+def _make(name: str, options: dict, allow_imports: bool) -> GymTask:
+    return GymTask(name[4:], allow_imports=allow_imports, **options)
+
+
+#: Gymnasium's environments in the registry of tasks: ``gym:<environment id>``.
+KIND = TaskKind("gym", SCHEMA, _make, prefix=True)
 
 
 #: eantlang's own environments, id -> entry point.  They are registered by name, as

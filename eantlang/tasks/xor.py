@@ -21,8 +21,9 @@ import numpy as np
 
 from ..model import Genome
 from .base import Evaluation, Task
+from .options import TaskKind
 
-__all__ = ["PATTERNS", "TARGETS", "XorTask"]
+__all__ = ["KIND", "PATTERNS", "TARGETS", "XorTask"]
 
 #: The four input patterns (a, b) and the wanted outputs.
 PATTERNS: np.ndarray = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]])
@@ -114,3 +115,7 @@ def _columns(genome: Genome) -> np.ndarray:
     if unknown:
         raise InputError(f"xor: the network reads input {unknown[0]!r}; XOR's inputs are a, b")
     return np.array([names.index(n) for n in genome.inputs], dtype=np.intp)
+
+
+#: XOR in the registry of tasks (:mod:`eantlang.tasks.registry`): no options.
+KIND = TaskKind("xor", (), lambda name, options, allow_imports: XorTask())

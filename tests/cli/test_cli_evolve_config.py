@@ -252,3 +252,49 @@ def test_a_run_file_backend_is_overridden_by_the_flag(tmp_path, capsys):
     status, _, err = run(capsys, "evolve", "--config", tmp_path / "bad.toml", "--dump-config")
     assert status == 2 and len(err.splitlines()) == 1
     assert "bad.toml:3: task_options.backend: expected compiled or numpy but got 'gpu'" in err
+
+
+# -- every task's schema round-trips ------------------------------------------------------------
+
+#: One command line per registered task, every option of its schema given a value that is
+#: not its default: --dump-config, then --config on the dump, write the same file.
+EVERY_OPTION = {
+    "crawler": [
+        "crawler", "--delta-max", "7", "--steps", "20", "--theta0", "70,40", "--target", "0.5",
+        "--backend", "numpy",
+    ],
+    "xor": ["xor"],
+    "dpole": ["dpole", "--backend", "numpy"],
+    "dpole-nv": ["dpole-nv", "--backend", "numpy"],
+    "gym": ["gym:CartPole-v1", "--steps", "50", "--target", "100", "--episodes", "2"],
+}
+
+
+def test_every_task_is_in_the_round_trip():
+    from eantlang.tasks.registry import KINDS
+
+    assert sorted(k.name for k in KINDS) == sorted(EVERY_OPTION)
+
+
+@pytest.mark.parametrize("kind", list(EVERY_OPTION))
+def test_every_option_of_every_task_round_trips(tmp_path, capsys, kind):
+    from eantlang.tasks.registry import kind_of
+
+    argv = EVERY_OPTION[kind]
+    status, toml, err = run(capsys, "evolve", *argv, "--seed", "3", "--dump-config")
+    assert status == 0, err
+    options = toml.split("[task_options]\n")[1].split("[evolution]")[0].strip()
+    assert [line.split(" = ")[0] for line in options.splitlines()] == [
+        o.name for o in kind_of(argv[0]).options
+    ]
+    (tmp_path / "run.toml").write_text(toml)
+    status, again, err = run(capsys, "evolve", "--config", tmp_path / "run.toml", "--dump-config")
+    assert status == 0, err
+    assert again == toml
+    # The flags beside the run file say what it says: the same file again.
+    flags = argv[1:]
+    status, same, err = run(
+        capsys, "evolve", "--config", tmp_path / "run.toml", *flags, "--dump-config"
+    )
+    assert status == 0, err
+    assert same == toml

@@ -21,11 +21,12 @@ from ...evaluation.backends import DEFAULT_BACKEND, check_backend
 from ...fileio import atomic_path
 from ...model import Genome
 from ..base import Evaluation, Task
+from ..options import BACKEND, MAX_STEPS, Int, Number, Option, Pair, TaskKind
 from .optimum import optimal_velocity
 from .physics import DEFAULT_PARAMS, INPUTS, CrawlerError, CrawlerParams
 from .trial import run_batch, run_population, run_trial
 
-__all__ = ["OPERATION_WEIGHTS", "OPTIONS", "CrawlerTask"]
+__all__ = ["KIND", "OPERATION_WEIGHTS", "OPTIONS", "CrawlerTask"]
 
 #: The crawler's structural operations (``Task.operation_weights``): a recurrent jumper
 #: 12 times as likely as each of the other four.  A reactive controller of the minimal
@@ -41,10 +42,56 @@ OPERATION_WEIGHTS: dict[str, float] = {
     "remove-connection": 1.0,
 }
 
-#: The options of ``make_task("crawler", ...)``: the :class:`CrawlerParams` fields a user
-#: may set, ``target`` (the fraction of v* that counts as learned) and ``backend``.
-OPTIONS: tuple[str, ...] = ("delta_max", "steps", "theta0", "target", "backend")
+#: The crawler's default ``target``: the fraction of v* that counts as learned.
+TARGET_FRACTION = 0.8
+
+#: The schema of the options of ``make_task("crawler", ...)``: the :class:`CrawlerParams`
+#: fields a user may set, ``target`` (the fraction of v* that counts as learned) and
+#: ``backend``.
+SCHEMA: tuple[Option, ...] = (
+    Option(
+        "delta_max",
+        Number(0.0, low_open=True, what="a number of degrees"),
+        DEFAULT_PARAMS.delta_max,
+        "largest joint change per time step, degrees",
+        "--delta-max",
+        "DEG",
+    ),
+    Option(
+        "steps",
+        Int(1, MAX_STEPS, "a number of steps"),
+        DEFAULT_PARAMS.steps,
+        "time steps per trial",
+        "--steps",
+        "N",
+    ),
+    Option("theta0", Pair(), DEFAULT_PARAMS.theta0, "start pose, degrees", "--theta0", "T1,T2"),
+    Option(
+        "target",
+        Number(0.0, 1.0, low_open=True, what="a fraction"),
+        TARGET_FRACTION,
+        "the fraction of v* that counts as learned, in (0, 1]",
+        "--target",
+        "FRACTION",
+    ),
+    BACKEND,
+)
+#: The names of the options (``make_task("crawler", **options)``).
+OPTIONS: tuple[str, ...] = tuple(o.name for o in SCHEMA)
 _PARAMS = OPTIONS[:3]
+
+
+def _make(name: str, options: dict[str, Any], allow_imports: bool) -> Task:
+    options = dict(options)
+    target = options.pop("target", TARGET_FRACTION)
+    backend = options.pop("backend", DEFAULT_BACKEND)
+    if "theta0" in options:
+        options["theta0"] = tuple(options["theta0"])
+    return CrawlerTask(CrawlerParams(**options), target_fraction=target, backend=backend)
+
+
+#: The crawler in the registry of tasks (:mod:`eantlang.tasks.registry`).
+KIND = TaskKind("crawler", SCHEMA, _make)
 
 
 class CrawlerTask(Task):
@@ -85,7 +132,7 @@ class CrawlerTask(Task):
     def __init__(
         self,
         params: CrawlerParams = DEFAULT_PARAMS,
-        target_fraction: float = 0.8,
+        target_fraction: float = TARGET_FRACTION,
         backend: str = DEFAULT_BACKEND,
     ):
         self.backend = check_backend(backend, "CrawlerTask")
