@@ -62,7 +62,7 @@ from .checkpoint import (
     write_settings,
 )
 from .config import ConfigError, EvolutionConfig
-from .exploitation import Phase
+from .exploitation import Job, Phase
 from .exploration import explore
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
 from .parallel import run_phases
@@ -400,23 +400,24 @@ def _key(sp: Species) -> tuple[float, int]:
 
 def _run_phases(
     task: Task, config: EvolutionConfig, st: RunState, executor: Executor | None
-) -> tuple[list[Phase | None], list[tuple[int, ...]]]:
+) -> list[Phase | None]:
     """The exploitation phases of every structure of generation ``st.generation`` (None for
-    a structure the budget leaves no trial), and their schedules."""
+    a structure the budget leaves no trial); ``config`` is the run's, resolved for
+    ``task``."""
     pop = st.population
     sizes = [config.batch_size(len(sp.genome)) for sp in pop]
     # A trial of several episodes (gym: --episodes) counts one interaction per episode.
     left = (config.budget - st.interactions) // task.episodes
     rows = _schedule(sizes, config.exploitation_generations, left)
     jobs = [
-        (task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r, sp.carried)
+        Job(task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r, sp.carried)
         if r
         else None
         for sp, r in zip(pop, rows, strict=True)
     ]
     # Side by side (each ES generation of the structures one evaluate_all call), in this
     # process or in one chunk of the structures per worker.
-    return run_phases(task, jobs, executor), rows
+    return run_phases(task, jobs, executor)
 
 
 def _count(phases: list[Phase | None], generations: int) -> tuple[Trials, tuple[int, int] | None]:
@@ -461,7 +462,7 @@ def _generation(
 ) -> GenerationRecord:
     gen = st.generation
     pop = st.population
-    phases, _ = _run_phases(task, config, st, executor)
+    phases = _run_phases(task, config, st, executor)
     trials, solver = _count(phases, config.exploitation_generations)
     st.interactions += task.episodes * trials.used
     if solver is not None:

@@ -21,15 +21,11 @@ import itertools
 import os
 from collections.abc import Sequence
 from concurrent.futures import Executor
-from typing import Any
 
 from ..tasks.base import Task
-from .exploitation import Phase, exploit_side_by_side
+from .exploitation import Job, Phase, exploit_side_by_side
 
 __all__ = ["chunks", "run_phases", "workers"]
-
-Job = tuple[Any, ...]
-
 
 def workers(executor: Executor) -> int:
     """The number of workers of ``executor``: its ``_max_workers`` (process and thread
@@ -55,8 +51,8 @@ def chunks(jobs: Sequence[Job | None], n: int) -> list[list[Job | None]]:
 def run_phases(
     task: Task, jobs: Sequence[Job | None], executor: Executor | None
 ) -> list[Phase | None]:
-    """The phase of every job (:func:`~eantlang.evolution.exploitation.exploit`'s
-    arguments; None: a structure without trials, whose phase is None), in order."""
+    """The phase of every job (:class:`~eantlang.evolution.exploitation.Job`; None: a
+    structure without trials, whose phase is None), in order."""
     if executor is None:
         return exploit_side_by_side(task, jobs)
     parts = chunks(jobs, workers(executor))

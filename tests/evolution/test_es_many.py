@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from eantlang.evolution import EvolutionConfig
-from eantlang.evolution.exploitation import exploit, exploit_side_by_side
+from eantlang.evolution.exploitation import Job, exploit, exploit_side_by_side
 from eantlang.evolution.population import initial_state
 from eantlang.evolution.strategies import SelfAdaptiveES
 from eantlang.evolution.strategies.es_many import ManyES
@@ -59,7 +59,9 @@ def _jobs(name, schedules, seed=7, **task_options):
     state = initial_state(task, config, seed)
     pop = state.population
     return task, [
-        None if sched is None else (task, sp.genome, sp.sigmas, config, (seed, 1, 0, sp.id), sched)
+        None
+        if sched is None
+        else Job.of(task, sp.genome, sp.sigmas, config, (seed, 1, 0, sp.id), sched)
         for sp, sched in zip(pop, schedules, strict=False)
     ]
 
@@ -75,7 +77,7 @@ def _jobs(name, schedules, seed=7, **task_options):
 def test_es_together_equals_one_by_one(name, options, schedules):
     task, jobs = _jobs(name, schedules, **options)
     together = exploit_side_by_side(task, jobs)
-    alone = [None if job is None else exploit(*job) for job in jobs]
+    alone = [None if job is None else exploit(job) for job in jobs]
     for a, b in zip(together, alone, strict=True):
         assert (a is None) == (b is None)
         if a is None:

@@ -11,7 +11,7 @@ import pytest
 import eantlang
 from eantlang.evolution import ConfigError, EvolutionConfig, RunError, evolve
 from eantlang.evolution.engine import _schedule
-from eantlang.evolution.exploitation import exploit, rank
+from eantlang.evolution.exploitation import Job, exploit, rank
 from eantlang.tasks.base import Evaluation
 from eantlang.tasks.registry import make_task
 
@@ -123,9 +123,9 @@ def test_exploit_is_deterministic_and_improves(strategy):
     sig = np.full(len(g), 0.5)
     sched = (10,) * 8 if strategy == "es" else (cfg.batch_size(len(g)),) * 8
     start = float(CRAWLER.evaluate(g, g.weights[None], 0).fitness[0])
-    a = exploit(CRAWLER, g, sig, cfg, (1, 2, 3), sched)
-    b = exploit(CRAWLER, g, sig, cfg, (1, 2, 3), sched)
-    c = exploit(CRAWLER, g, sig, cfg, (1, 2, 4), sched)
+    a = exploit(Job.of(CRAWLER, g, sig, cfg, (1, 2, 3), sched))
+    b = exploit(Job.of(CRAWLER, g, sig, cfg, (1, 2, 3), sched))
+    c = exploit(Job.of(CRAWLER, g, sig, cfg, (1, 2, 4), sched))
     assert np.array_equal(a.trial_fitness, b.trial_fitness)
     assert np.array_equal(a.weights, b.weights)
     assert not np.array_equal(a.trial_fitness, c.trial_fitness)
@@ -138,14 +138,14 @@ def test_exploit_is_deterministic_and_improves(strategy):
 def test_exploit_honours_a_short_last_generation():
     g = eantlang.load("examples/crawler_initial.eant")[0]
     cfg = EvolutionConfig(lam=10)
-    ph = exploit(CRAWLER, g, np.full(len(g), 0.5), cfg, (0,), (10, 10, 3))
+    ph = exploit(Job.of(CRAWLER, g, np.full(len(g), 0.5), cfg, (0,), (10, 10, 3)))
     assert ph.sizes == (10, 10, 3) and ph.trial_fitness.size == 23
 
 
 def test_exploit_stops_after_the_generation_that_solves():
     g = eantlang.load("examples/crawler_handmade.eant")[0]
     lam = EvolutionConfig().lam
-    ph = exploit(CRAWLER, g, np.full(len(g), 1e-3), EvolutionConfig(), (0,), (lam,) * 3)
+    ph = exploit(Job.of(CRAWLER, g, np.full(len(g), 1e-3), EvolutionConfig(), (0,), (lam,) * 3))
     assert ph.sizes == (lam,)
     assert ph.solved_weights is not None
     assert CRAWLER.evaluate(g, ph.solved_weights[None], 0).solved[0]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from eantlang.evolution import EvolutionConfig, evolve
-from eantlang.evolution.exploitation import exploit
+from eantlang.evolution.exploitation import Job, exploit
 from eantlang.evolution.parallel import chunks, run_phases, workers
 from eantlang.evolution.population import initial_state
 from eantlang.tasks.registry import make_task
@@ -52,7 +52,7 @@ def _jobs(task, seed=5, generation=0):
     pop = initial_state(task, config, seed).population
     sizes = [6, 6, 3, 6, 6][: len(pop)]
     return [
-        (task, sp.genome, sp.sigmas, config, (seed, 1, generation, sp.id), (6, size))
+        Job.of(task, sp.genome, sp.sigmas, config, (seed, 1, generation, sp.id), (6, size))
         for sp, size in zip(pop, sizes, strict=False)
     ]
 
@@ -69,7 +69,7 @@ def test_chunked_phases_are_the_in_process_ones(name, n):
     assert len(pool.calls) == min(n, len(jobs) - 1)
     assert all(fn == "exploit_side_by_side" for fn, _ in pool.calls)
     assert there[1] is None and here[1] is None
-    alone = [None if job is None else exploit(*job) for job in jobs]
+    alone = [None if job is None else exploit(job) for job in jobs]
     for a, b, c in zip(here, there, alone, strict=True):
         if a is None:
             continue

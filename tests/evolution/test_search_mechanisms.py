@@ -12,7 +12,7 @@ import pytest
 
 from eantlang.evolution import EvolutionConfig, evolve
 from eantlang.evolution.config import PRESETS, ConfigError
-from eantlang.evolution.exploitation import exploit
+from eantlang.evolution.exploitation import Job, exploit
 from eantlang.evolution.exploration import explore, restart_weights
 from eantlang.evolution.observers import Observer
 from eantlang.evolution.population import initial_state
@@ -72,8 +72,11 @@ def test_the_cli_offers_every_preset():
 
     p = argparse.ArgumentParser()
     cli_evolve.register(p.add_subparsers())
-    action = next(a for a in p._subparsers._group_actions[0].choices["evolve"]._actions
-                  if "--preset" in a.option_strings)
+    action = next(
+        a
+        for a in p._subparsers._group_actions[0].choices["evolve"]._actions
+        if "--preset" in a.option_strings
+    )
     assert tuple(action.choices) == tuple(PRESETS)
 
 
@@ -167,13 +170,15 @@ def test_several_cmaes_runs_per_structure():
     lam = config.cmaes_lambda(len(sp.genome))
     assert config.batch_size(len(sp.genome)) == 3 * lam
     schedule = (3 * lam, 3 * lam)
-    ph = exploit(task, sp.genome, sp.sigmas, config, (0, 1, 0, 0), schedule)
+    ph = exploit(Job.of(task, sp.genome, sp.sigmas, config, (0, 1, 0, 0), schedule))
     assert ph.sizes == schedule and ph.trial_fitness.size == 6 * lam
     assert ph.fitness == np.nanmax(ph.trial_fitness)
-    again = exploit(task, sp.genome, sp.sigmas, config, (0, 1, 0, 0), schedule)
+    again = exploit(Job.of(task, sp.genome, sp.sigmas, config, (0, 1, 0, 0), schedule))
     assert np.array_equal(ph.trial_fitness, again.trial_fitness)
     # The runs start apart: the first run's first batch is not the others'.
-    one = exploit(task, sp.genome, sp.sigmas, config.replace(cmaes_runs=1), (0, 1, 0, 0), (lam,))
+    one = exploit(
+        Job.of(task, sp.genome, sp.sigmas, config.replace(cmaes_runs=1), (0, 1, 0, 0), (lam,))
+    )
     assert not np.array_equal(one.trial_fitness, ph.trial_fitness[:lam])  # other draws first
     # Whole runs: the same in process and in a pool.
     run = EvolutionConfig(strategy="cmaes", cmaes_runs=2, budget=300)
@@ -209,8 +214,12 @@ def test_preset_thesis_round_trips_through_the_run_file(tmp_path, capsys):
     assert capsys.readouterr().out == toml
     # flags go over the preset; the run records the preset's fields
     out = tmp_path / "r"
-    assert main(["evolve", "xor", "--preset", "thesis", "--budget", "60", "--out", str(out),
-                 "--quiet"]) == 0
+    assert (
+        main(
+            ["evolve", "xor", "--preset", "thesis", "--budget", "60", "--out", str(out), "--quiet"]
+        )
+        == 0
+    )
     import json
 
     config = json.loads((out / "settings.json").read_text())["config"]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from eantlang.evolution import EvolutionConfig
-from eantlang.evolution.exploitation import exploit, exploit_side_by_side
+from eantlang.evolution.exploitation import Job, exploit, exploit_side_by_side
 from eantlang.evolution.population import initial_state
 from eantlang.tasks.registry import make_task
 
@@ -34,12 +34,13 @@ def test_side_by_side_equals_one_by_one(name, strategy):
     config = EvolutionConfig(strategy=strategy).for_task(task)
     state = initial_state(task, config, 7)
     jobs = [
-        (task, sp.genome, sp.sigmas, config, (7, 1, 0, sp.id), (6, 6, 4)) for sp in state.population
+        Job.of(task, sp.genome, sp.sigmas, config, (7, 1, 0, sp.id), (6, 6, 4))
+        for sp in state.population
     ]
     jobs[1] = None  # a structure the budget leaves no trial
     counting = _Counting(task)
     together = exploit_side_by_side(counting, jobs)
-    alone = [None if job is None else exploit(*job) for job in jobs]
+    alone = [None if job is None else exploit(job) for job in jobs]
     assert together[1] is None and alone[1] is None
     for a, b in zip(together, alone, strict=True):
         if a is None:
