@@ -436,19 +436,6 @@ def _task_maker(args: argparse.Namespace):
     return make_task_importing if args.gym_module else make_task
 
 
-def _recorded_task(settings: dict, make_task):
-    """The task recorded in a run directory's settings (None when it cannot be rebuilt:
-    then :func:`~eantlang.evolution.resume` reports why)."""
-    from ..errors import ConfigurationError
-
-    try:
-        return make_task(settings["task"], **settings["task_options"])
-    except ConfigurationError:
-        raise
-    except (EantError, KeyError, TypeError):
-        return None
-
-
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
@@ -458,22 +445,17 @@ def run(args: argparse.Namespace) -> int:
     if args.resume is not None:
         _refuse_resume_flags(args)
         out = Path(args.resume)
-        from ..evolution.checkpoint import read_checkpoint, read_settings
+        from ..evolution.resuming import read_run
 
-        settings = read_settings(out)
-        try:  # the schema's checks before any use of a value (budget "abc", NaN, 1e400)
-            recorded = EvolutionConfig.from_dict(settings["config"])
-        except ConfigError as exc:
-            raise CliError(
-                f"eant evolve: error: {out / 'settings.json'}: corrupt settings: {exc}", USAGE
-            ) from None
-        # The task as recorded: its options (the backend among them) are the run's.
-        task = _recorded_task(settings, _task_maker(args))
+        # The run as recorded, read once: its task (the backend among its options), its
+        # configuration, its checkpoint.
+        record = read_run(out, allow_imports=args.gym_module)
+        settings, recorded, task = record.settings, record.config, record.task
         budget = _check_resume_flags(args, settings, recorded, task)
         if args.dump_config:
             return _dump_resume(args, settings, budget)
         label = settings["task"]
-        done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
+        done = record.checkpoint
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
         if budget != recorded.budget and finished and done["solved"]:
@@ -539,11 +521,11 @@ def run(args: argparse.Namespace) -> int:
                 if args.resume is not None:
                     result = resume(
                         out,
-                        task=task,
                         executor=executor,
                         callback=update,
                         allow_imports=args.gym_module,
                         budget=budget,
+                        recorded=record,
                     )
                 else:
                     result = evolve(

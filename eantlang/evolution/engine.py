@@ -47,7 +47,6 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
-from ..errors import ConfigurationError, EantError
 from ..model import Genome
 from ..tasks.base import Task, as_task
 from . import rundir
@@ -61,13 +60,14 @@ from .checkpoint import (
     write_checkpoint,
     write_settings,
 )
-from .config import ConfigError, EvolutionConfig
+from .config import EvolutionConfig
 from .exploitation import Job, Phase
 from .exploration import explore
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
 from .parallel import run_phases
 from .population import check_initial, initial_state
 from .records import GenerationRecord, Result, Species
+from .resuming import RecordedRun, read_run
 from .rundir import RunError
 from .trials import Trials
 
@@ -156,6 +156,7 @@ def resume(
     observers: Sequence[Observer] = (),
     allow_imports: bool = False,
     budget: int | None = None,
+    recorded: RecordedRun | None = None,
 ) -> Result:
     """Continue the run recorded in the directory ``out`` to the result the uninterrupted
     run gives (from its last checkpoint, or from the start if it has none yet).
@@ -177,101 +178,51 @@ def resume(
     that spent its budget is computed again from its start (its last generation was cut
     short by the budget, which the longer run's never is); a solved run, or a smaller
     budget, raises :class:`RunError`.  None or the recorded budget: the run as recorded.
+
+    ``recorded``: the run as :func:`~.resuming.read_run` read it already (the command line
+    does, to check its flags): used as it is while the directory's files are unchanged.
     """
     with rundir.reopen(out) as rd:
-        return _resume(rd.path, task, executor, callback, observers, allow_imports, budget)
+        return _resume(
+            rd, task, executor, callback, observers, allow_imports, budget, recorded
+        )
 
 
 def _resume(
-    out: Path,
+    rd: rundir.RunDirectory,
     task: Task | None,
     executor: Executor | None,
     callback: CallbackFunction | None,
     observers: Sequence[Observer],
     allow_imports: bool,
     budget: int | None = None,
+    recorded: RecordedRun | None = None,
 ) -> Result:
-    settings = read_settings(out)
-    where = out / SETTINGS
-    if task is None:
-        from ..tasks.registry import make_task, make_task_importing
-
-        make = make_task_importing if allow_imports else make_task
-        try:
-            task = make(settings["task"], **settings["task_options"])
-        except ConfigurationError:
-            raise
-        except EantError as exc:
-            raise CheckpointError(f"{where}: cannot rebuild the task: {exc}") from None
-    else:
-        task = as_task(task, where="resume")
-    if task.name != settings["task"]:
-        raise CheckpointError(
-            f"{where}: the run is of task {settings['task']!r}, not {task.name!r}"
-        )
-    _check_options(task, settings["task_options"], where)
-    try:
-        config = EvolutionConfig.from_dict(settings["config"]).for_task(task, recorded=True)
-    except ConfigError as exc:
-        raise CheckpointError(f"{where}: corrupt settings: {exc}") from None
-    seed = settings["seed"]
-    _check_seed(seed)
-    initial = None
-    if "initial" in settings:
-        from ..parser import loads
-
-        try:
-            (initial,) = loads(settings["initial"], file=str(where))
-            check_initial(initial, task)
-        except ConfigurationError:
-            raise
-        except (TypeError, ValueError, EantError) as exc:
-            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise CheckpointError(f"{where}: corrupt settings (initial: {first})") from None
+    out = rd.path
+    if recorded is None or recorded.out != out or not recorded.current():
+        # Read here, under the run's lock (a record read before it is used when the
+        # directory's files are still those it was read from).
+        recorded = read_run(out, task=task, allow_imports=allow_imports)
+    task, config, seed, initial = recorded.task, recorded.config, recorded.seed, recorded.initial
+    settings, data = recorded.settings, recorded.checkpoint
     if budget is not None and budget != config.budget:
         settings = _extend(out, settings, config.budget, budget, task.name)
         config = config.replace(budget=budget)
-    data = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
+        data = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
+    elif recorded.checkpoint_error is not None:
+        raise recorded.checkpoint_error
     if data is None:
         state = initial_state(task, config, seed, initial)
     else:
-        state = RunState.from_json(data, str(out / "checkpoint.json"))
+        state = RunState.from_json(data, str(out / CHECKPOINT))
         if state.interactions > config.budget:
             raise CheckpointError(
-                f"{out / 'checkpoint.json'}: corrupt checkpoint (interactions "
+                f"{out / CHECKPOINT}: corrupt checkpoint (interactions "
                 f"{state.interactions} exceed the budget {config.budget})"
             )
     files = (out, settings)
     obs = _observers(task, files, callback, observers)
     return run_loop(task, config, state, executor, obs, initial=initial)
-
-
-def _check_options(task: Task, recorded: dict[str, Any], where: Path) -> None:
-    """A task given to :func:`resume` takes the options its run recorded, or
-    :class:`CheckpointError` names the first that differs (given and recorded value)."""
-    import json
-
-    from ..tasks.registry import explicit_options
-
-    try:  # as settings.json holds them (tuples as lists)
-        given = json.loads(json.dumps(task.options, allow_nan=False))
-    except (TypeError, ValueError):
-        given = dict(task.options)
-    given = explicit_options(task.name, given)
-    recorded = explicit_options(task.name, recorded)
-    for key in dict.fromkeys([*recorded, *given]):
-        if given.get(key, _UNSET) != recorded.get(key, _UNSET):
-            raise CheckpointError(
-                f"{where}: the task given has {_said(given, key)} but the run recorded "
-                f"{_said(recorded, key)}; a run resumes only under the settings it started with"
-            )
-
-
-_UNSET = object()
-
-
-def _said(options: dict[str, Any], key: str) -> str:
-    return f"{key}={options[key]!r}" if key in options else f"no {key}"
 
 
 def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, task: str):
