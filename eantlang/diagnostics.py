@@ -19,8 +19,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from .codes import record
 from .errors import GenomeSyntaxError, Problem
-from .hints import outputs_culprit, problem_help, suggested, syntax_help
+from .hints import outputs_culprit, suggested, syntax_help
 from .model import Genome
 from .parser import SEPARATORS, loads
 from .validate import problems
@@ -191,33 +192,34 @@ def from_problem(
     lines = _lines(text) if text is not None else []
     index = problem.index
     help_ = None
+    kind = record(problem.code)
     if genome is not None:
         if problem.code == "outputs":
+            # The neuron to blame, as the layout of the text shows it: the span moves there.
             culprit, help_ = outputs_culprit(genome)
             if culprit is not None:
                 index = culprit
                 pos = genome.position(culprit)
                 if pos[0] is not None:
                     line, col = pos  # type: ignore[assignment]
-        else:
-            help_ = problem_help(problem, genome)
+        elif kind.help is not None:
+            help_ = kind.help(problem, genome)
     if text is None:
         end = col + 1
-    elif index is None and problem.code in ("outputs", "unknown-activation"):
+    elif index is None and kind.span == "line":
         end = _line_end(lines, line, col)  # the header and its value
     else:
         end = word_end(lines, line, col)
     fix = None
-    if text is not None and genome is not None:
-        fix = _fix(problem.code, genome, index, lines, line, col, end, help_)
+    if text is not None and genome is not None and kind.fix is not None:
+        fix = _fix(kind.fix, index, lines, line, col, end, help_)
     return Diagnostic(
         problem.code, problem.message, problem.file, line, col, line, end, help_, fix=fix
     )
 
 
 def _fix(
-    code: str,
-    genome: Genome,
+    what: str,
     index: int | None,
     lines: Sequence[str],
     line: int,
@@ -225,13 +227,14 @@ def _fix(
     end: int,
     help_: str | None,
 ) -> Fix | None:
-    """The edit that ``help_`` suggests for a problem at ``line:col`` .. ``end``."""
+    """The edit that ``help_`` suggests for a problem at ``line:col`` .. ``end``; ``what``
+    it replaces is the code's record's (:data:`eantlang.codes.FIXES`)."""
     new = suggested(help_)
     if new is None:
         return None
     word = lines[line - 1][col - 1 : end - 1] if 1 <= line <= len(lines) else ""
     head = word.partition("=")[0]  # the gene without its weight, which a fix keeps
-    if code == "unknown-activation":
+    if what == "activation":
         if index is None:  # the header's value: the last word before the comment
             src = lines[line - 1]
             body = src.split("#", 1)[0].rstrip()
@@ -239,13 +242,11 @@ def _fix(
             return Fix(line, start, len(body) + 1, new)
         cut = head.find(":")
         return Fix(line, col + cut + 1, col + len(head), new) if cut >= 0 else None
-    if code in ("unknown-input", "unknown-source", "outputs", "incomplete"):
-        if code in ("outputs", "incomplete") and not head.startswith("N"):
-            return None
-        if code == "unknown-source":
-            new = new.split(" ", 1)[0]
-        return Fix(line, col, col + len(head), new)
-    return None
+    if what == "neuron" and not head.startswith("N"):
+        return None
+    if what == "jumper":
+        new = new.split(" ", 1)[0]
+    return Fix(line, col, col + len(head), new)
 
 
 def check_text(text: str, file: str | None = None) -> tuple[list[Genome], list[Diagnostic]]:

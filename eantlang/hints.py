@@ -2,9 +2,11 @@
 is probably about.
 
 :mod:`eantlang.diagnostics` builds one :class:`~eantlang.diagnostics.Diagnostic` per problem;
-this module finds the sentence that says how to fix it -- for a validation problem
-(:func:`problem_help`, :func:`outputs_culprit`) or a syntax error (:func:`syntax_help`) -- and
-the code such a sentence suggests (:func:`suggested`, which the quick fixes use).
+the help of a validation problem is its code's record's (:mod:`eantlang.codes`), built from
+the helpers here (:func:`did_you_mean`, :func:`respell`, :func:`orphan_help`); this module
+also finds the neuron an ``outputs`` problem is about (:func:`outputs_culprit`), the help
+of a syntax error (:func:`syntax_help`) and the code such a sentence suggests
+(:func:`suggested`, which the quick fixes use).
 """
 
 from __future__ import annotations
@@ -13,11 +15,18 @@ import difflib
 import re
 from collections.abc import Iterable
 
-from .errors import Problem
-from .model import ACTIVATIONS, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
+from .model import Genome, Neuron
 from .parser import GENE_FORMS
 
-__all__ = ["FORMS", "outputs_culprit", "problem_help", "suggested", "syntax_help"]
+__all__ = [
+    "FORMS",
+    "did_you_mean",
+    "orphan_help",
+    "outputs_culprit",
+    "respell",
+    "suggested",
+    "syntax_help",
+]
 
 
 def suggested(help_: str | None) -> str | None:
@@ -28,7 +37,7 @@ def suggested(help_: str | None) -> str | None:
     return m.group(1) if m else None
 
 
-def _did_you_mean(
+def did_you_mean(
     word: str, choices: Iterable[str], spell=lambda c: f"`{c}`", cutoff: float = 0.6
 ) -> str | None:
     choices = list(choices)
@@ -41,65 +50,14 @@ def _did_you_mean(
     return f"did you mean {spell(close[0])}?" if close else None
 
 
-def _respell(gene: Neuron, arity: int) -> str:
+def respell(gene: Neuron, arity: int) -> str:
     text = f"N{gene.id}/{arity}"
     if gene.activation is not None:
         text += f":{gene.activation}"
     return text
 
 
-def problem_help(problem: Problem, genome: Genome) -> str | None:
-    """The help of a validation problem of ``genome`` (None where there is none to give)."""
-    code, i = problem.code, problem.index
-    genes = genome.genes
-    s = genome.structure
-    gene = genes[i] if i is not None and 0 <= i < len(genes) else None
-    if code == "unknown-input" and type(gene) is Input:
-        hint = _did_you_mean(gene.name, genome.inputs, lambda c: f"`I{c}`")
-        declare = f"add `{gene.name}` to the block's `inputs` header"
-        return f"{hint} (or {declare})" if hint else declare
-    if code == "unknown-activation":
-        name = gene.activation if type(gene) is Neuron else genome.activation
-        hint = _did_you_mean(str(name), ACTIVATIONS)
-        return hint or "the activations are " + ", ".join(ACTIVATIONS)
-    if code == "unknown-source" and type(gene) in (ForwardJumper, RecurrentJumper):
-        kind = "JF" if type(gene) is ForwardJumper else "JR"
-        ids = [str(k) for k in s.neurons]
-        # Ids are short: two swapped digits (31 for 13) score only 0.5.
-        hint = _did_you_mean(
-            str(gene.source), ids, lambda c: f"`{kind}{c}` (reads N{c})", cutoff=0.5
-        )
-        known = ", ".join(f"N{k}" for k in s.neurons) or "none"
-        return hint or f"the genome's neurons are {known}"
-    if code == "duplicate-id" and type(gene) is Neuron:
-        free = max(s.neurons, default=-1) + 1
-        return f"give this neuron an unused id, e.g. `N{free}/{gene.arity}`"
-    if code == "arity" and type(gene) is Neuron:
-        return f"a neuron has at least one input: `{_respell(gene, 1)}` reads the gene after it"
-    if code == "incomplete" and type(gene) is Neuron:
-        have = len(s.children[i])
-        if have and i == max(s.incomplete):
-            return (
-                f"{gene.signature} gets {have} input{'s' * (have != 1)} before the genome ends: "
-                f"write `{_respell(gene, have)}`, or add the missing "
-                f"input{'s' * (gene.arity - have > 1)}"
-            )
-        return None
-    if code == "orphan" and i is not None:
-        return _orphan_help(genome, i)
-    if code == "forward-depth" and type(gene) is ForwardJumper:
-        return (
-            f"a forward jumper reads a deeper neuron; to read N{gene.source} from here, use a "
-            f"recurrent jumper `JR{gene.source}` (its previous step's output)"
-        )
-    if code == "non-finite":
-        return "weights are finite decimal numbers; this one reads as infinity or NaN"
-    if code == "empty":
-        return "a genome needs at least one neuron with its inputs, e.g. `N0/1 Ix`"
-    return None
-
-
-def _orphan_help(genome: Genome, i: int) -> str:
+def orphan_help(genome: Genome, i: int) -> str:
     """Orphans right after a complete sub-genome: the neuron that was probably meant to read
     them (``N0/2 Ix Iy Iz``: N0/3) -- the deepest one that closes just before them on the
     orphan's line, else the output neuron before them."""
@@ -130,7 +88,7 @@ def _orphan_help(genome: Genome, i: int) -> str:
     neuron = genes[culprit]
     return (
         f"{neuron.signature} is complete before this gene; if it should read "
-        f"{'it' if k == 1 else f'these {k} genes'}, write `{_respell(neuron, neuron.arity + k)}`"
+        f"{'it' if k == 1 else f'these {k} genes'}, write `{respell(neuron, neuron.arity + k)}`"
     )
 
 
@@ -171,7 +129,7 @@ def outputs_culprit(genome: Genome) -> tuple[int | None, str | None]:
                 k = s.children[p].index(c) + 1
                 fix = (
                     f"; if N{gene.id} starts an output of its own, write "
-                    f"`{_respell(parent, k - 1)}`"
+                    f"`{respell(parent, k - 1)}`"
                     if k == len(s.children[p]) and k > 1
                     else ""
                 )
@@ -190,7 +148,7 @@ def outputs_culprit(genome: Genome) -> tuple[int | None, str | None]:
                 return before, (
                     f"{neuron.signature} is complete before N{genes[o].id} on the same line, "
                     f"which so starts output {k + 1}; if it is an input of "
-                    f"N{neuron.id}, write `{_respell(neuron, neuron.arity + 1)}`"
+                    f"N{neuron.id}, write `{respell(neuron, neuron.arity + 1)}`"
                 )
         return None, _outputs_listing(genome)
     return None, None
@@ -246,7 +204,7 @@ def syntax_help(word: str, message: str) -> str | None:
         return None
     headers = ("genome", "inputs", "outputs", "activation")
     if word[0].islower() and word not in headers:
-        hint = _did_you_mean(word, headers)
+        hint = did_you_mean(word, headers)
         if hint:
             return hint
     for candidate in _repairs(word):

@@ -3,6 +3,8 @@ derived structure against an independent prefix-sum oracle (seed paper, figure 5
 
 import itertools
 import math
+import re
+from pathlib import Path
 
 import pytest
 from hypothesis import given
@@ -23,6 +25,8 @@ from eantlang import (
 from eantlang.model import Structure
 from eantlang.strategies import genomes
 from eantlang.validate import CODES
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def only(text, code):
@@ -160,21 +164,14 @@ def test_syntax_errors_carry_line_column_and_a_caret():
 
 
 def test_every_code_of_the_contract_is_tested_here():
-    tested = {
-        "empty",
-        "arity",
-        "duplicate-id",
-        "orphan",
-        "incomplete",
-        "outputs",
-        "unknown-source",
-        "forward-depth",
-        "unknown-input",
-        "unknown-activation",
-        "non-finite",
-        "syntax",
-    }
-    assert set(CODES) == tested
+    # The docs' table of codes, the records (eantlang.codes) and this file's tests: one list.
+    text = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
+    table = text.split("| code | problem |", 1)[1].split("\n\n", 1)[0]
+    assert tuple(re.findall(r"^\| `([a-z-]+)` \|", table, flags=re.M)) == CODES
+    source = Path(__file__).read_text(encoding="utf-8")
+    tested = set(re.findall(r'only\(.*, "([a-z-]+)"\)', source))
+    tested |= set(re.findall(r'err\.problem\.code == "([a-z-]+)"', source))
+    assert tested == set(CODES)
 
 
 # -- several problems, ordering, validate() ---------------------------------------------------
