@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..errors import EantError
-from ..evaluation import fpmath
 from ..operators import OperatorError
 from ..operators.structural import THESIS_WEIGHTS, check_weights
 from ..tasks.base import DEFAULT_WEIGHT_SCALE
@@ -328,19 +327,6 @@ class EvolutionConfig:
         except TypeError as exc:
             raise ConfigError(f"EvolutionConfig: {exc}") from None
 
-    def cmaes_lambda(self, n: int) -> int:
-        """The CMA-ES population for ``n`` weights: ``cmaes_popsize`` or ``4 + ⌊3 ln n⌋``."""
-        if self.cmaes_popsize is not None:
-            return self.cmaes_popsize
-        return 4 + int(3 * fpmath.log(max(n, 1)))
-
-    def batch_size(self, n: int) -> int:
-        """Trials per exploitation generation of a structure with ``n`` weights (the
-        strategy's :meth:`~eantlang.evolution.strategies.Strategy.batch_size`)."""
-        from .strategies import REGISTRY
-
-        return REGISTRY[self.strategy].batch_size(self, n)
-
 
 def weight_scale(task: Task) -> float:
     """The scale of the weights a task needs: its field ``weight_scale`` (default
@@ -362,8 +348,7 @@ def weight_scale(task: Task) -> float:
 def task_defaults(task: Task) -> dict[str, Any]:
     """The task's choices of :data:`TASK_FIELDS` (its ``evolution_defaults``), checked:
     another field is an error naming it."""
-    # A task-like object without the field (not a Task) chooses nothing.
-    chosen = dict(getattr(task, "evolution_defaults", None) or {})
+    chosen = dict(task.evolution_defaults or {})
     unknown = sorted(set(chosen) - set(TASK_FIELDS))
     if unknown:
         raise ConfigError(

@@ -69,6 +69,7 @@ from .population import check_initial, initial_state
 from .records import GenerationRecord, Result, Species
 from .resuming import RecordedRun, read_run
 from .rundir import RunError
+from .strategies import batch_size
 from .trials import Trials
 
 __all__ = ["evolve", "resume", "run_loop"]
@@ -356,7 +357,7 @@ def _run_phases(
     a structure the budget leaves no trial); ``config`` is the run's, resolved for
     ``task``."""
     pop = st.population
-    sizes = [config.batch_size(len(sp.genome)) for sp in pop]
+    sizes = [batch_size(config, len(sp.genome)) for sp in pop]
     # A trial of several episodes (gym: --episodes) counts one interaction per episode.
     left = (config.budget - st.interactions) // task.episodes
     rows = _schedule(sizes, config.exploitation_generations, left)

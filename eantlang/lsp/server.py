@@ -21,7 +21,7 @@ from urllib.parse import unquote, urlparse
 from lsprotocol import types as T
 from pygls.lsp.server import LanguageServer
 
-from .. import __version__
+from .._version import __version__
 from ..diagnostics import Diagnostic
 from ..errors import EantError
 from ..fmt import format_text

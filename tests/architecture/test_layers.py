@@ -17,16 +17,17 @@ ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "eantlang"
 PAGE = ROOT / "docs" / "architecture.md"
 
-def layers() -> dict[str, int]:
-    """Module prefix -> layer number, from the table of docs/architecture.md."""
+def layers() -> dict[str, float]:
+    """Module prefix -> layer number (4.1: a sub-layer of layer 4), from the table of
+    docs/architecture.md."""
     text = PAGE.read_text(encoding="utf-8")
     table = text.split("<!-- layers -->", 1)[1].split("<!-- /layers -->", 1)[0]
-    out: dict[str, int] = {}
+    out: dict[str, float] = {}
     for row in table.splitlines():
-        m = re.match(r"\|\s*(\d+)\s[^|]*\|(.*)\|\s*$", row)
+        m = re.match(r"\|\s*(\d+(?:\.\d+)?)\s[^|]*\|(.*)\|\s*$", row)
         if m:
             for name in re.findall(r"`([\w.]+)`", m.group(2)):
-                out[name] = int(m.group(1))
+                out[name] = float(m.group(1))
     return out
 
 
@@ -78,7 +79,7 @@ def imports() -> set[tuple[str, str]]:
     return edges
 
 
-def layer_of(module: str, table: dict[str, int]) -> int | None:
+def layer_of(module: str, table: dict[str, float]) -> float | None:
     """The layer of the longest prefix of ``module`` in the table; the facade ``eantlang``
     stands for itself only."""
     prefixes = [
@@ -119,17 +120,93 @@ def test_no_upward_edge():
     assert not upward, "imports against the layers:\n" + "\n".join(upward)
 
 
-def test_nothing_below_the_cli_imports_the_facade():
-    table = layers()
+def test_only_the_cli_imports_the_facade():
     users = sorted(
         a
         for a, b in imports()
-        if b == "eantlang" and (layer_of(a, table) or 0) < table["eantlang.cli"]
+        if b == "eantlang" and not (a.startswith("eantlang.cli") or a == "eantlang.__main__")
     )
-    assert not users
+    assert not users, f"import the module that defines the name, not the facade: {users}"
+
+
+def test_the_sub_layers_are_read():
+    table = layers()
+    assert table["eantlang.operators"] < table["eantlang.tasks"] < table["eantlang.envs"]
+    assert table["eantlang.graph"] < table["eantlang.draw"] < table["eantlang.evolution.config"]
+    config, strategies = table["eantlang.evolution.config"], table["eantlang.evolution.strategies"]
+    assert config < strategies < table["eantlang.evolution.engine"] < table["eantlang.cli"]
+
+
+#: The modules that import a module by a computed name: the facade (its names on first
+#: use) and the command line (a subcommand's module when it runs).
+COMPUTED_IMPORTS = {"eantlang", "eantlang.cli"}
+
+
+def _calls(tree: ast.AST, names: set[str]):
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            f = node.func
+            name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None)
+            if name in names:
+                yield node
+
+
+def test_computed_imports_stand_only_in_their_places():
+    found = []
+    for name, (path, _) in modules().items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in _calls(tree, {"import_module", "__import__"}):
+            if name not in COMPUTED_IMPORTS:
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert not found, f"imports by a computed name outside {sorted(COMPUTED_IMPORTS)}: {found}"
+
+
+def test_the_computed_imports_are_seen():
+    tree = ast.parse((PACKAGE / "cli" / "__init__.py").read_text(encoding="utf-8"))
+    assert list(_calls(tree, {"import_module", "__import__"}))
+
+
+def _reads_a_task(node: ast.Call) -> bool:
+    if not node.args:
+        return False
+    first = node.args[0]
+    name = first.attr if isinstance(first, ast.Attribute) else getattr(first, "id", "")
+    return name in ("task", "inner") or name.endswith("_task")
+
+
+def test_evolution_reads_no_task_by_name():
+    found = []
+    for name, (path, _) in modules().items():
+        if not name.startswith("eantlang.evolution"):
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in _calls(tree, {"getattr", "hasattr"}):
+            if _reads_a_task(node):
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert not found, f"declare the field in tasks.base.Task instead: {found}"
 
 
 def test_no_import_cycle():
     graph = nx.DiGraph(sorted(imports()))
     cycles = [sorted(c) for c in nx.strongly_connected_components(graph) if len(c) > 1]
     assert not cycles, f"import cycles: {cycles}"
+
+
+def test_every_file_is_written_through_fileio():
+    """A writer's ``save``/``savefig`` stands inside ``with atomic_path(...)`` (or is the
+    one in ``fileio`` itself): a file eantlang writes appears whole or not at all."""
+    found = []
+    for name, (path, _) in modules().items():
+        if name == "eantlang.fileio":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        inside: set[int] = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.With) and any(
+                list(_calls(item.context_expr, {"atomic_path"})) for item in node.items
+            ):
+                inside |= {id(n) for n in ast.walk(node)}
+        for node in _calls(tree, {"save", "savefig"}):
+            if id(node) not in inside and isinstance(node.func, ast.Attribute):
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert not found, f"write through eantlang.fileio.atomic_path: {found}"

@@ -23,7 +23,7 @@ import pytest
 
 from eantlang.evolution import EvolutionConfig, seeding
 from eantlang.evolution.strategies import cmaes as cmaes_module
-from eantlang.evolution.strategies import eigen
+from eantlang.evolution.strategies import cmaes_lambda, eigen
 from eantlang.evolution.strategies.carried import CarriedCMAES
 from eantlang.evolution.strategies.cmaes import CMAES, default_popsize
 
@@ -313,7 +313,7 @@ def test_tell_wants_one_value_per_candidate():
 def test_the_default_population_is_the_configs():
     config = EvolutionConfig()
     assert [default_popsize(n) for n in range(1, 300)] == [
-        config.cmaes_lambda(n) for n in range(1, 300)
+        cmaes_lambda(config, n) for n in range(1, 300)
     ]
 
 

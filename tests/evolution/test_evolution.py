@@ -12,7 +12,8 @@ import eantlang
 from eantlang.evolution import ConfigError, EvolutionConfig, RunError, evolve
 from eantlang.evolution.engine import _schedule
 from eantlang.evolution.exploitation import Job, exploit, rank
-from eantlang.tasks.base import Evaluation
+from eantlang.evolution.strategies import batch_size
+from eantlang.tasks.base import Evaluation, Task
 from eantlang.tasks.registry import make_task
 
 CRAWLER = make_task("crawler")
@@ -27,9 +28,9 @@ def test_config_defaults_are_complete_and_round_trip():
     assert cfg.budget == 10_000 and cfg.strategy == "es"
     assert EvolutionConfig.from_dict(cfg.to_dict()) == cfg
     assert cfg.replace(lam=20).lam == 20
-    assert cfg.batch_size(8) == cfg.lam
+    assert batch_size(cfg, 8) == cfg.lam
     # CMA-ES' default population, 4 + ⌊3 ln n⌋.
-    assert EvolutionConfig(strategy="cmaes").batch_size(8) == 4 + int(3 * math.log(8))
+    assert batch_size(EvolutionConfig(strategy="cmaes"), 8) == 4 + int(3 * math.log(8))
 
 
 @pytest.mark.parametrize(
@@ -55,7 +56,7 @@ def test_config_rejects_bad_values_naming_the_field(field, value):
 
 
 def test_config_takes_step_sizes_and_initial_weights_from_the_task_scale():
-    class Scaled:
+    class Scaled(Task):
         weight_scale = 3.0
 
     cfg = EvolutionConfig()
@@ -121,7 +122,7 @@ def test_exploit_is_deterministic_and_improves(strategy):
     g = eantlang.load("examples/crawler_initial.eant")[0]
     cfg = EvolutionConfig(strategy=strategy)
     sig = np.full(len(g), 0.5)
-    sched = (10,) * 8 if strategy == "es" else (cfg.batch_size(len(g)),) * 8
+    sched = (10,) * 8 if strategy == "es" else (batch_size(cfg, len(g)),) * 8
     start = float(CRAWLER.evaluate(g, g.weights[None], 0).fitness[0])
     a = exploit(Job.of(CRAWLER, g, sig, cfg, (1, 2, 3), sched))
     b = exploit(Job.of(CRAWLER, g, sig, cfg, (1, 2, 3), sched))

@@ -16,7 +16,7 @@ from eantlang.evolution.exploitation import Job, exploit
 from eantlang.evolution.exploration import explore, restart_weights
 from eantlang.evolution.observers import Observer
 from eantlang.evolution.population import initial_state
-from eantlang.evolution.strategies import SideBySide
+from eantlang.evolution.strategies import SideBySide, batch_size, cmaes_lambda
 from eantlang.model import Neuron
 from eantlang.operators import THESIS_WEIGHTS
 from eantlang.tasks.registry import make_task
@@ -167,8 +167,8 @@ def test_several_cmaes_runs_per_structure():
     config = EvolutionConfig(strategy="cmaes", cmaes_runs=3).for_task(task)
     st = initial_state(task, config, 0)
     sp = st.population[0]
-    lam = config.cmaes_lambda(len(sp.genome))
-    assert config.batch_size(len(sp.genome)) == 3 * lam
+    lam = cmaes_lambda(config, len(sp.genome))
+    assert batch_size(config, len(sp.genome)) == 3 * lam
     schedule = (3 * lam, 3 * lam)
     ph = exploit(Job.of(task, sp.genome, sp.sigmas, config, (0, 1, 0, 0), schedule))
     assert ph.sizes == schedule and ph.trial_fitness.size == 6 * lam

@@ -20,12 +20,28 @@ module here and one entry in it (and in ``eantlang.evolution.config.STRATEGIES``
 from __future__ import annotations
 
 from .base import Strategy
-from .cmaes import CMAES
+from .cmaes import CMAES, cmaes_lambda
 from .es import SelfAdaptiveES
 from .random_search import RandomSearch
 from .side_by_side import SideBySide
 
-__all__ = ["CMAES", "REGISTRY", "RandomSearch", "SelfAdaptiveES", "SideBySide", "Strategy"]
+__all__ = [
+    "CMAES",
+    "REGISTRY",
+    "RandomSearch",
+    "SelfAdaptiveES",
+    "SideBySide",
+    "Strategy",
+    "batch_size",
+    "cmaes_lambda",
+]
 
 #: The engine's strategies by name (``EvolutionConfig.strategy``).
 REGISTRY: dict[str, type[Strategy]] = {cls.name: cls for cls in (SelfAdaptiveES, CMAES)}
+
+
+def batch_size(config, n: int) -> int:
+    """Trials per exploitation generation of a structure with ``n`` weights under
+    ``config`` (an :class:`~eantlang.evolution.EvolutionConfig`): its strategy's
+    :meth:`Strategy.batch_size`."""
+    return REGISTRY[config.strategy].batch_size(config, n)

@@ -108,6 +108,14 @@ def _weighted_rows(w: np.ndarray, rows: np.ndarray) -> np.ndarray:
     return total
 
 
+def cmaes_lambda(config: Config, n: int) -> int:
+    """The CMA-ES population for ``n`` weights under ``config``: its ``cmaes_popsize`` or
+    ``4 + ⌊3 ln n⌋``."""
+    if config.cmaes_popsize is not None:
+        return config.cmaes_popsize
+    return 4 + int(3 * fpmath.log(max(n, 1)))
+
+
 class CMAES(Strategy):
     """CMA-ES from ``x0`` with step size ``sigma0``, drawing from ``rng``; ``popsize`` None
     for ``4 + ⌊3 ln n⌋``; ``stopping``: stop criteria on (:meth:`stopped`), else none;
@@ -197,7 +205,7 @@ class CMAES(Strategy):
 
     @classmethod
     def batch_size(cls, config: Config, n: int) -> int:
-        return config.cmaes_runs * config.cmaes_lambda(n)
+        return config.cmaes_runs * cmaes_lambda(config, n)
 
     @classmethod
     def from_config(cls, config, x0, sigmas, rng, *, genes):
@@ -205,7 +213,7 @@ class CMAES(Strategy):
         per structure), k side by side (:class:`~.side_by_side.SideBySide`): the first from
         ``x0``, the others from ``x0 + N(0, cmaes_sigma0²)`` (drawn from ``rng`` first, in
         run order)."""
-        lam = config.cmaes_lambda(genes)
+        lam = cmaes_lambda(config, genes)
         x0 = np.asarray(x0, dtype=np.float64)
         starts = [x0]
         starts += [

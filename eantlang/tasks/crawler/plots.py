@@ -8,6 +8,7 @@ import os
 
 import numpy as np
 
+from ...fileio import atomic_path
 from .physics import DEFAULT_PARAMS, CrawlerParams, robot_points
 from .trial import Trial
 
@@ -90,6 +91,7 @@ def animate(
             return body, arm, tip, label
 
         anim = FuncAnimation(fig, draw, frames=len(trial.theta1), blit=False)
-        anim.save(str(path), writer=PillowWriter(fps=fps), dpi=dpi)
+        with atomic_path(path) as tmp:  # whole or not at all, as every file eantlang writes
+            anim.save(str(tmp), writer=PillowWriter(fps=fps), dpi=dpi)
     finally:
         plt.close(fig)

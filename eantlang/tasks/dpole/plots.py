@@ -13,6 +13,7 @@ import os
 
 import numpy as np
 
+from ...fileio import atomic_path
 from .physics import TAU, THETA_LIMIT, X_LIMIT
 from .trial import Trial
 
@@ -80,4 +81,7 @@ def animate(
         states = np.concatenate([states, trial.states[-1:]])
     frames = [Image.fromarray(render_frame(s, width=width, height=height)) for s in states]
     ms = max(20, round(1000 * 2 * TAU * every))
-    frames[0].save(path, format="GIF", save_all=True, append_images=frames[1:], duration=ms, loop=0)
+    with atomic_path(path) as tmp:  # whole or not at all, as every file eantlang writes
+        frames[0].save(
+            tmp, format="GIF", save_all=True, append_images=frames[1:], duration=ms, loop=0
+        )
