@@ -4,7 +4,7 @@ Run: ``.venv/bin/python bench/parse.py [--sizes 1000,10000,...] [--repeat N]``.
 
 For genomes of 10^3 .. 10^6 genes this measures, in one run and on the same text:
 
-- ``parse+validate``: :func:`eantlang.loads` then :func:`eantlang.validate` (a fresh genome
+- ``parse+validate``: :func:`eantlang.loads` then :func:`eantlang.language.validate` (a fresh genome
   each repetition, so the derived structure is computed every time);
 - ``lex``: Lark's basic lexer alone over the same text with the same grammar — one token
   per gene, the floor under any Lark parser of this grammar.
@@ -32,7 +32,7 @@ from lark import Lark
 from lark.lexer import LexerThread
 
 import eantlang
-from eantlang.parser import grammar_text
+from eantlang.language.parser import grammar_text
 
 
 def make_text(n_genes: int, seed: int = 0) -> str:

@@ -1,7 +1,7 @@
 """mkdocs hook of the documentation site (mkdocs.yml, ``hooks:``): genome blocks coloured.
 
 Code blocks are coloured by Pygments (``codehilite``); genome text by eantlang's own lexer
-(:class:`eantlang.highlight.EantLexer`, registered with Pygments as ``eant``).  A fenced
+(:class:`eantlang.language.highlight.EantLexer`, registered with Pygments as ``eant``).  A fenced
 block without a language whose text is genome text (the eantlang scanner reads at least
 one neuron and no word that is not of the language) is tagged ``eant`` before Markdown
 renders it, so that every genome block on the site is coloured without each page having to
@@ -15,7 +15,7 @@ from pathlib import Path
 
 from pygments.formatters import HtmlFormatter
 
-from eantlang.highlight import scan
+from eantlang.language.highlight import scan
 
 _FENCE = re.compile(
     r"^(?P<indent>[ \t]*)```[ \t]*\n(?P<body>.*?)^(?P=indent)```[ \t]*$", re.S | re.M

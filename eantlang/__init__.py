@@ -1,9 +1,10 @@
 """eantlang: neuroevolution by EANT (Evolutionary Acquisition of Neural Topologies).
 
 A small facade over single-purpose modules: the genome language (:mod:`eantlang.model`,
-:mod:`eantlang.parser`, :mod:`eantlang.printer`, :mod:`eantlang.validate`), and, built on
-it, the evaluation (:mod:`eantlang.evaluation`), the drawings, the genetic operators, the
-tasks and the evolution engine (the layers: ``docs/architecture.md``).  Nothing inside the
+:mod:`eantlang.language.parser`, :mod:`eantlang.language.printer`,
+:mod:`eantlang.language.validate`), and, built on it, the evaluation
+(:mod:`eantlang.evaluation`), the drawings, the genetic operators, the tasks and the
+evolution engine (the layers: ``docs/architecture.md``).  Nothing inside the
 package imports this facade but the command line.  See the seed paper: Y. Kassahun and
 G. Sommer, "Evolutionary Reinforcement Learning for Simulated Locomotion of a Robot with a
 Two-link Arm".
@@ -24,6 +25,9 @@ from .errors import (
     SelectionError,
     WeightsError,
 )
+from .language.parser import load, loads, parse, select
+from .language.printer import dumps
+from .language.validate import problems, validate
 from .model import (
     ACTIVATIONS,
     Bias,
@@ -37,14 +41,11 @@ from .model import (
     Structure,
 )
 from .model import install_hook as _install_hook
-from .parser import load, loads, parse, select
-from .printer import dumps
-from .validate import problems, validate
 
 
 def _repr_svg(genome: Genome) -> str | None:
     try:
-        from .draw import repr_svg
+        from .pictures.draw import repr_svg
     except ImportError:  # pragma: no cover - graphviz (the Python package) missing
         return None
     return repr_svg(genome)
@@ -57,7 +58,6 @@ _install_hook("svg", _repr_svg)
 if TYPE_CHECKING:  # the lazy names, for type checkers and editors
     from .evaluation import Network, evaluate_reference
     from .evolution import CheckpointError, EvolutionConfig, Result, evolve, resume
-    from .graph import GraphError, from_networkx, to_networkx, to_tree
     from .operators import (
         IdSource,
         LineageError,
@@ -66,6 +66,7 @@ if TYPE_CHECKING:  # the lazy names, for type checkers and editors
         crossover,
         mutate_structure,
     )
+    from .pictures.graph import GraphError, from_networkx, to_networkx, to_tree
     from .tasks.registry import make_task
 
 # The rest of the facade is imported on first use (PEP 562), so that `import eantlang` and
@@ -79,10 +80,10 @@ _LAZY = {
     "resume": "evolution",
     "Network": "evaluation",
     "evaluate_reference": "evaluation",
-    "GraphError": "graph",
-    "from_networkx": "graph",
-    "to_networkx": "graph",
-    "to_tree": "graph",
+    "GraphError": "pictures.graph",
+    "from_networkx": "pictures.graph",
+    "to_networkx": "pictures.graph",
+    "to_tree": "pictures.graph",
     "IdSource": "operators",
     "LineageError": "operators",
     "OperatorError": "operators",

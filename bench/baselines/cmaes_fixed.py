@@ -66,6 +66,6 @@ def run(
 
 
 def _text(genome, weights: np.ndarray) -> str:
-    from eantlang.printer import dumps
+    from eantlang.language.printer import dumps
 
     return dumps([genome.with_weights(weights).replace(name="cmaes_best")])

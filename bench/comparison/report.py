@@ -138,9 +138,9 @@ def _controllers(rows: list[dict], key: str) -> list[str]:
 def figure9(rows: list[dict], figures: Path) -> dict[str, str]:
     """Draw figure 9: (a) the initial structure, (b) the best EANT controller, (c) its
     waveforms over the first 20 steps.  Returns facts for the page."""
-    from eantlang.draw import topology
-    from eantlang.parser import loads
-    from eantlang.printer import dumps
+    from eantlang.language.parser import loads
+    from eantlang.language.printer import dumps
+    from eantlang.pictures.draw import topology
     from eantlang.tasks.crawler import CrawlerParams, Trial, plot_waveforms, run_trial
 
     facts: dict[str, str] = {}

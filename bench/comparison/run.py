@@ -25,8 +25,8 @@ __all__ = ["machine", "measure", "plan", "run_job"]
 
 def _genome_facts(text: str) -> dict[str, Any]:
     """Size, hidden neurons and jumpers of a genome given as eantlang text."""
+    from eantlang.language.parser import loads
     from eantlang.model import Bias, ForwardJumper, Neuron, RecurrentJumper
-    from eantlang.parser import loads
 
     (g,) = loads(text)
     neurons = sum(1 for x in g.genes if type(x) is Neuron)
@@ -42,7 +42,7 @@ def _genome_facts(text: str) -> dict[str, Any]:
 
 def _eant(task_name: str, options: dict[str, Any], strategy: str, seed: int, budget: int):
     from eantlang.evolution import EvolutionConfig, evolve
-    from eantlang.printer import dumps
+    from eantlang.language.printer import dumps
 
     task = make_task(task_name, **options)
     r = evolve(task, EvolutionConfig(strategy=strategy, budget=budget), seed=seed)

@@ -1,6 +1,6 @@
 """Render the screenshots of docs/editors.md from the real lexer and the real server.
 
-``editor_highlight.png``: a genome file coloured by :class:`eantlang.highlight.EantLexer`
+``editor_highlight.png``: a genome file coloured by :class:`eantlang.language.highlight.EantLexer`
 (the Pygments lexer of the docs site).  ``editor_server.png``: a genome with mistakes as an
 editor shows it while talking to ``eant lsp``: the server is started over stdio (pygls'
 client), the file opened, its diagnostics and a hover asked for, and what came back is drawn
@@ -22,7 +22,7 @@ from pygls.lsp.client import LanguageClient
 from pygments import lex
 from pygments.styles import get_style_by_name
 
-from eantlang.highlight import EantLexer
+from eantlang.language.highlight import EantLexer
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent

@@ -3,7 +3,7 @@
 Kassahun & Sommer, section 2: figure 2 encodes one network three ways (the network, the
 tree program, the linear genome), figure 5 gives the integer values and a shaded
 sub-network of that genome, figure 6 shows a structural mutation (N1 loses its input y and
-gains a self-recurrent connection).  This script draws them with :mod:`eantlang.draw`, the
+gains a self-recurrent connection).  This script draws them with :mod:`eantlang.pictures.draw`, the
 same code as ``eant draw`` and ``Genome._repr_svg_``, into ``docs/figures/*.svg``::
 
     .venv/bin/python docs/figures/make.py             # the SVGs shown in docs/drawing.md
@@ -16,7 +16,7 @@ import argparse
 from pathlib import Path
 
 import eantlang
-from eantlang import draw
+from eantlang.pictures import draw
 
 HERE = Path(__file__).resolve().parent
 EXAMPLES = HERE.parent.parent / "examples"

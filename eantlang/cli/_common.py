@@ -16,8 +16,8 @@ from typing import NoReturn
 
 from ..errors import EantError, GenomeSyntaxError
 from ..fileio import atomic_write  # the one atomic writer: through symlinks, umask honoured
+from ..language.parser import decode_text, loads, read_text, select
 from ..model import Genome
-from ..parser import decode_text, loads, read_text, select
 
 OK, PROBLEMS, USAGE = 0, 1, 2
 
@@ -143,7 +143,7 @@ def read_genomes(path: str) -> tuple[str, list[Genome]]:
     try:
         return text, loads(text, file=path)
     except GenomeSyntaxError as exc:
-        from ..diagnostics import from_syntax_error
+        from ..language.diagnostics import from_syntax_error
         from ._report import report
 
         report([from_syntax_error(exc, text)], text)
@@ -169,7 +169,7 @@ def read_genome(path: str, name: str | None = None, *, valid: bool = True) -> Ge
 
     Problems of the genome are printed one per line and raise status 1.
     """
-    from ..diagnostics import diagnose
+    from ..language.diagnostics import diagnose
     from ._report import report
 
     text, genomes = read_genomes(path)
@@ -187,7 +187,7 @@ def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
 
     Problems of the genome are reported (:mod:`eantlang.cli._report`), status 1.
     """
-    from ..diagnostics import diagnose
+    from ..language.diagnostics import diagnose
     from ._report import report
 
     text, genomes = read_genomes(path)

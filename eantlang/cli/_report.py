@@ -1,4 +1,4 @@
-"""How the command line shows diagnostics (:mod:`eantlang.diagnostics`): ``--format``.
+"""How the command line shows diagnostics (:mod:`eantlang.language.diagnostics`): ``--format``.
 
 - ``short``: the fixed one line per problem, ``FILE:LINE:COL: error[CODE]: message``
   (``docs/cli.md``); the default when stderr is not a terminal (logs, pipes, tests).
@@ -16,8 +16,8 @@ import sys
 from collections.abc import Iterable, Sequence
 from typing import NoReturn, TextIO
 
-from ..diagnostics import Diagnostic, from_problem, from_syntax_error
 from ..errors import GenomeSyntaxError, GenomeValidationError
+from ..language.diagnostics import Diagnostic, from_problem, from_syntax_error
 
 FORMATS = ("short", "full", "json")
 

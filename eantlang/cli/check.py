@@ -2,15 +2,15 @@
 
 The rules checked are those of the linear genome (seed paper, section 2, figure 5), as the
 language reference ``docs/language.md`` states them.  Problems are shown as
-:mod:`eantlang.diagnostics` builds them, in the format of ``--format`` (see ``_report``).
+:mod:`eantlang.language.diagnostics` builds them, in the format of ``--format`` (see ``_report``).
 """
 
 from __future__ import annotations
 
 import argparse
 
-from ..diagnostics import Diagnostic, check_text, diagnose
-from ..parser import select
+from ..language.diagnostics import Diagnostic, check_text, diagnose
+from ..language.parser import select
 from ._common import OK, PROBLEMS, USAGE, CliError, each_file, fail, read_file
 from ._report import add_format_option, dump_json, print_diagnostics, resolve
 

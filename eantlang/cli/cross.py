@@ -16,8 +16,8 @@ import sys
 
 import numpy as np
 
+from ..language.printer import dumps
 from ..operators import IdSource, LineageError, crossover
-from ..printer import dumps
 from ._common import OK, PROBLEMS, CliError, read_selected
 from .mutate import seed_type
 

@@ -1,6 +1,6 @@
 """``eant draw FILE [--genome NAME] [--view topology|tree|genome] [--weights] (-o OUT | --dot)``.
 
-Draws a genome with graphviz through :mod:`eantlang.draw` (seed paper, figures 2 and 5):
+Draws a genome with graphviz through :mod:`eantlang.pictures.draw` (seed paper, figures 2 and 5):
 the format follows OUT's extension (svg, png, pdf); ``--dot`` prints the DOT source and
 needs no graphviz binary.
 """
@@ -12,7 +12,7 @@ import sys
 
 import graphviz
 
-from ..draw import VIEWS, DrawError, GraphvizNotFoundError, drawing, format_of, save
+from ..pictures.draw import VIEWS, DrawError, GraphvizNotFoundError, drawing, format_of, save
 from ._common import OK, USAGE, CliError, read_genome
 
 

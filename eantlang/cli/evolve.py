@@ -24,7 +24,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import EantError
-from ..printer import dumps
+from ..language.printer import dumps
 from ._common import (
     OK,
     USAGE,
@@ -233,7 +233,7 @@ def _spec(args: argparse.Namespace):
 def _initial_genome(spec, task):
     """The genome to start from (``--from FILE [--genome NAME]`` or the run file's
     ``initial``), its inputs put in the task's order by name; None when there is none."""
-    from ..parser import loads, select
+    from ..language.parser import loads, select
 
     if spec.from_file is not None:
         genome = read_genome(spec.from_file, spec.genome)

@@ -1,7 +1,7 @@
 """``eant fmt FILE... [--check] [--write]``: the canonical text of genome files.
 
-The format is that of :mod:`eantlang.printer` (linear genomes, seed paper section 2),
-comments kept by :mod:`eantlang.fmt`.
+The format is that of :mod:`eantlang.language.printer` (linear genomes, seed paper section 2),
+comments kept by :mod:`eantlang.language.fmt`.
 """
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..diagnostics import Diagnostic, word_end
 from ..errors import ConfigurationError, EantError, GenomeSyntaxError, GenomeValidationError
-from ..fmt import format_text
+from ..language.diagnostics import Diagnostic, word_end
+from ..language.fmt import format_text
 from ._common import OK, PROBLEMS, USAGE, CliError, atomic_write, each_file, fail, read_file
 from ._report import add_format_option, dump_json, from_error, print_diagnostics, resolve
 

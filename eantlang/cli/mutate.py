@@ -14,8 +14,8 @@ import sys
 
 import numpy as np
 
+from ..language.printer import dumps
 from ..operators import OPERATIONS, IdSource, OperatorError, mutate_structure
-from ..printer import dumps
 from ._common import OK, PROBLEMS, USAGE, CliError, nonnegative_int, read_selected
 from ._options import MAX_COUNT, MAX_GENES, integer
 

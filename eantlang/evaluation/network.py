@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, WeightsError
+from ..language.validate import validate
 from ..model import Genome
-from ..validate import validate
 from .backends import check_backend
 from .codegen import compile_step
 from .mapping import coerce_row, coerce_sequence

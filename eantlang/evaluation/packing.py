@@ -22,8 +22,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import EantError
+from ..language.validate import validate
 from ..model import ACTIVATIONS, Bias, ForwardJumper, Genome, Input, Neuron
-from ..validate import validate
 from .mapping import unfed_input
 
 __all__ = [

@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from ..language.validate import validate
 from ..model import Bias, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
-from ..validate import validate
 from .activations import ACTIVATION_TABLE
 from .mapping import reference_rows
 

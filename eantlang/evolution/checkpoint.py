@@ -263,7 +263,7 @@ class RunState:
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``checkpoint.json`` (without format and version)."""
-        from ..printer import dumps
+        from ..language.printer import dumps
 
         return {
             "task": self.task,
@@ -296,8 +296,8 @@ class RunState:
     def from_json(cls, data: dict[str, Any], where: str) -> RunState:
         """The state of a checkpoint document (as :func:`read_checkpoint` returns it);
         anything ill-formed raises :class:`CheckpointError` naming ``where``."""
-        from ..parser import loads
-        from ..validate import validate
+        from ..language.parser import loads
+        from ..language.validate import validate
 
         def genome(text: Any) -> Genome:
             if not isinstance(text, str):

@@ -134,7 +134,7 @@ def evolve(
             "eantlang": version,
         }
         if initial is not None:  # only then: the settings of other runs stay as they were
-            from ..printer import dumps
+            from ..language.printer import dumps
 
             settings["initial"] = dumps(initial)
         rd = rundir.create(out, settings, force=force)

@@ -30,7 +30,7 @@ __all__ = ["check_initial", "initial_state"]
 def check_initial(genome: object, task: Task) -> None:
     """Refuse a starting genome that is invalid or does not fit ``task`` (its inputs, in
     order, and its number of outputs)."""
-    from ..validate import validate
+    from ..language.validate import validate
 
     if not isinstance(genome, Genome):
         raise TypeError(f"evolve: expected a Genome but got initial={genome!r:.60}")

@@ -7,7 +7,7 @@
   number of structures, their mean size (genes), the size of the best;
 - ``fitness.png``: the best fitness (in the task's unit) against interactions, with the
   task's target as a dashed line (matplotlib, Agg);
-- ``best.svg``: the drawing of the best network (:func:`eantlang.draw.topology`); skipped
+- ``best.svg``: the drawing of the best network (:func:`eantlang.pictures.draw.topology`); skipped
   with a warning when graphviz's ``dot`` is missing;
 - the task's own files (:meth:`eantlang.tasks.base.Task.artifacts`): for the crawler,
   ``waveforms.png``, figure 9(c), the joint angles and touch sensor of the best
@@ -70,7 +70,7 @@ def plot_fitness(
     ``fitness_target``, by default its ``target``); ``unit``: what the fitness measures, in the y
     label (:func:`fitness_unit`).
     """
-    from ..plotting import figure, save
+    from ..pictures.plotting import figure, save
 
     x = [r.interactions for r in history]
     y = [r.best_fitness for r in history]
@@ -89,7 +89,7 @@ def plot_fitness(
 def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> list[str]:
     """Write every result file of ``result`` into ``out``; returns the warnings issued
     (files skipped because a tool is missing), which also go to :mod:`warnings`."""
-    from ..printer import dumps
+    from ..language.printer import dumps
 
     out = Path(out)
     skipped: list[str] = []
@@ -103,7 +103,7 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
         unit=fitness_unit(task),
     )
     try:
-        from ..draw import topology
+        from ..pictures.draw import topology
 
         svg = topology(result.best).pipe(format="svg")
         atomic_write(out / "best.svg", svg.decode("utf-8") if isinstance(svg, bytes) else svg)

@@ -101,7 +101,7 @@ def read_run(
         raise RunError(f"evolve: expected an int >= 0 but got seed={seed!r}")
     initial = None
     if "initial" in settings:
-        from ..parser import loads
+        from ..language.parser import loads
 
         try:
             (initial,) = loads(settings["initial"], file=str(where))

@@ -1,12 +1,12 @@
 """What the language server knows of one genome text, without any LSP machinery.
 
 :class:`Analysis` parses and validates a text once (its diagnostics are those of
-:mod:`eantlang.diagnostics`, the same as ``eant check``) and answers an editor's questions
+:mod:`eantlang.language.diagnostics`, the same as ``eant check``) and answers an editor's questions
 about a position: the gene there and its place in the integer-sum structure of the seed
 paper (section 2, figure 5: value ``1 - arity``, running sum, depth, the neuron it feeds),
 the neuron a jumper reads, every jumper to a neuron, a rename of a neuron id, completions,
 the outline and the semantic tokens.  Jumps, references and renames are lexical (the
-:func:`eantlang.highlight.scan` tokens within one block, grouped into gene words by
+:func:`eantlang.language.highlight.scan` tokens within one block, grouped into gene words by
 :mod:`eantlang.lsp.words`), so they work on text that does not parse yet; hover
 (:mod:`eantlang.lsp.hover`) and the outline (:mod:`eantlang.lsp.outline`) need a text that
 parses.
@@ -20,8 +20,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ..diagnostics import check_text
-from ..highlight import Token, scan
+from ..language.diagnostics import check_text
+from ..language.highlight import Token, scan
 from ..model import ACTIVATIONS, Genome
 from . import hover as _hover
 from .outline import Symbol, symbols

@@ -8,7 +8,7 @@ small valid genomes, each neuron's output on zero inputs.  Markdown, for a text 
 from __future__ import annotations
 
 from ..errors import EantError
-from ..highlight import Token
+from ..language.highlight import Token
 from ..model import ACTIVATIONS, Bias, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
 
 __all__ = ["CHEAP_GENES", "describe", "describe_header", "where", "zero_outputs"]
@@ -112,7 +112,7 @@ def zero_outputs(genome: Genome) -> dict[int, float] | None:
 
 
 def _spell(gene: object) -> str:
-    from ..printer import gene_text
+    from ..language.printer import gene_text
 
     try:
         return gene_text(gene)  # type: ignore[arg-type]

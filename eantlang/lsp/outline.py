@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from ..diagnostics import word_end
+from ..language.diagnostics import word_end
 from ..model import Genome, Neuron
 from .words import Span
 

@@ -1,10 +1,10 @@
 """The language server: :class:`~eantlang.lsp.analysis.Analysis` spoken over LSP by pygls.
 
 Diagnostics (the problems of ``docs/language.md`` with the messages and help
-of ``eant check``, see :mod:`eantlang.diagnostics`) are published on open and save at once
+of ``eant check``, see :mod:`eantlang.language.diagnostics`) are published on open and save at once
 and, while typing, once the text has been still for :data:`DEBOUNCE` seconds.  Hover,
 definition, references, rename, completion, quick fixes (the edit a diagnostic's help
-suggests), formatting (:func:`eantlang.fmt.format_text`,
+suggests), formatting (:func:`eantlang.language.fmt.format_text`,
 comments kept), document symbols and semantic tokens answer from the analysis of the
 current text, made once per version.  Positions are converted between eantlang's columns
 (characters) and the code units negotiated with the client (:class:`Codec`).
@@ -22,9 +22,9 @@ from lsprotocol import types as T
 from pygls.lsp.server import LanguageServer
 
 from .._version import __version__
-from ..diagnostics import Diagnostic
 from ..errors import EantError
-from ..fmt import format_text
+from ..language.diagnostics import Diagnostic
+from ..language.fmt import format_text
 from .analysis import Analysis, Span, Symbol
 
 __all__ = ["DEBOUNCE", "TOKEN_TYPES", "build_server"]

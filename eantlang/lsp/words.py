@@ -1,6 +1,6 @@
 """The words of a genome text as the language server sees them: tokens grouped into genes.
 
-:func:`eantlang.highlight.scan` cuts a text into tokens, text that does not parse included;
+:func:`eantlang.language.highlight.scan` cuts a text into tokens, text that does not parse included;
 here the tokens of one gene (``N3/2:tanh=0.5``: the neuron, its arity, activation and weight)
 become one :class:`Word`, numbered by the ``genome`` block it stands in.  Jumps, references
 and renames (:mod:`eantlang.lsp.analysis`) work on these words, so they need no parse.
@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
-from ..highlight import Token
+from ..language.highlight import Token
 
 __all__ = ["Span", "Word", "block_at", "id_of", "id_span", "words"]
 

@@ -35,8 +35,8 @@ from collections import Counter
 
 import numpy as np
 
+from ..language.validate import validate
 from ..model import Gene, Genome, Jumper, Neuron
-from ..validate import validate
 from .errors import LineageError
 from .ids import IdSource
 

@@ -43,8 +43,8 @@ from typing import TypeVar
 import numpy as np
 
 from ..evaluation import fpmath
+from ..language.validate import validate
 from ..model import ACTIVATIONS, Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
-from ..validate import validate
 from .errors import OperatorError, StructureError
 from .ids import IdSource
 

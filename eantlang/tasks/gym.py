@@ -85,7 +85,7 @@ KIND = TaskKind("gym", SCHEMA, _make, prefix=True)
 #: Gymnasium registers its own: the module is imported by ``gym.make``, not here.
 OWN_ENVS = {
     "eantlang/Crawler-v0": "eantlang.envs:CrawlerEnv",
-    "eantlang/DoublePole-v0": "eantlang.envs_dpole:DoublePoleEnv",
+    "eantlang/DoublePole-v0": "eantlang.envs.dpole:DoublePoleEnv",
 }
 
 

@@ -167,8 +167,8 @@ def test_mutate_count_is_bounded_and_quick(tmp_path):
 
 
 def test_dot_comment_cannot_be_broken_out_of():
-    from eantlang.draw import drawing
-    from eantlang.parser import parse
+    from eantlang.language.parser import parse
+    from eantlang.pictures.draw import drawing
 
     g = parse("genome a {\n  inputs x\n  N0/1 Ix\n}\n").replace(name="a\n}\ndigraph X {")
     for view in ("topology", "tree", "genome"):

@@ -90,9 +90,16 @@ def layer_of(module: str, table: dict[str, float]) -> float | None:
 
 def test_the_table_is_read():
     table = layers()
-    assert table["eantlang.model"] < table["eantlang.parser"] < table["eantlang.evaluation"]
-    assert table["eantlang.evaluation"] < table["eantlang.tasks"] < table["eantlang.evolution"]
-    assert table["eantlang.evolution"] < table["eantlang.cli"] == table["eantlang"]
+
+    def at(module: str) -> float:
+        layer = layer_of(module, table)
+        assert layer is not None, module
+        return layer
+
+    assert at("eantlang.model") < at("eantlang.language.parser") < at("eantlang.evaluation")
+    assert at("eantlang.evaluation") < at("eantlang.tasks") < at("eantlang.evolution")
+    assert at("eantlang.evolution") < at("eantlang.cli") == at("eantlang")
+    assert at("eantlang.pictures.plotting") < at("eantlang.pictures.graph")
 
 
 def test_the_walk_sees_imports_inside_functions():
@@ -131,10 +138,16 @@ def test_only_the_cli_imports_the_facade():
 
 def test_the_sub_layers_are_read():
     table = layers()
-    assert table["eantlang.operators"] < table["eantlang.tasks"] < table["eantlang.envs"]
-    assert table["eantlang.graph"] < table["eantlang.draw"] < table["eantlang.evolution.config"]
-    config, strategies = table["eantlang.evolution.config"], table["eantlang.evolution.strategies"]
-    assert config < strategies < table["eantlang.evolution.engine"] < table["eantlang.cli"]
+
+    def at(module: str) -> float:
+        layer = layer_of(module, table)
+        assert layer is not None, module
+        return layer
+
+    assert at("eantlang.operators") < at("eantlang.tasks") < at("eantlang.envs.dpole")
+    assert at("eantlang.pictures.graph") < at("eantlang.pictures.draw") < 5
+    config, strategies = at("eantlang.evolution.config"), at("eantlang.evolution.strategies")
+    assert config < strategies < at("eantlang.evolution.engine") < at("eantlang.cli")
 
 
 #: The modules that import a module by a computed name: the facade (its names on first

@@ -121,7 +121,7 @@ def test_random_search_counts_the_exact_trial_that_solves():
 def test_cmaes_searches_six_weights_with_the_default_population():
     rec = cmaes_fixed.run(HARD, 0, 30)
     assert rec.info["popsize"] == 9  # 4 + floor(3 ln 6)
-    from eantlang.parser import loads
+    from eantlang.language.parser import loads
 
     (g,) = loads(rec.info["genome"])
     assert g.inputs == ("theta1", "theta2", "touch") and g.n_outputs == 2 and len(g) == 8

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from eantlang import dumps
 from eantlang.cli import main
 from eantlang.evaluation import evaluate_reference
-from eantlang.strategies import genomes, input_sequences
+from eantlang.testing.strategies import genomes, input_sequences
 
 ROOT = Path(__file__).resolve().parents[2]
 FIG5 = str(ROOT / "examples" / "fig5.eant")

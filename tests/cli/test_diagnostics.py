@@ -1,4 +1,5 @@
-"""Diagnostics (eantlang.diagnostics): spans, help, the CLI's --format and the JSON form."""
+"""Diagnostics (eantlang.language.diagnostics): spans, help, the CLI's --format and the
+JSON form."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import pytest
 from eantlang import loads, problems
 from eantlang.cli import main
 from eantlang.cli._report import resolve
-from eantlang.diagnostics import Diagnostic, Fix, check_text, excerpt
+from eantlang.language.diagnostics import Diagnostic, Fix, check_text, excerpt
 
 
 def run(capsys, *argv):

@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 import eantlang
 from eantlang import Network, loads, problems
 from eantlang.cli import main
-from eantlang.strategies import genomes, input_sequences
+from eantlang.testing.strategies import genomes, input_sequences
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"

@@ -25,10 +25,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import eantlang
-from eantlang import strategies as es
 from eantlang.cli import main
 from eantlang.evaluation import Network, evaluate_reference
 from eantlang.tasks.crawler import CrawlerParams, optimal_velocity, run_trial
+from eantlang.testing import strategies as es
 
 ROOT = Path(__file__).resolve().parents[2]
 EANT = str(Path(sys.executable).with_name("eant"))

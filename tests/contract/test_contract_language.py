@@ -33,7 +33,7 @@ from eantlang import (
     problems,
     validate,
 )
-from eantlang.strategies import genomes, input_sequences
+from eantlang.testing.strategies import genomes, input_sequences
 
 # -- an independent evaluator, from the contract's words only ------------------------------
 

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from eantlang import dumps, loads
 from eantlang.evaluation import Network, evaluate_reference
-from eantlang.strategies import genomes, input_sequences, weights
+from eantlang.testing.strategies import genomes, input_sequences, weights
 
 TOL = {"rtol": 1e-12, "atol": 1e-12}
 

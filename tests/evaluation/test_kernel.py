@@ -13,7 +13,7 @@ from eantlang.errors import InputError
 from eantlang.evaluation import kernel, packing
 from eantlang.evaluation.backends import BackendError
 from eantlang.model import Genome, Neuron
-from eantlang.strategies import genomes
+from eantlang.testing.strategies import genomes
 
 FIG5 = """
 genome fig5 {

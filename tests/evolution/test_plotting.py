@@ -1,4 +1,5 @@
-"""eantlang.plotting: figures without pyplot, written atomically, the format by extension."""
+"""eantlang.pictures.plotting: figures without pyplot, written atomically, the format by
+extension."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import sys
 import pytest
 
 from eantlang.fileio import stray_temporaries
-from eantlang.plotting import MARGINS, figure, save
+from eantlang.pictures.plotting import MARGINS, figure, save
 
 
 def test_format_follows_the_extension(tmp_path):

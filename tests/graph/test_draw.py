@@ -1,4 +1,5 @@
-"""Tests of eantlang.draw: DOT content of the three views and real rendering with graphviz."""
+"""Tests of eantlang.pictures.draw: DOT content of the three views and real rendering with
+graphviz."""
 
 from __future__ import annotations
 
@@ -13,9 +14,10 @@ import pytest
 from hypothesis import given, settings
 
 import eantlang
-from eantlang import GenomeValidationError, draw
+from eantlang import GenomeValidationError
 from eantlang.model import Genome, Input, Neuron, RecurrentJumper
-from eantlang.strategies import genomes
+from eantlang.pictures import draw
+from eantlang.testing.strategies import genomes
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -248,7 +250,10 @@ def test_repr_svg(fig5: Genome) -> None:
 
 
 def test_importing_eantlang_does_not_import_graphviz() -> None:
-    code = "import sys, eantlang; print('graphviz' in sys.modules, 'eantlang.draw' in sys.modules)"
+    code = (
+        "import sys, eantlang; "
+        "print('graphviz' in sys.modules, 'eantlang.pictures.draw' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
 

@@ -1,4 +1,5 @@
-"""Tests of eantlang.graph: genomes as networkx graphs (figure 2(a)) and tree programs (2(b))."""
+"""Tests of eantlang.pictures.graph: genomes as networkx graphs (figure 2(a)) and tree
+programs (2(b))."""
 
 from __future__ import annotations
 
@@ -9,9 +10,9 @@ from hypothesis import strategies as st
 
 import eantlang
 from eantlang import GenomeValidationError, from_networkx, to_networkx, to_tree
-from eantlang.graph import GraphError
 from eantlang.model import Bias, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
-from eantlang.strategies import genomes
+from eantlang.pictures.graph import GraphError
+from eantlang.testing.strategies import genomes
 
 
 @pytest.fixture(scope="module")

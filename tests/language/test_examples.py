@@ -8,7 +8,7 @@ import pytest
 
 import eantlang
 from eantlang import Input, Neuron, RecurrentJumper
-from eantlang.fmt import format_text
+from eantlang.language.fmt import format_text
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.eant"))
 

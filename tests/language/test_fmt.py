@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 import eantlang
 from eantlang import GenomeSyntaxError, GenomeValidationError
-from eantlang.fmt import format_text
-from eantlang.strategies import genome_texts
+from eantlang.language.fmt import format_text
+from eantlang.testing.strategies import genome_texts
 
 _COMMENT = re.compile(r"#[^\n]*")
 

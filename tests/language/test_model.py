@@ -17,7 +17,7 @@ from eantlang import (
     Neuron,
     RecurrentJumper,
 )
-from eantlang.strategies import genomes
+from eantlang.testing.strategies import genomes
 
 FIG5 = "examples/fig5.eant"
 

@@ -18,7 +18,7 @@ from eantlang import (
     RecurrentJumper,
     SelectionError,
 )
-from eantlang.strategies import genome_texts
+from eantlang.testing.strategies import genome_texts
 
 
 def syntax_error(text):
@@ -304,7 +304,7 @@ def test_load_reads_files_and_names_them(write_file, tmp_path):
 
 
 def test_grammar_ships_as_package_data():
-    from eantlang.parser import grammar_text
+    from eantlang.language.parser import grammar_text
 
     assert "GENE:" in grammar_text()
 

@@ -17,8 +17,8 @@ from eantlang import (
     PrintError,
     RecurrentJumper,
 )
-from eantlang.printer import WIDTH, gene_text
-from eantlang.strategies import genomes, names
+from eantlang.language.printer import WIDTH, gene_text
+from eantlang.testing.strategies import genomes, names
 
 
 def test_figure_5_prints_canonically(fig5_text, fig5_canonical):

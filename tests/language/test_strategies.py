@@ -6,7 +6,7 @@ from hypothesis import find, given
 from hypothesis import strategies as st
 
 import eantlang
-from eantlang.strategies import genome_texts, genomes, input_sequences
+from eantlang.testing.strategies import genome_texts, genomes, input_sequences
 
 
 @given(genomes())

@@ -22,9 +22,9 @@ from eantlang import (
     Problem,
     RecurrentJumper,
 )
+from eantlang.language.validate import CODES
 from eantlang.model import Structure
-from eantlang.strategies import genomes
-from eantlang.validate import CODES
+from eantlang.testing.strategies import genomes
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -164,7 +164,7 @@ def test_syntax_errors_carry_line_column_and_a_caret():
 
 
 def test_every_code_of_the_contract_is_tested_here():
-    # The docs' table of codes, the records (eantlang.codes) and this file's tests: one list.
+    # The docs' table of codes, the records (eantlang.language.codes), this file's tests.
     text = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
     table = text.split("| code | problem |", 1)[1].split("\n\n", 1)[0]
     assert tuple(re.findall(r"^\| `([a-z-]+)` \|", table, flags=re.M)) == CODES

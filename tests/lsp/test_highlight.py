@@ -14,7 +14,7 @@ from pygments import lex
 from pygments.lexers import get_lexer_by_name, get_lexer_for_filename
 from pygments.token import Error
 
-from eantlang.highlight import EantLexer, scan
+from eantlang.language.highlight import EantLexer, scan
 
 ROOT = Path(__file__).resolve().parents[2]
 EDITORS = ROOT / "editors"

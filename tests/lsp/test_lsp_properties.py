@@ -7,10 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from eantlang import problems
-from eantlang.diagnostics import check_text
-from eantlang.highlight import scan
+from eantlang.language.diagnostics import check_text
+from eantlang.language.highlight import scan
 from eantlang.lsp.analysis import Analysis
-from eantlang.strategies import genome_texts
+from eantlang.testing.strategies import genome_texts
 
 #: Text made of the language's own characters and a few others: mostly near-genomes.
 NEAR = st.text(

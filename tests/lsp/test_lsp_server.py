@@ -16,7 +16,7 @@ pytest.importorskip("pygls")
 from lsprotocol import types as T
 from pygls.lsp.client import LanguageClient
 
-from eantlang.fmt import format_text
+from eantlang.language.fmt import format_text
 from eantlang.lsp.server import TOKEN_TYPES
 
 ROOT = Path(__file__).resolve().parents[2]

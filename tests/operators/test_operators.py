@@ -8,6 +8,7 @@ import pytest
 import eantlang
 from eantlang import Bias, ForwardJumper, Genome, Input, Neuron, RecurrentJumper, parse
 from eantlang.evaluation import evaluate_reference
+from eantlang.language.printer import gene_text
 from eantlang.operators import (
     OPERATIONS,
     IdSource,
@@ -22,7 +23,6 @@ from eantlang.operators import (
     minimal,
     mutate_structure,
 )
-from eantlang.printer import gene_text
 
 
 def rng(seed: int = 0) -> np.random.Generator:

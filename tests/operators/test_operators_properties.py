@@ -32,7 +32,6 @@ from eantlang.operators import (
     self_adaptive_mutation,
 )
 from eantlang.operators.crossover import gene_key
-from eantlang.strategies import genomes, input_sequences
 from eantlang.testing import (
     LineageMachine,
     check_closure,
@@ -43,6 +42,7 @@ from eantlang.testing import (
     lineage_machine,
     related_genomes,
 )
+from eantlang.testing.strategies import genomes, input_sequences
 
 SEEDS = st.integers(0, 2**32 - 1)
 ADDITIONS = tuple(op for op in OPERATIONS if op != "remove-connection")

@@ -9,7 +9,7 @@ from importlib.metadata import version
 from pathlib import Path
 
 import eantlang
-from eantlang.fmt import format_text
+from eantlang.language.fmt import format_text
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from eantlang.cli import main
-from eantlang.parser import lark_parser
+from eantlang.language.parser import lark_parser
 
 ROOT = Path(__file__).resolve().parents[2]
 FIG5 = str(ROOT / "examples" / "fig5.eant")

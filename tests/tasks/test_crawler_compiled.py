@@ -9,10 +9,10 @@ from hypothesis import strategies as st
 
 import eantlang
 from eantlang.model import Genome, Neuron
-from eantlang.strategies import genomes
 from eantlang.tasks import crawler
 from eantlang.tasks.crawler import run_batch
 from eantlang.tasks.registry import make_task
+from eantlang.testing.strategies import genomes
 
 CONTROLLERS = genomes(
     inputs=crawler.INPUTS, min_outputs=2, max_outputs=2, max_neurons=8, max_depth=4

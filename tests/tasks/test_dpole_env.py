@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 import eantlang
 import eantlang.envs  # registers the environments
-from eantlang.envs_dpole import ENV_ID, render_frame
+from eantlang.envs.dpole import ENV_ID, render_frame
 from eantlang.tasks.dpole import DoublePoleError, run_trial
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -64,7 +64,7 @@ def test_spaces_and_defaults():
     with pytest.raises(DoublePoleError):
         env.reset(options={"theta0": 1})
     with pytest.raises(DoublePoleError):
-        eantlang.envs_dpole.DoublePoleEnv(render_mode="human")
+        eantlang.envs.dpole.DoublePoleEnv(render_mode="human")
 
 
 def test_render():

@@ -12,8 +12,8 @@ import pytest
 
 from eantlang.cli import main
 from eantlang.evolution import EvolutionConfig, evolve
+from eantlang.language.parser import parse
 from eantlang.model import Genome
-from eantlang.parser import parse
 from eantlang.tasks.gym import DEFAULT_EPISODES, TEST_EPISODES, GymTask
 from eantlang.tasks.xor import XorTask
 
@@ -113,7 +113,7 @@ def test_own_environments_are_registered_by_name():
         "import sys, gymnasium\n"
         "from eantlang.tasks.gym import OWN_ENVS, register_own\n"
         "register_own(); register_own()\n"
-        "print(any(m in sys.modules for m in ('eantlang.envs', 'eantlang.envs_dpole')))\n"
+        "print(any(m in sys.modules for m in ('eantlang.envs', 'eantlang.envs.dpole')))\n"
         "print(gymnasium.spec('eantlang/Crawler-v0').max_episode_steps)\n"
         "envs = [gymnasium.make(i) for i in OWN_ENVS]\n"
         "print(sorted(type(e.unwrapped).__name__ for e in envs))\n"

@@ -42,7 +42,7 @@ def test_xor_starts_from_the_minimal_network_with_a_bias():
     assert len(st.population) == EvolutionConfig().initial_structures
     for sp in st.population:
         g = sp.genome
-        assert [eantlang.printer.gene_text(x).split("=")[0] for x in g.genes] == [
+        assert [eantlang.language.printer.gene_text(x).split("=")[0] for x in g.genes] == [
             "N0/3",
             "Ia",
             "Ib",

@@ -20,7 +20,7 @@ def plot_waveforms(
 ) -> None:
     """Figure 9(c): the joint angles and the touch sensor over time, written to ``path``
     (the format follows its extension)."""
-    from ...plotting import figure, save
+    from ...pictures.plotting import figure, save
 
     t = np.arange(len(trial.theta1))
     fig, axes = figure(3, sharex=True, figsize=(7, 5), top=0.93, bottom=0.1)

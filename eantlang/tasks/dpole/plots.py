@@ -33,7 +33,7 @@ def plot_trial(
 ) -> None:
     """Plot the first ``actions`` actions of ``trial`` (pole angles in degrees, cart
     position in m) into ``path`` (format from the extension)."""
-    from ...plotting import figure, save
+    from ...pictures.plotting import figure, save
 
     states = trial.states[: actions + 1]
     t = np.arange(len(states)) * 2 * TAU

@@ -1,6 +1,6 @@
 """A picture of the double pole (:mod:`eantlang.tasks.dpole.physics`): the cart on its track
 and both poles, drawn with numpy (no plotting library), for the Gymnasium environment's
-``rgb_array`` rendering (:mod:`eantlang.envs_dpole`) and ``eant trial dpole --animate``."""
+``rgb_array`` rendering (:mod:`eantlang.envs.dpole`) and ``eant trial dpole --animate``."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ...frames import BODY, EDGE, FAILED, GROUND_MARK, SKY, segment_mask
+from ...pictures.frames import BODY, EDGE, FAILED, GROUND_MARK, SKY, segment_mask
 from . import physics
 from .spec import DoublePoleError
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import os
 from typing import TYPE_CHECKING, Any
 
-from .fileio import atomic_path
+from ..fileio import atomic_path
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

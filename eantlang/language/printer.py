@@ -1,4 +1,4 @@
-"""The printer: genomes to canonical text, the inverse of :mod:`eantlang.parser`.
+"""The printer: genomes to canonical text, the inverse of :mod:`eantlang.language.parser`.
 
 One canonical format: a bare gene list for an anonymous genome whose headers say nothing
 that the genes do not already say, a ``genome NAME { ... }`` block otherwise; headers in
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from .model import GENE_TYPES, Gene, Genome, Input, install_hook, name_text
+from ..model import GENE_TYPES, Gene, Genome, Input, install_hook, name_text
 
 __all__ = ["WIDTH", "Comments", "dumps", "gene_text"]
 
@@ -135,7 +135,7 @@ def dumps(genomes: Genome | Iterable[Genome], *, comments: Comments | None = Non
 
     An anonymous genome prints as a bare gene list when its headers can be left out, as an
     unnamed ``genome { ... }`` block otherwise.  Several genomes always print as blocks.
-    ``comments`` (from :func:`eantlang.fmt.attach_comments`) are kept next to their items.
+    ``comments`` (from :func:`eantlang.language.fmt.attach_comments`) are kept next to their items.
     """
     c = comments if comments is not None else _NO_COMMENTS
     if isinstance(genomes, Genome):

@@ -8,7 +8,7 @@ neuron was probably meant to have).  The same object feeds the three places prob
 shown: the command line (:meth:`Diagnostic.render`, a caret excerpt under the contract's
 first line ``FILE:LINE:COL: error[CODE]: message``), ``eant check --format json``
 (:meth:`Diagnostic.as_json`) and the language server (``eantlang.lsp``).  The help lines
-themselves are built in :mod:`eantlang.hints`.
+themselves are built in :mod:`eantlang.language.hints`.
 
 Positions are 1-based lines and columns as the parser counts them (a column is one
 character); the end of a span is exclusive: ``end_col`` is the column just after it.
@@ -19,10 +19,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from ..errors import GenomeSyntaxError, Problem
+from ..model import Genome
 from .codes import record
-from .errors import GenomeSyntaxError, Problem
 from .hints import outputs_culprit, suggested, syntax_help
-from .model import Genome
 from .parser import SEPARATORS, loads
 from .validate import problems
 
@@ -228,7 +228,7 @@ def _fix(
     help_: str | None,
 ) -> Fix | None:
     """The edit that ``help_`` suggests for a problem at ``line:col`` .. ``end``; ``what``
-    it replaces is the code's record's (:data:`eantlang.codes.FIXES`)."""
+    it replaces is the code's record's (:data:`eantlang.language.codes.FIXES`)."""
     new = suggested(help_)
     if new is None:
         return None

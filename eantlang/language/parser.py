@@ -9,7 +9,7 @@ header keyword and brace is one), so the tree propagates none: that saves a thir
 parse.  No Lark exception reaches a caller: syntax errors become
 :class:`~eantlang.errors.GenomeSyntaxError` with line, column and a caret excerpt.
 
-Parsing does not validate: :func:`eantlang.validate.problems` does, so that every problem
+Parsing does not validate: :func:`eantlang.language.validate.problems` does, so that every problem
 of a genome can be reported at once.
 """
 
@@ -24,8 +24,8 @@ from importlib import resources
 from lark import Lark, Token, Tree
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
-from .errors import ConfigurationError, FileError, GenomeSyntaxError, SelectionError
-from .model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper, SourceMap
+from ..errors import ConfigurationError, FileError, GenomeSyntaxError, SelectionError
+from ..model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper, SourceMap
 
 __all__ = [
     "GENE_FORMS",
@@ -104,7 +104,7 @@ def loads(text: str, *, file: str | None = None) -> list[Genome]:
 
     ``file`` names the source in positions and error messages.  Raises
     :class:`GenomeSyntaxError` when the text does not follow the grammar.  The genomes are
-    not validated: see :func:`eantlang.validate`.
+    not validated: see :func:`eantlang.language.validate`.
     """
     if not isinstance(text, str):
         raise TypeError(f"loads: expected str but got text={text!r:.60}")

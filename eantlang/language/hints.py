@@ -1,8 +1,9 @@
 """The help lines of diagnostics: did you mean, the form a gene must have, the neuron a problem
 is probably about.
 
-:mod:`eantlang.diagnostics` builds one :class:`~eantlang.diagnostics.Diagnostic` per problem;
-the help of a validation problem is its code's record's (:mod:`eantlang.codes`), built from
+:mod:`eantlang.language.diagnostics` builds one
+:class:`~eantlang.language.diagnostics.Diagnostic` per problem; the help of a validation
+problem is its code's record's (:mod:`eantlang.language.codes`), built from
 the helpers here (:func:`did_you_mean`, :func:`respell`, :func:`orphan_help`); this module
 also finds the neuron an ``outputs`` problem is about (:func:`outputs_culprit`), the help
 of a syntax error (:func:`syntax_help`) and the code such a sentence suggests
@@ -15,7 +16,7 @@ import difflib
 import re
 from collections.abc import Iterable
 
-from .model import Genome, Neuron
+from ..model import Genome, Neuron
 from .parser import GENE_FORMS
 
 __all__ = [
@@ -172,7 +173,8 @@ _GENE = re.compile(
 )
 
 #: The form of each kind of gene (contract, "Genes"), by first letter: the parser's
-#: :data:`~eantlang.parser.GENE_FORMS` with the code quoted (``a bias gene is `B[=<weight>]`...``).
+#: :data:`~eantlang.language.parser.GENE_FORMS` with the code quoted (``a bias gene is
+#: `B[=<weight>]`...``).
 FORMS = {k: re.sub(r"\b([NIBJ][^\s,]*)", r"`\1`", v) for k, v in GENE_FORMS.items()}
 
 

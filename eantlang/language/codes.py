@@ -5,17 +5,17 @@ code, in its order.  Each :class:`Code` holds
 
 - ``code`` and ``summary`` (the table's *problem* column);
 - ``check``: the validator's rule, which reports the code's problems of a genome
-  (:func:`eantlang.validate.problems` runs every record's check; ``syntax`` has none: the
+  (:func:`eantlang.language.validate.problems` runs every record's check; ``syntax`` has none: the
   parser reports it; ``forward-depth`` is checked with ``unknown-source``, one jumper at a
   time);
 - ``help``: the sentence that says how to fix one problem (the diagnostics' help line, from
-  :mod:`eantlang.hints`' helpers; None where there is none to give);
+  :mod:`eantlang.language.hints`' helpers; None where there is none to give);
 - ``fix``: what the quick fix that the help suggests replaces (:data:`FIXES`; None: no fix),
   and ``span``: what the diagnostic underlines when the problem is a header's (``"line"``:
   the header and its value) rather than a gene's (the word);
 
 so that a new code is one record here (and its row in the docs' table), read by the
-validator, the diagnostics (:mod:`eantlang.diagnostics`: ``eant check``, its JSON) and the
+validator, the diagnostics (:mod:`eantlang.language.diagnostics`: ``eant check``, its JSON) and the
 language server (:mod:`eantlang.lsp`, which shows the diagnostics and their fixes).
 """
 
@@ -25,9 +25,9 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from .errors import Problem
+from ..errors import Problem
+from ..model import ACTIVATIONS, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
 from .hints import did_you_mean, orphan_help, respell
-from .model import ACTIVATIONS, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
 
 __all__ = ["AT_ONE_PLACE", "CODES", "FIXES", "RECORDS", "Code", "Found", "problems_of", "record"]
 

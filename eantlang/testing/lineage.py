@@ -24,10 +24,10 @@ from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .model import Genome, Neuron
-from .operators import OPERATIONS, IdSource, apply_operation, crossover, mutate_structure
-from .printer import dumps
-from .validate import problems
+from ..language.printer import dumps
+from ..language.validate import problems
+from ..model import Genome, Neuron
+from ..operators import OPERATIONS, IdSource, apply_operation, crossover, mutate_structure
 
 try:
     from hypothesis import strategies as st
@@ -142,7 +142,7 @@ def check_preserves_outputs(
     interpreter that sums in another order).  The result must keep the inputs and the
     number of outputs.
     """
-    from .evaluation import evaluate_reference
+    from ..evaluation import evaluate_reference
 
     child = check_valid(operator(genome, rng), what="the operator's result")
     if child.inputs != genome.inputs:

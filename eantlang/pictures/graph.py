@@ -55,9 +55,9 @@ from typing import Any
 
 import networkx as nx
 
-from .errors import EantError
-from .model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
-from .validate import validate
+from ..errors import EantError
+from ..language.validate import validate
+from ..model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
 
 __all__ = [
     "GraphError",

@@ -6,21 +6,21 @@ incomplete), unique neuron ids, jumpers whose source exists, forward jumpers onl
 deeper neuron (so forward connections never form a loop; CGE paper, section 2.1.3), known
 inputs and activations, finite weights.  :func:`problems` collects them all;
 :func:`validate` raises one :class:`GenomeValidationError` that holds the list.  The
-rules themselves are the checks of the problem codes' records, :mod:`eantlang.codes`.
+rules themselves are the checks of the problem codes' records, :mod:`eantlang.language.codes`.
 """
 
 from __future__ import annotations
 
+from ..errors import GenomeValidationError, Problem
+from ..model import Genome, install_hook
 from .codes import CODES, problems_of
-from .errors import GenomeValidationError, Problem
-from .model import Genome, install_hook
 
 __all__ = ["CODES", "problems", "validate"]
 
 
 def problems(genome: Genome) -> list[Problem]:
     """Every problem of ``genome``, in gene order (genome-wide problems first): the check
-    of every problem code's record (:mod:`eantlang.codes`).
+    of every problem code's record (:mod:`eantlang.language.codes`).
 
     Works the same for genomes read from text (problems carry file, line and column) and
     genomes built in code (problems carry the gene index).

@@ -4,15 +4,15 @@
 and puts each of its comments back next to the gene, header or block it stood beside: a
 comment on a line of its own before the next item, a comment that ends a line after the
 item it followed.  Formatting is idempotent.  (The genomes are the linear genomes of the
-seed paper, section 2; the format is that of :mod:`eantlang.printer`.)
+seed paper, section 2; the format is that of :mod:`eantlang.language.printer`.)
 """
 
 from __future__ import annotations
 
 import math
 
-from .errors import GenomeValidationError
-from .model import Genome
+from ..errors import GenomeValidationError
+from ..model import Genome
 from .parser import loads
 from .printer import Comments, dumps
 from .validate import problems

@@ -34,9 +34,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .tasks.dpole import physics
-from .tasks.dpole.render import render_frame
-from .tasks.dpole.spec import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
+from ..tasks.dpole import physics
+from ..tasks.dpole.render import render_frame
+from ..tasks.dpole.spec import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
 
 __all__ = ["ENV_ID", "DoublePoleEnv", "register", "render_frame"]
 
@@ -126,7 +126,7 @@ class DoublePoleEnv(gym.Env):
 
 def register() -> None:
     """Register ``eantlang/DoublePole-v0`` (with the crawler's) with Gymnasium (idempotent)."""
-    from .tasks.gym import register_own
+    from ..tasks.gym import register_own
 
     register_own()
 

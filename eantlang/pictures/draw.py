@@ -29,11 +29,11 @@ from collections.abc import Callable
 
 import graphviz
 
-from .errors import EantError
-from .fileio import atomic_write
+from ..errors import EantError
+from ..fileio import atomic_write
+from ..language.validate import problems
+from ..model import Genome, Neuron
 from .graph import to_networkx, to_tree
-from .model import Genome, Neuron
-from .validate import problems
 
 __all__ = [
     "FORMATS",
@@ -283,7 +283,7 @@ def linear(genome: Genome) -> graphviz.Digraph:
     _valid(genome, "linear")
     broken = [p for p in problems(genome) if p.code in ("empty", "orphan", "incomplete", "arity")]
     if broken:
-        from .errors import GenomeValidationError
+        from ..errors import GenomeValidationError
 
         raise GenomeValidationError(broken, genome.name)
     genes = genome.genes

@@ -3,7 +3,7 @@
 Public API for users who property-test their own operators, tasks or tools::
 
     from hypothesis import given
-    from eantlang.strategies import genomes
+    from eantlang.testing.strategies import genomes
 
     @given(genomes(max_neurons=6))
     def test_my_operator_keeps_genomes_valid(genome):
@@ -27,10 +27,11 @@ try:
     from hypothesis import strategies as st
 except ImportError as exc:  # pragma: no cover - hypothesis is a test extra
     raise ImportError(
-        "eantlang.strategies needs hypothesis: pip install 'eantlang[test]' (or hypothesis)"
+        "eantlang.testing.strategies needs hypothesis: pip install 'eantlang[test]' (or hypothesis)"
     ) from exc
 
-from .model import (
+from ..language.printer import dumps
+from ..model import (
     ACTIVATIONS,
     Bias,
     ForwardJumper,
@@ -40,7 +41,6 @@ from .model import (
     Neuron,
     RecurrentJumper,
 )
-from .printer import dumps
 
 __all__ = ["genome_texts", "genomes", "input_names", "input_sequences", "names", "weights"]
 

@@ -36,8 +36,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .frames import BODY, EDGE, FAILED, GROUND_MARK, SKY, segment_mask
-from .tasks.crawler import (
+from ..pictures.frames import BODY, EDGE, FAILED, GROUND_MARK, SKY, segment_mask
+from ..tasks.crawler import (
     CrawlerError,
     CrawlerParams,
     CrawlerState,
@@ -74,7 +74,7 @@ def render_frame(
     robot is seen to pass them.  ``params`` default to the contract's; ``touch`` colours
     the tip (default: computed from the pose).
     """
-    from .tasks.crawler import touching
+    from ..tasks.crawler import touching
 
     if params is None:
         params = CrawlerParams()
@@ -206,7 +206,7 @@ def register_envs() -> None:
     """Register eantlang's environments with Gymnasium (idempotent,
     :func:`eantlang.tasks.gym.register_own`); also the package's ``gymnasium.envs`` plugin
     entry point, which Gymnasium < 1.0 calls at import."""
-    from .tasks.gym import register_own
+    from ..tasks.gym import register_own
 
     register_own()
 
