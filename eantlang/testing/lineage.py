@@ -34,7 +34,7 @@ try:
     from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 except ImportError as exc:  # pragma: no cover - hypothesis is a test dependency
     raise ImportError(
-        "eantlang.testing needs hypothesis: pip install 'eantlang[test]' or pip install hypothesis"
+        "eantlang.testing needs hypothesis: pip install 'eantlang[hypothesis]'"
     ) from exc
 
 from .strategies import genomes

@@ -27,7 +27,7 @@ try:
     from hypothesis import strategies as st
 except ImportError as exc:  # pragma: no cover - hypothesis is a test extra
     raise ImportError(
-        "eantlang.testing.strategies needs hypothesis: pip install 'eantlang[test]' (or hypothesis)"
+        "eantlang.testing.strategies needs hypothesis: pip install 'eantlang[hypothesis]'"
     ) from exc
 
 from ..language.printer import dumps

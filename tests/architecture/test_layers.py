@@ -223,3 +223,9 @@ def test_every_file_is_written_through_fileio():
             if id(node) not in inside and isinstance(node.func, ast.Attribute):
                 found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
     assert not found, f"write through eantlang.fileio.atomic_path: {found}"
+
+
+def test_the_top_level_holds_few_modules():
+    # The layers show in the layout: a module belongs to the package of its part.
+    top = sorted(p.name for p in PACKAGE.glob("*.py"))
+    assert len(top) <= 10, top
