@@ -309,10 +309,6 @@ class EvolutionConfig:
             data["operation_weights"] = dict(data["operation_weights"])
         return data
 
-    def operation_weights_dict(self) -> dict[str, float] | None:
-        """``operation_weights`` as a dict (None: the uniform choice)."""
-        return None if self.operation_weights is None else dict(self.operation_weights)
-
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> EvolutionConfig:
         """The configuration of :meth:`to_dict`'s dict; unknown keys are an error."""

@@ -146,10 +146,6 @@ class EantLanguageServer(LanguageServer):
         self._analyses: dict[str, tuple[str, Analysis, Codec]] = {}
         self._pending: dict[str, asyncio.TimerHandle] = {}
 
-    def analysis(self, uri: str) -> Analysis:
-        """The analysis of the document's current text (made once per text)."""
-        return self.state(uri)[0]
-
     def state(self, uri: str) -> tuple[Analysis, Codec]:
         """The analysis of the document's current text and its position codec."""
         text = self.workspace.get_text_document(uri).source

@@ -17,7 +17,6 @@ from ...evaluation import fpmath
 __all__ = ["advance", "damping_fitness", "derivatives", "failed", "force", "observe", "trial"]
 
 M, M1, M2, L1, L2, G, MUP, FMAX, TAU = 1.0, 0.1, 0.01, 0.5, 0.05, 9.8, 0.000002, 10.0, 0.01
-Start = tuple[float, float, float, float, float, float]
 
 
 def derivatives(s: Sequence[float], f: float) -> tuple[float, ...]:
