@@ -270,3 +270,76 @@ def _size(n: int) -> str:
         if n >= scale:
             return f"{n / scale:.3g} {unit}"
     return f"{n / 1024:.0f} KiB"
+
+
+# -- the task options of eant evolve (their schema: eantlang.tasks.options) ----------------
+
+
+def task_flags() -> dict[str, str]:
+    """Every task option's flag -> its argparse dest (the flags of :func:`register`)."""
+    from ..tasks.registry import KINDS
+
+    return {
+        o.flag: o.flag.removeprefix("--").replace("-", "_")
+        for kind in KINDS
+        for o in kind.options
+        if o.flag is not None
+    }
+
+
+def task_options(name: str, given: dict[str, object], flags: dict[str, object]) -> dict:
+    """The task's options: the run file's (``given``, already checked) with the flags'
+    (flag -> value) over them, each checked by the task's schema; the names are
+    make_task's."""
+    from ..tasks.registry import kind_of
+
+    kind = kind_of(name)
+    options = {k: v for k, v in given.items() if v is not None}
+    for flag, value in flags.items():
+        if value is None:
+            continue
+        option = kind.by_flag(flag)
+        if option is None:
+            raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
+        try:
+            options[option.name] = option.check(value)
+        except ValueError as exc:
+            reason = str(exc)
+            try:  # the flag's own words, as argparse says them for a single task's flag
+                argtype(option.kind)(shown(value))
+            except argparse.ArgumentTypeError as words:
+                reason = str(words)
+            raise CliError(
+                f"eant evolve: error: argument {flag}: {reason} for task {name} "
+                "(see 'eant evolve --help')",
+                USAGE,
+            ) from None
+    if kind.name == "crawler":
+        # The options' checks and v*'s memory, as eant crawl's.
+        crawler_params(options, "evolve")
+    return options
+
+
+def flag_options(args: argparse.Namespace) -> dict[str, object]:
+    """The task options' flags given (flag -> value), the backend among them."""
+    return {
+        flag: getattr(args, dest)
+        for flag, dest in task_flags().items()
+        if getattr(args, dest, None) is not None
+    }
+
+
+def has_backend(task: str) -> bool:
+    """True for the tasks whose backend is an option (recorded in ``settings.json``)."""
+    from ..tasks.registry import kind_of
+
+    return kind_of(task).option("backend") is not None
+
+
+def shown(value: object) -> str:
+    """A recorded or given value as a flag would spell it (``8``, ``0.8``, ``70,40``)."""
+    if isinstance(value, float) and value.is_integer():
+        return str(int(value))
+    if isinstance(value, (list, tuple)):
+        return ",".join(shown(v) for v in value)
+    return str(value)

@@ -23,7 +23,6 @@ import sys
 import warnings
 from pathlib import Path
 
-from ..errors import EantError
 from ..language.printer import dumps
 from ._common import (
     OK,
@@ -33,9 +32,10 @@ from ._common import (
     integer,
     nonnegative_int,
     positive_int,
-    read_genome,
 )
-from ._options import add_task_flags, argtype, crawler_params
+from ._genome import initial_genome
+from ._options import add_task_flags, flag_options, has_backend, task_options
+from ._resume import check_resume_flags, dump_resume, refuse_resume_flags
 
 _DEFAULT_BUDGET = 10_000
 
@@ -134,60 +134,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _task_flags() -> dict[str, str]:
-    """Every task option's flag -> its argparse dest (the flags of :func:`register`)."""
-    from ..tasks.registry import KINDS
-
-    return {
-        o.flag: o.flag.removeprefix("--").replace("-", "_")
-        for kind in KINDS
-        for o in kind.options
-        if o.flag is not None
-    }
-
-
-def _task_options(name: str, given: dict[str, object], flags: dict[str, object]) -> dict:
-    """The task's options: the run file's (``given``, already checked) with the flags'
-    (flag -> value) over them, each checked by the task's schema; the names are
-    make_task's."""
-    from ..tasks.registry import kind_of
-
-    kind = kind_of(name)
-    options = {k: v for k, v in given.items() if v is not None}
-    for flag, value in flags.items():
-        if value is None:
-            continue
-        option = kind.by_flag(flag)
-        if option is None:
-            raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
-        try:
-            options[option.name] = option.check(value)
-        except ValueError as exc:
-            reason = str(exc)
-            try:  # the flag's own words, as argparse says them for a single task's flag
-                argtype(option.kind)(_shown(value))
-            except argparse.ArgumentTypeError as words:
-                reason = str(words)
-            raise CliError(
-                f"eant evolve: error: argument {flag}: {reason} for task {name} "
-                "(see 'eant evolve --help')",
-                USAGE,
-            ) from None
-    if kind.name == "crawler":
-        # The options' checks and v*'s memory, as eant crawl's.
-        crawler_params(options, "evolve")
-    return options
-
-
-def _flag_options(args: argparse.Namespace) -> dict[str, object]:
-    """The task options' flags given (flag -> value), the backend among them."""
-    return {
-        flag: getattr(args, dest)
-        for flag, dest in _task_flags().items()
-        if getattr(args, dest, None) is not None
-    }
-
-
 def _spec(args: argparse.Namespace):
     """The run's settings: the run file's (``--config``), then the flags over them."""
     from . import _runfile
@@ -205,10 +151,10 @@ def _spec(args: argparse.Namespace):
         raise CliError(
             "eant evolve: error: give a TASK (crawler, xor, dpole, dpole-nv, gym:<id>) or --resume"
         )
-    flags = _flag_options(args)
-    if "--backend" in flags and not _has_backend(spec.task):
+    flags = flag_options(args)
+    if "--backend" in flags and not has_backend(spec.task):
         del flags["--backend"]  # the others evaluate on numpy, whichever is named
-    spec.task_options = _task_options(spec.task, spec.task_options, flags)
+    spec.task_options = task_options(spec.task, spec.task_options, flags)
     if args.preset is not None:
         from ..evolution.config import PRESETS
 
@@ -228,50 +174,6 @@ def _spec(args: argparse.Namespace):
             USAGE,
         )
     return spec
-
-
-def _initial_genome(spec, task):
-    """The genome to start from (``--from FILE [--genome NAME]`` or the run file's
-    ``initial``), its inputs put in the task's order by name; None when there is none."""
-    from ..language.parser import loads, select
-
-    if spec.from_file is not None:
-        genome = read_genome(spec.from_file, spec.genome)
-        where = spec.from_file
-    elif spec.initial is not None:
-        where = "the run file's initial genome"
-        try:
-            genome = select(loads(spec.initial, file="initial"), spec.genome)
-        except EantError as exc:
-            first = str(exc).split("\n")[0]
-            raise CliError(f"eant evolve: error: {where}: {first}") from None
-    else:
-        if spec.genome is not None:
-            raise CliError(
-                "eant evolve: error: --genome picks a block of --from's file; give --from"
-            )
-        return None
-    unknown = [n for n in genome.inputs if n not in task.inputs]
-    missing = [n for n in task.inputs if n not in genome.inputs]
-    if unknown or missing:
-        parts = []
-        if unknown:
-            parts.append(f"unknown input(s) {' '.join(unknown)}")
-        if missing:
-            parts.append(f"missing input(s) {' '.join(missing)}")
-        raise CliError(
-            f"eant evolve: error: {where}: the genome's inputs do not match task {task.name}'s: "
-            f"{' and '.join(parts)}; the task's inputs are {' '.join(task.inputs)} (declare "
-            "them all in the `inputs` header, in any order: a genome need not read every one)",
-            USAGE,
-        )
-    if len(genome.structure.outputs) != task.outputs:
-        raise CliError(
-            f"eant evolve: error: {where}: the genome has {len(genome.structure.outputs)} "
-            f"output(s) but task {task.name} takes {task.outputs}",
-            USAGE,
-        )
-    return genome.replace(inputs=tuple(task.inputs))
 
 
 def _default_out(task: str, seed: int, *, replace: bool = False) -> Path:
@@ -301,134 +203,6 @@ def _check_out(name: str) -> None:
         raise CliError(f"eant evolve: error: --out {out}: {parent} is not a directory", USAGE)
 
 
-def _has_backend(task: str) -> bool:
-    """True for the tasks whose backend is an option (recorded in ``settings.json``)."""
-    from ..tasks.registry import kind_of
-
-    return kind_of(task).option("backend") is not None
-
-
-def _shown(value: object) -> str:
-    """A recorded or given value as a flag would spell it (``8``, ``0.8``, ``70,40``)."""
-    if isinstance(value, float) and value.is_integer():
-        return str(int(value))
-    if isinstance(value, (list, tuple)):
-        return ",".join(_shown(v) for v in value)
-    return str(value)
-
-
-def _refuse_resume_flags(args: argparse.Namespace) -> None:
-    """The flags that have no place beside ``--resume`` whatever the run (before the run
-    directory is read)."""
-    for flag, value in (("--force", args.force or None), ("--config", args.config)):
-        if value is not None:
-            raise CliError(
-                f"eant evolve: error: --resume continues the run recorded in {args.resume}; "
-                f"do not give {flag}",
-                USAGE,
-            )
-
-
-def _check_resume_flags(args: argparse.Namespace, settings: dict, config, task) -> int:
-    """Every flag given beside ``--resume`` that names a setting must agree with the record
-    (one line naming the flag and the recorded value, exit 2), except a larger
-    ``--budget``, which extends the run; the budget to run to.  ``--workers``,
-    ``--quiet``, ``--gym-module`` and ``--dump-config`` only steer how the run is
-    carried out."""
-    from ..evolution.config import PRESETS
-    from ..tasks.registry import explicit_options, kind_of
-
-    where = Path(args.resume) / "settings.json"
-
-    def clash(flag: str, value: object, name: str, recorded: object) -> CliError:
-        return CliError(
-            f"eant evolve: error: {flag} {_shown(value)} contradicts the recorded {name} "
-            f"{_shown(recorded)} in {where}",
-            USAGE,
-        )
-
-    name = settings["task"]
-    if args.task is not None and args.task != name:
-        raise clash("TASK", args.task, "task", name)
-    if args.seed is not None and args.seed != settings["seed"]:
-        raise clash("--seed", args.seed, "seed", settings["seed"])
-    if args.strategy is not None and args.strategy != config.strategy:
-        raise clash("--strategy", args.strategy, "strategy", config.strategy)
-    if args.preset is not None:
-        for key, value in PRESETS[args.preset].items():
-            held = settings["config"].get(key)
-            if held != value:
-                scalar = all(isinstance(v, (int, float, str)) for v in (held, value))
-                values = f" {_shown(held)}" if scalar else ""
-                sets = f"the preset sets {_shown(value)}" if scalar else "the preset's differs"
-                raise CliError(
-                    f"eant evolve: error: --preset {args.preset} contradicts the recorded "
-                    f"{key}{values} in {where} ({sets})",
-                    USAGE,
-                )
-    if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
-        raise CliError(
-            f"eant evolve: error: --out {args.out} contradicts the run directory "
-            f"{args.resume} (--resume continues a run where it is)",
-            USAGE,
-        )
-    recorded = explicit_options(name, settings["task_options"])
-    flags = _flag_options(args)
-    if "--backend" in flags and "backend" not in recorded:
-        del flags["--backend"]  # a task without a backend: evaluated on numpy
-    kind = kind_of(name)
-    for key, value in _task_options(name, {}, flags).items():
-        if key not in recorded or recorded[key] != value:
-            flag = kind.option(key).flag
-            raise clash(flag, value, key, recorded.get(key, "(not set: the task's default)"))
-    if args.from_file is not None or args.genome is not None:
-        _check_resume_initial(args, settings, task, where)
-    budget = config.budget
-    if args.budget is not None:
-        if args.budget < config.budget:
-            raise CliError(
-                f"eant evolve: error: --budget {args.budget} is less than the recorded budget "
-                f"{config.budget} in {where} (a resumed run keeps its budget or extends it)",
-                USAGE,
-            )
-        budget = args.budget
-    return budget
-
-
-def _check_resume_initial(args: argparse.Namespace, settings: dict, task, where: Path) -> None:
-    """``--from FILE [--genome NAME]`` beside ``--resume``: the genome the run started from."""
-    from . import _runfile
-
-    if task is None:  # the task cannot be rebuilt: resume says why
-        return
-    genome = _initial_genome(_runfile.RunSpec(from_file=args.from_file, genome=args.genome), task)
-    if dumps(genome) != settings.get("initial"):
-        what = "initial genome" if "initial" in settings else "start (the task's initial structure)"
-        raise CliError(
-            f"eant evolve: error: --from {args.from_file} contradicts the recorded {what} "
-            f"in {where}",
-            USAGE,
-        )
-
-
-def _dump_resume(args: argparse.Namespace, settings: dict, budget: int) -> int:
-    from ..tasks.registry import explicit_options
-    from . import _runfile
-
-    sys.stdout.write(
-        _runfile.dump(
-            task=settings["task"],
-            seed=settings["seed"],
-            task_options=explicit_options(settings["task"], settings["task_options"]),
-            config={**settings["config"], "budget": budget},
-            workers=args.workers,
-            initial=settings.get("initial"),
-            note=f"the settings of the run in {args.resume}",
-        )
-    )
-    return OK
-
-
 def _task_maker(args: argparse.Namespace):
     """make_task, or make_task_importing behind the explicit --gym-module flag."""
     from ..tasks.registry import make_task, make_task_importing
@@ -443,7 +217,7 @@ def run(args: argparse.Namespace) -> int:
 
     initial = None
     if args.resume is not None:
-        _refuse_resume_flags(args)
+        refuse_resume_flags(args)
         out = Path(args.resume)
         from ..evolution.resuming import read_run
 
@@ -451,9 +225,9 @@ def run(args: argparse.Namespace) -> int:
         # configuration, its checkpoint.
         record = read_run(out, allow_imports=args.gym_module)
         settings, recorded, task = record.settings, record.config, record.task
-        budget = _check_resume_flags(args, settings, recorded, task)
+        budget = check_resume_flags(args, settings, recorded, task)
         if args.dump_config:
-            return _dump_resume(args, settings, budget)
+            return dump_resume(args, settings, budget)
         label = settings["task"]
         done = record.checkpoint
         start = 0 if done is None else done["interactions"]
@@ -484,7 +258,7 @@ def run(args: argparse.Namespace) -> int:
             config = EvolutionConfig(**spec.evolution)
         except ConfigError as exc:
             raise CliError(f"eant evolve: error: {exc}", USAGE) from None
-        initial = _initial_genome(spec, task)
+        initial = initial_genome(spec, task)
         if args.dump_config:
             from ..tasks.registry import explicit_options
             from . import _runfile

@@ -26,9 +26,10 @@ from __future__ import annotations
 
 from .checkpoint import CheckpointError
 from .config import STRATEGIES, ConfigError, EvolutionConfig
-from .engine import evolve, resume
+from .engine import evolve
 from .observers import Observer
 from .records import GenerationRecord, Result, Species
+from .resuming import resume
 from .rundir import RunError
 
 __all__ = [

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,11 +22,25 @@ from typing import Any
 from ..errors import ConfigurationError, EantError
 from ..model import Genome
 from ..tasks.base import Task, as_task
-from .checkpoint import CHECKPOINT, SETTINGS, CheckpointError, read_checkpoint, read_settings
+from . import rundir
+from .checkpoint import (
+    CHECKPOINT,
+    SETTINGS,
+    CheckpointError,
+    RunState,
+    read_checkpoint,
+    read_settings,
+    write_checkpoint,
+    write_settings,
+)
 from .config import ConfigError, EvolutionConfig
-from .population import check_initial
+from .engine import CallbackFunction, _observers, run_loop
+from .observers import Observer
+from .population import check_initial, initial_state
+from .records import Result
+from .rundir import RunError
 
-__all__ = ["RecordedRun", "read_run"]
+__all__ = ["RecordedRun", "read_run", "resume"]
 
 
 @dataclass(frozen=True)
@@ -117,6 +133,118 @@ def read_run(
     except CheckpointError as exc:
         error = exc
     return RecordedRun(out, settings, task, config, seed, initial, checkpoint, stamp, error)
+
+
+def resume(
+    out: str | Path,
+    *,
+    task: Task | None = None,
+    executor: Executor | None = None,
+    callback: CallbackFunction | None = None,
+    observers: Sequence[Observer] = (),
+    allow_imports: bool = False,
+    budget: int | None = None,
+    recorded: RecordedRun | None = None,
+) -> Result:
+    """Continue the run recorded in the directory ``out`` to the result the uninterrupted
+    run gives (from its last checkpoint, or from the start if it has none yet).
+
+    The task is rebuilt from ``settings.json`` by :func:`eantlang.tasks.make_task`; pass
+    ``task`` for a task of your own: it must have the run's name and take the options the
+    run recorded (compared by :func:`eantlang.tasks.registry.explicit_options`, the
+    defaults filled in: the crawler's ``steps``, a backend...), else
+    :class:`CheckpointError` names the first option that differs, with the given and the
+    recorded value.  A corrupt, edited or foreign directory raises
+    :class:`CheckpointError`; a directory another run holds, :class:`RunError`.  A task
+    name read back from ``settings.json`` never makes eantlang import a module (a gym id
+    is a registered id) unless ``allow_imports`` — the command line's explicit flag — says
+    so.
+
+    ``budget``: a budget larger than the recorded one extends the run to it, to the files
+    of a run started with that budget, and is recorded in ``settings.json`` (so that a
+    later resume goes on to it).  An unfinished run continues from its checkpoint; a run
+    that spent its budget is computed again from its start (its last generation was cut
+    short by the budget, which the longer run's never is); a solved run, or a smaller
+    budget, raises :class:`RunError`.  None or the recorded budget: the run as recorded.
+
+    ``recorded``: the run as :func:`~.resuming.read_run` read it already (the command line
+    does, to check its flags): used as it is while the directory's files are unchanged.
+    """
+    with rundir.reopen(out) as rd:
+        return _resume(
+            rd, task, executor, callback, observers, allow_imports, budget, recorded
+        )
+
+
+def _resume(
+    rd: rundir.RunDirectory,
+    task: Task | None,
+    executor: Executor | None,
+    callback: CallbackFunction | None,
+    observers: Sequence[Observer],
+    allow_imports: bool,
+    budget: int | None = None,
+    recorded: RecordedRun | None = None,
+) -> Result:
+    out = rd.path
+    if recorded is None or recorded.out != out or not recorded.current():
+        # Read here, under the run's lock (a record read before it is used when the
+        # directory's files are still those it was read from).
+        recorded = read_run(out, task=task, allow_imports=allow_imports)
+    task, config, seed, initial = recorded.task, recorded.config, recorded.seed, recorded.initial
+    settings, data = recorded.settings, recorded.checkpoint
+    if budget is not None and budget != config.budget:
+        settings = _extend(out, settings, config.budget, budget, task.name)
+        config = config.replace(budget=budget)
+        data = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
+    elif recorded.checkpoint_error is not None:
+        raise recorded.checkpoint_error
+    if data is None:
+        state = initial_state(task, config, seed, initial)
+    else:
+        state = RunState.from_json(data, str(out / CHECKPOINT))
+        if state.interactions > config.budget:
+            raise CheckpointError(
+                f"{out / CHECKPOINT}: corrupt checkpoint (interactions "
+                f"{state.interactions} exceed the budget {config.budget})"
+            )
+    files = (out, settings)
+    obs = _observers(task, files, callback, observers)
+    return run_loop(task, config, state, executor, obs, initial=initial)
+
+
+def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, task: str):
+    """Record ``budget``, larger than the ``recorded`` one, in the settings of the run in
+    ``out`` (see :func:`resume`); the settings as read back."""
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < recorded:
+        raise RunError(
+            f"resume: expected a budget >= the run's {recorded} (in {out / SETTINGS}) but got "
+            f"budget={budget!r}"
+        )
+    extended = {k: v for k, v in settings.items() if k not in ("format", "version", "digest")}
+    extended["config"] = {**settings["config"], "budget": budget}
+    seed = settings["seed"]
+    try:  # an extension interrupted between its two writes below: the checkpoint is new
+        data = read_checkpoint(out, task=task, seed=seed, settings=extended)
+    except CheckpointError:
+        data = read_checkpoint(out, task=task, seed=seed, settings=settings)
+    if data is not None:  # every value checked before anything is written
+        RunState.from_json(data, str(out / CHECKPOINT))
+    if data is not None and data["solved"]:
+        raise RunError(
+            f"{out}: the run is solved (after {data['interactions']:,} interactions); a larger "
+            "budget does not continue it"
+        )
+    if data is not None and data["finished"]:
+        # Its last generation was cut short by the budget: start again from the settings.
+        rundir.remove_run_files(out)
+    elif data is not None:
+        # The same state under the new settings first, then the settings: interrupted
+        # between the two, the same extension finds the checkpoint above.
+        meta = ("format", "version", "settings", "digest")
+        write_checkpoint(out, {k: v for k, v in data.items() if k not in meta}, extended)
+    write_settings(out, extended)
+    return read_settings(out)
 
 
 def _check_options(task: Task, recorded: dict[str, Any], where: Path) -> None:

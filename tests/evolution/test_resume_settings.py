@@ -119,7 +119,7 @@ def test_a_run_that_spent_its_budget_is_extended_from_its_start(tmp_path):
 def test_an_extension_interrupted_between_its_writes_is_taken_up_again(tmp_path, monkeypatch):
     """The checkpoint is rewritten under the new budget before settings.json: the same
     extension, given again, finds it."""
-    from eantlang.evolution import engine
+    from eantlang.evolution import resuming
 
     task = make_task("crawler", **HARD)
     longer = tmp_path / "longer"
@@ -130,7 +130,7 @@ def test_an_extension_interrupted_between_its_writes_is_taken_up_again(tmp_path,
         raise _Stop
 
     with monkeypatch.context() as m:
-        m.setattr(engine, "write_settings", crash)
+        m.setattr(resuming, "write_settings", crash)
         with pytest.raises(_Stop):
             resume(d, budget=700)
     assert json.loads((d / "settings.json").read_text())["config"]["budget"] == 300

@@ -24,6 +24,8 @@ __all__ = [
     "INPUTS",
     "INPUTS_NV",
     "MARKOV_STEPS",
+    "PERTURBATION",
+    "PERTURBED_SCALES",
     "TEST_STEPS",
     "WINDOW",
     "DoublePoleError",
@@ -35,6 +37,13 @@ __all__ = [
     "output_is_sigmoid",
     "start_rows",
 ]
+
+#: The champions' perturbed tests: the 100,000-action test from s0 once more with every
+#: force scaled by 1 + ε and once by 1 − ε.  A controller whose balance hangs on the last
+#: bits of the arithmetic fails one of them (measured on the 400 saved champions: of the
+#: ones another implementation of tanh fails, these tests catch all; see docs/dpole.md).
+PERTURBATION = 2.0**-40
+PERTURBED_SCALES: tuple[float, ...] = (1.0 + PERTURBATION, 1.0 - PERTURBATION)
 
 #: Input names with velocities (Markov) and without (non-Markov), in observation order.
 INPUTS: tuple[str, ...] = ("x", "x_dot", "theta1", "theta1_dot", "theta2", "theta2_dot")

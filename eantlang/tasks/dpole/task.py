@@ -40,6 +40,7 @@ from .spec import (
     INPUTS,
     INPUTS_NV,
     MARKOV_STEPS,
+    PERTURBED_SCALES,
     TEST_STEPS,
     DoublePoleError,
     generalization_starts,
@@ -56,12 +57,6 @@ _PROBE = 16
 #: ... and the others run this many actions of the long test before the grid.
 _CAP = 5_000
 
-#: The champions' perturbed tests: the 100,000-action test from s0 once more with every
-#: force scaled by 1 + ε and once by 1 − ε.  A controller whose balance hangs on the last
-#: bits of the arithmetic fails one of them (measured on the 400 saved champions: of the
-#: ones another implementation of tanh fails, these tests catch all; see docs/dpole.md).
-PERTURBATION = 2.0**-40
-PERTURBED_SCALES: tuple[float, ...] = (1.0 + PERTURBATION, 1.0 - PERTURBATION)
 
 #: The engine's parameters of ``dpole`` and of ``dpole-nv`` (``Task.evolution_defaults``;
 #: the values, their grids and the tuning seeds are in docs/dpole.md, "Tuning").
