@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from eantlang.evaluation import fpmath
+from eantlang.evaluation import fpmath_arrays
 from eantlang.evolution.exploitation import Problem, drive
 from eantlang.evolution.strategies import CMAES
 from eantlang.evolution.strategies.cmaes import default_popsize
@@ -50,7 +50,7 @@ def run(
     best_w = problem.w0
     restarts = 0
     while not log.done:
-        strategy = CMAES(fpmath.normal(rng, 0.0, scale, n), sigma0, rng, stopping=True)
+        strategy = CMAES(fpmath_arrays.normal(rng, 0.0, scale, n), sigma0, rng, stopping=True)
         found = drive(strategy, problem, log)
         if found.best is not None:
             best_w = problem.full(found.best[None, :])[0]

@@ -98,7 +98,7 @@ def run_cmaes(task_name: str, seed: int, budget: int, **settings: Any) -> dict:
     """One seeded run of CMA-ES on the fixed network; a dict of the run's facts.
     ``settings`` override the task's :data:`CMAES_SETTINGS` (``sigma0``, ``popsize``,
     ``stagnation``)."""
-    from eantlang.evaluation import fpmath
+    from eantlang.evaluation import fpmath_arrays
     from eantlang.evolution.strategies import CMAES
 
     chosen = dict(CMAES_SETTINGS[task_name])
@@ -118,7 +118,7 @@ def run_cmaes(task_name: str, seed: int, budget: int, **settings: Any) -> dict:
     restarts = 0
     while not count.done:
         # The first run starts at 0 (Igel's); a restart from a random point, N(0, 1) each.
-        x0 = np.zeros(n) if restarts == 0 or not window else fpmath.standard_normal(rng, n)
+        x0 = np.zeros(n) if restarts == 0 or not window else fpmath_arrays.standard_normal(rng, n)
         best, since = -np.inf, count.used
         es = CMAES(x0, sigma0, rng, popsize=popsize, stopping=True)
         while not count.done and not es.stopped():

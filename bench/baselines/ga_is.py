@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from eantlang.evaluation import fpmath
+from eantlang.evaluation import fpmath_arrays
 from eantlang.tasks.crawler import CrawlerTask, run_policy
 
 from . import RunRecord, TrialLog, child_rng
@@ -58,7 +58,7 @@ def features(obs: np.ndarray) -> np.ndarray:
 
 
 def _sigmoid(z: np.ndarray) -> np.ndarray:
-    return fpmath.sigmoid_array(z)  # 1 / (1 + e^-z), without overflow
+    return fpmath_arrays.sigmoid_array(z)  # 1 / (1 + e^-z), without overflow
 
 
 def policy_moments(theta: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -91,7 +91,7 @@ def sample_actions(
     out = np.take_along_axis(cand, first[..., None], axis=-1)[..., 0]
     for b, i in zip(*np.nonzero(~inside.any(axis=-1)), strict=True):
         while True:
-            a = fpmath.normal(rngs[b], mu[b, i], sigma[b, i])
+            a = fpmath_arrays.normal(rngs[b], mu[b, i], sigma[b, i])
             if 0.0 <= a <= 1.0:
                 out[b, i] = a
                 break
@@ -104,7 +104,7 @@ def evaluate(theta: np.ndarray, task: CrawlerTask, seed: int, first_trial: int) 
     rngs = [child_rng(seed, 73, first_trial + b) for b in range(theta.shape[0])]
     n = task.params.steps
     # Each trial draws its candidates for every step up front, then (rarely) more.
-    ahead = np.stack([fpmath.standard_normal(r, (n, 2, _AHEAD)) for r in rngs], axis=1)
+    ahead = np.stack([fpmath_arrays.standard_normal(r, (n, 2, _AHEAD)) for r in rngs], axis=1)
     t = 0
 
     def policy(obs: np.ndarray) -> np.ndarray:
@@ -132,7 +132,7 @@ def run(
     """One seeded run of the GA on the GA-IS policy with ``budget`` trials on ``task``."""
     rng = child_rng(seed, 74)
     log = TrialLog(budget, task.target)
-    population = fpmath.normal(rng, 0.0, 1.0, (pop, 7, 2))
+    population = fpmath_arrays.normal(rng, 0.0, 1.0, (pop, 7, 2))
     best_theta = population[0]
     generation = 0
     while not log.done:
@@ -154,7 +154,7 @@ def run(
                 other = _tournament(population, fitness, tournament, rng)
                 swap = rng.random(child.shape) < 0.5
                 child[swap] = other[swap]
-            child += fpmath.normal(rng, 0.0, mutation, child.shape)
+            child += fpmath_arrays.normal(rng, 0.0, mutation, child.shape)
             children.append(child)
         population = np.stack(children)
     return log.record(

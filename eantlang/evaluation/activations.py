@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import ACTIVATIONS
-from . import fpmath
+from . import fpmath, fpmath_arrays
 
 __all__ = ["ACTIVATION_TABLE", "Activation", "activation_function"]
 
@@ -63,10 +63,10 @@ ACTIVATION_TABLE: dict[str, Activation] = {
     a.name: a
     for a in (
         Activation("linear", _linear, None, None),
-        Activation("sigmoid", fpmath.sigmoid, fpmath.sigmoid_array, "_sigmoid({v})"),
-        Activation("tanh", fpmath.tanh, fpmath.tanh_array, "_tanh({v})"),
+        Activation("sigmoid", fpmath.sigmoid, fpmath_arrays.sigmoid_array, "_sigmoid({v})"),
+        Activation("tanh", fpmath.tanh, fpmath_arrays.tanh_array, "_tanh({v})"),
         Activation("relu", _relu, _v_relu, "0.0 if {v} <= 0.0 else {v}"),
-        Activation("gauss", fpmath.gauss, fpmath.gauss_array, "_gauss({v})"),
+        Activation("gauss", fpmath.gauss, fpmath_arrays.gauss_array, "_gauss({v})"),
     )
 }
 """Every activation of the language by name, in the order of :data:`eantlang.model.ACTIVATIONS`."""

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import numpy as np
 
-from ..evaluation import fpmath
+from ..evaluation import fpmath_arrays
 from ..model import Genome
 from .config import EvolutionConfig
 from .records import ProgressScan, Species
@@ -103,7 +103,7 @@ def restart_weights(genome: Genome, rng: np.random.Generator, scale: float) -> G
     w = genome.weights.copy()
     redraw = np.ones(w.size, dtype=bool)
     redraw[list(genome.structure.outputs)] = False
-    w[redraw] = fpmath.normal(rng, 0.0, scale, int(redraw.sum()))
+    w[redraw] = fpmath_arrays.normal(rng, 0.0, scale, int(redraw.sum()))
     return genome.with_weights(w)
 
 

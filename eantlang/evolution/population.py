@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ..evaluation import fpmath
+from ..evaluation import fpmath_arrays
 from ..model import Bias, Genome, Neuron
 from ..tasks.base import Task
 from .checkpoint import RunState
@@ -78,7 +78,7 @@ def initial_state(
         if k == 0:
             g = g0
         else:
-            w = fpmath.normal(st.rng, 0.0, scale, len(g0))
+            w = fpmath_arrays.normal(st.rng, 0.0, scale, len(g0))
             w[list(outputs)] = [g0.genes[i].weight for i in sorted(outputs)]
             g = g0.with_weights(w)
         st.population.append(
@@ -96,12 +96,12 @@ def _with_bias(genome: Genome, rng: np.random.Generator, scale: float) -> Genome
     genes = []
     for i, gene in enumerate(genome.genes):
         if i in ends:
-            genes.append(Bias(float(fpmath.normal(rng, 0.0, scale))))
+            genes.append(Bias(float(fpmath_arrays.normal(rng, 0.0, scale))))
         if i in s.outputs:
             gene = Neuron(gene.id, gene.arity + 1, gene.weight, gene.activation)
         genes.append(gene)
     if len(genome) in ends:
-        genes.append(Bias(float(fpmath.normal(rng, 0.0, scale))))
+        genes.append(Bias(float(fpmath_arrays.normal(rng, 0.0, scale))))
     return genome.replace(genes=tuple(genes))
 
 

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..evaluation import fpmath
+from ..evaluation import fpmath_arrays
 from ..model import ACTIVATIONS, Gene, Genome, Input, Neuron
 from .errors import OperatorError
 from .ids import IdSource
@@ -51,7 +51,7 @@ def minimal(
     if rng is None:
         w = np.ones((outputs, n))
     else:
-        w = fpmath.normal(rng, 0.0, weight_scale, (outputs, n))
+        w = fpmath_arrays.normal(rng, 0.0, weight_scale, (outputs, n))
     genes: list[Gene] = []
     for k in range(outputs):
         genes.append(Neuron(ids.fresh(), n, 1.0))
@@ -186,7 +186,7 @@ def _build(
         k += 1
 
     n_genes = len(nodes) + sum(type(c) is str for _, ch in nodes for c in ch)
-    w = fpmath.normal(rng, 0.0, weight_scale, n_genes)
+    w = fpmath_arrays.normal(rng, 0.0, weight_scale, n_genes)
     genes: list[Gene] = []
     stack: list[int | str] = list(reversed(range(outputs)))
     while stack:

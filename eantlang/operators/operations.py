@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..evaluation import fpmath
+from ..evaluation import fpmath_arrays
 from ..model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper
 from .errors import OperatorError
 from .ids import IdSource
@@ -116,7 +116,7 @@ def _subnetwork_plan(
         )
     names = view.genome.inputs
     chosen = _subnetwork_inputs(len(names), rng)
-    w = fpmath.normal(rng, 0.0, init_scale, len(chosen))
+    w = fpmath_arrays.normal(rng, 0.0, init_scale, len(chosen))
     sub = [Neuron(ids.fresh(), len(chosen), 0.0)]
     sub.extend(Input(names[j], float(x)) for j, x in zip(chosen, w, strict=True))
     return _Edit(insert=tuple(sub))

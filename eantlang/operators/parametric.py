@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ..evaluation import fpmath
+from ..evaluation import fpmath_arrays
 from .errors import OperatorError
 
 __all__ = [
@@ -78,10 +78,10 @@ def self_adaptive_mutation(
     default_tp, default_t = learning_rates(w.shape[-1])
     tp = default_tp if tau_prime is None else float(tau_prime)
     t = default_t if tau is None else float(tau)
-    common = fpmath.standard_normal(rng, (*w.shape[:-1], 1))
-    own = fpmath.standard_normal(rng, w.shape)
-    new_s = np.maximum(s * fpmath.exp_array(tp * common + t * own), eps0)
-    new_w = w + new_s * fpmath.standard_normal(rng, w.shape)
+    common = fpmath_arrays.standard_normal(rng, (*w.shape[:-1], 1))
+    own = fpmath_arrays.standard_normal(rng, w.shape)
+    new_s = np.maximum(s * fpmath_arrays.exp_array(tp * common + t * own), eps0)
+    new_w = w + new_s * fpmath_arrays.standard_normal(rng, w.shape)
     return new_w, new_s
 
 

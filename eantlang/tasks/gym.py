@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from ..errors import EantError
-from ..evaluation import fpmath
+from ..evaluation import fpmath_arrays
 from ..model import Genome
 from .base import Evaluation, Task
 from .options import MAX_STEPS, Int, Number, Option, TaskKind
@@ -246,7 +246,7 @@ class GymTask(Task):
         if self._discrete:
             return int(np.argmax(np.where(np.isnan(out), -np.inf, out)))
         o = np.nan_to_num(out, nan=0.0)
-        squashed = self._low + (fpmath.tanh_array(o) + 1.0) / 2.0 * self._span
+        squashed = self._low + (fpmath_arrays.tanh_array(o) + 1.0) / 2.0 * self._span
         return np.where(self._bounded, squashed, o).reshape(self._shape).astype(np.float32)
 
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:

@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from bench.baselines import TrialLog, child_rng, cmaes_fixed, ga_is, random_search  # noqa: E402
-from eantlang.evaluation import fpmath  # noqa: E402
+from eantlang.evaluation import fpmath_arrays  # noqa: E402
 from eantlang.tasks.crawler import CrawlerParams, CrawlerTask, run_population  # noqa: E402
 
 HARD = CrawlerTask()  # the default target 0.8 v*: not reached in a tiny budget
@@ -110,7 +110,7 @@ def test_random_search_counts_the_exact_trial_that_solves():
     fitness = []
     for _ in range(3):  # the same draws, in the same batches
         w = np.tile(template, (7, 1))
-        w[:, mask] = fpmath.normal(rng, 0.0, 2.0, (7, int(mask.sum())))
+        w[:, mask] = fpmath_arrays.normal(rng, 0.0, 2.0, (7, int(mask.sum())))
         fitness.extend(run_population(genome, w, EASY.params))
     first = int(np.flatnonzero(np.array(fitness) >= EASY.target)[0]) + 1
     assert rec.trials == first

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from eantlang.evaluation import fpmath
+from eantlang.evaluation import fpmath, fpmath_arrays
 
 SPECIAL = [
     0.0,
@@ -76,7 +76,7 @@ def test_the_python_numpy_and_compiled_forms_give_the_same_bits(name):
 
     x = domain(name, sample())
     scalar = [getattr(fpmath, name)(float(v)) for v in x]
-    array = getattr(fpmath, f"{name}_array")(x)
+    array = getattr(fpmath_arrays, f"{name}_array")(x)
     jitted = [getattr(fpmath_jit, name)(float(v)) for v in x]
     assert bits(scalar) == bits(array)
     assert bits(scalar) == bits(jitted)
@@ -145,7 +145,7 @@ DIGESTS = {
 
 def digest(name: str) -> str:
     x = domain(name, sample())
-    return hashlib.sha256(bits(getattr(fpmath, f"{name}_array")(x))).hexdigest()[:16]
+    return hashlib.sha256(bits(getattr(fpmath_arrays, f"{name}_array")(x))).hexdigest()[:16]
 
 
 @pytest.mark.parametrize("name", FUNCTIONS)
@@ -154,18 +154,19 @@ def test_the_bits_are_the_pinned_ones(name):
 
 
 def test_normal_numbers_follow_the_normal_law_and_concatenate():
-    a = fpmath.standard_normal(np.random.default_rng(7), 200_000)
+    a = fpmath_arrays.standard_normal(np.random.default_rng(7), 200_000)
     assert abs(a.mean()) < 0.01 and abs(a.std() - 1) < 0.01
     # the share within one and two standard deviations
     assert abs(np.mean(np.abs(a) < 1) - 0.6827) < 0.005
     assert abs(np.mean(np.abs(a) < 2) - 0.9545) < 0.003
     rng = np.random.default_rng(7)
-    parts = np.concatenate([fpmath.standard_normal(rng, 5), fpmath.standard_normal(rng, 11)])
+    draw = fpmath_arrays.standard_normal
+    parts = np.concatenate([draw(rng, 5), draw(rng, 11)])
     assert bits(parts) == bits(a[:16])
     out = np.empty((2, 3))
-    fpmath.standard_normal(np.random.default_rng(7), out=out)
+    fpmath_arrays.standard_normal(np.random.default_rng(7), out=out)
     assert bits(out.ravel()) == bits(a[:6])
-    one = fpmath.standard_normal(np.random.default_rng(7))
+    one = fpmath_arrays.standard_normal(np.random.default_rng(7))
     assert isinstance(one, float) and one == a[0]
-    scaled = fpmath.normal(np.random.default_rng(7), 1.0, 0.5, (2, 2))
+    scaled = fpmath_arrays.normal(np.random.default_rng(7), 1.0, 0.5, (2, 2))
     assert bits(scaled.ravel()) == bits(1.0 + 0.5 * a[:4])

@@ -139,7 +139,7 @@ def test_the_numpy_and_numba_eigen_forms_give_the_same_bits_in_a_run(monkeypatch
 
 
 _FORBIDDEN_NAMES = {"dot", "vdot", "matmul", "linalg", "einsum", "tensordot", "inner", "kron"}
-# Transcendentals and normal samplers that are not fpmath's (their bits depend on the CPU).
+# Transcendentals and normal samplers that are not fpmath's or fpmath_arrays' (CPU-dependent bits).
 _FORBIDDEN_CALLS = {
     "exp", "expm1", "log", "log1p", "log2", "log10", "power", "pow", "tanh", "sin", "cos",
     "standard_normal", "normal", "multivariate_normal",
@@ -162,7 +162,7 @@ def test_the_module_calls_no_blas_and_no_cpu_dependent_function(name):
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
             owner = node.func.value
             if node.func.attr in _FORBIDDEN_CALLS and not (
-                isinstance(owner, ast.Name) and owner.id == "fpmath"
+                isinstance(owner, ast.Name) and owner.id in ("fpmath", "fpmath_arrays")
             ):
                 found.append(f"line {node.lineno}: {ast.unparse(node.func)}")
     assert not found, f"{name}: {found}"

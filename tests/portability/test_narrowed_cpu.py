@@ -31,18 +31,18 @@ print(hashlib.sha256(np.array([math.tanh(v) for v in x]).tobytes()).hexdigest())
 
 FPMATH = """
 import hashlib, numpy as np
-from eantlang.evaluation import fpmath, fpmath_jit
+from eantlang.evaluation import fpmath, fpmath_arrays, fpmath_jit
 rng = np.random.default_rng(0)
 x = np.concatenate([rng.standard_normal(20_000) * 3, rng.uniform(-745, 710, 2_000)])
 for name in ("exp", "tanh", "sigmoid", "gauss", "sin", "cos", "log"):
     arg = np.abs(x) if name == "log" else x
-    a = getattr(fpmath, name + "_array")(arg)
+    a = getattr(fpmath_arrays, name + "_array")(arg)
     s = np.array([getattr(fpmath, name)(float(v)) for v in arg])
     j = np.array([getattr(fpmath_jit, name)(float(v)) for v in arg])
     for v in (a, s, j):
         v[np.isnan(v)] = np.nan
     print(name, *(hashlib.sha256(v.tobytes()).hexdigest()[:16] for v in (a, s, j)))
-z = fpmath.standard_normal(np.random.default_rng(1), 100_000)
+z = fpmath_arrays.standard_normal(np.random.default_rng(1), 100_000)
 print("normal", hashlib.sha256(z.tobytes()).hexdigest()[:16])
 """
 

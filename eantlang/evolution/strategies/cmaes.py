@@ -75,7 +75,7 @@ from typing import Any
 
 import numpy as np
 
-from ...evaluation import fpmath
+from ...evaluation import fpmath, fpmath_arrays
 from ..trials import rank
 from .base import Config, Strategy, as_matrix
 from .eigen import symmetric_eigen
@@ -217,7 +217,7 @@ class CMAES(Strategy):
         x0 = np.asarray(x0, dtype=np.float64)
         starts = [x0]
         starts += [
-            x0 + config.cmaes_sigma0 * fpmath.standard_normal(rng, x0.size)
+            x0 + config.cmaes_sigma0 * fpmath_arrays.standard_normal(rng, x0.size)
             for _ in range(config.cmaes_runs - 1)
         ]
         runs = [cls(x, config.cmaes_sigma0, rng, popsize=lam) for x in starts]
@@ -227,7 +227,7 @@ class CMAES(Strategy):
 
     def ask(self) -> np.ndarray:
         """λ candidates ``m + σ·B·D·z`` (rows), ``z`` standard normal from the generator."""
-        z = fpmath.standard_normal(self.rng, (self.popsize, self.n))
+        z = fpmath_arrays.standard_normal(self.rng, (self.popsize, self.n))
         bd = self.B * self.D[None, :]
         y = np.sum(bd[None, :, :] * z[:, None, :], axis=2)  # y_k = B·D·z_k
         self._z, self._y = z, y

@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ...evaluation import fpmath
+from ...evaluation import fpmath_arrays
 from ...operators import OperatorError, learning_rates
 
 __all__ = ["ManyES", "Outcome", "run_together"]
@@ -185,8 +185,8 @@ class ManyES:
         rngs = self.rngs
         d = np.empty(lay.draws[-1][2] if lay.draws else 0)
         for i, a, b in lay.draws:  # what standard_normal(b - a) gives, in place
-            fpmath.standard_normal(rngs[i], out=d[a:b])
-        e = fpmath.exp_array(lay.tau_prime * d[lay.common] + lay.tau * d[lay.own])
+            fpmath_arrays.standard_normal(rngs[i], out=d[a:b])
+        e = fpmath_arrays.exp_array(lay.tau_prime * d[lay.common] + lay.tau * d[lay.own])
         new_s = np.maximum(s * e, self.eps0)
         new_w = w + new_s * d[lay.step]
         return new_w, new_s

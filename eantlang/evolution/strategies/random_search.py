@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ...evaluation import fpmath
+from ...evaluation import fpmath_arrays
 from .base import Config, Strategy
 
 __all__ = ["RandomSearch"]
@@ -36,7 +36,7 @@ class RandomSearch(Strategy):
 
     def ask(self) -> np.ndarray:
         shape = (self.popsize, self.center.size)
-        return self.center + fpmath.normal(self.rng, 0.0, self.scale, shape)
+        return self.center + fpmath_arrays.normal(self.rng, 0.0, self.scale, shape)
 
     def tell(self, fitness: np.ndarray) -> None:
         pass

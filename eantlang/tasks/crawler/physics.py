@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...errors import EantError
-from ...evaluation import fpmath
+from ...evaluation import fpmath, fpmath_arrays
 
 __all__ = [
     "DEFAULT_PARAMS",
@@ -161,7 +161,7 @@ def arm_vector(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(dx, dy)``: the vector from the first joint to the tip,
     ``dx = l1 sin θ1 + l2 sin θ2``, ``dy = l1 cos θ1 − l2 cos θ2`` (angles in degrees)."""
-    sin, cos = fpmath.sincos_array(np.radians(np.stack((theta1, theta2))))
+    sin, cos = fpmath_arrays.sincos_array(np.radians(np.stack((theta1, theta2))))
     dx = params.l1 * sin[0] + params.l2 * sin[1]
     dy = params.l1 * cos[0] - params.l2 * cos[1]
     return dx, dy
