@@ -41,6 +41,7 @@ _DEFAULT_BUDGET = 10_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from ..evolution.strategies import REGISTRY  # the strategies' names: their registry's
     p = sub.add_parser(
         "evolve",
         help="evolve a controller by EANT",
@@ -65,7 +66,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--strategy",
-        choices=("es", "cmaes"),
+        choices=tuple(REGISTRY),
         default=None,
         help="exploitation: self-adaptive (µ,λ)-ES (default) or CMA-ES (EANT2)",
     )

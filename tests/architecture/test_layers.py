@@ -229,3 +229,11 @@ def test_the_top_level_holds_few_modules():
     # The layers show in the layout: a module belongs to the package of its part.
     top = sorted(p.name for p in PACKAGE.glob("*.py"))
     assert len(top) <= 10, top
+
+
+def test_the_strategy_names_are_the_registrys():
+    # The configuration checks the names (it imports no strategy); the registry is theirs.
+    from eantlang.evolution.config import STRATEGIES
+    from eantlang.evolution.strategies import REGISTRY
+
+    assert tuple(REGISTRY) == STRATEGIES
