@@ -16,9 +16,9 @@ from typing import NoReturn
 
 from ..errors import EantError, GenomeSyntaxError
 from ..fileio import atomic_write  # the one atomic writer: through symlinks, umask honoured
+from ..language.parser import decode_text, loads, read_text, select
 from ..limits import MAX_TEXT_BYTES
 from ..model import Genome
-from ..parser import decode_text, loads, read_text, select
 
 OK, PROBLEMS, USAGE = 0, 1, 2
 
@@ -192,7 +192,7 @@ def read_genomes(path: str) -> tuple[str, list[Genome]]:
     try:
         return text, loads(text, file=path)
     except GenomeSyntaxError as exc:
-        from ..diagnostics import from_syntax_error
+        from ..language.diagnostics import from_syntax_error
 
         raise ProblemsFound([from_syntax_error(exc, text)], text) from None
 
@@ -220,7 +220,7 @@ def read_genome(path: str, name: str | None = None, *, valid: bool = True) -> Ge
 
     Problems of the genome raise :class:`ProblemsFound` (printed one per line, status 1).
     """
-    from ..diagnostics import diagnose
+    from ..language.diagnostics import diagnose
 
     text, genomes = read_genomes(path)
     genome = select_genome(genomes, name, path)
@@ -237,7 +237,7 @@ def read_selected(path: str, name: str | None) -> tuple[Genome, list[Genome]]:
 
     Problems of the genome raise :class:`ProblemsFound` (printed one per line, status 1).
     """
-    from ..diagnostics import diagnose
+    from ..language.diagnostics import diagnose
 
     text, genomes = read_genomes(path)
     genome = select_genome(genomes, name, path)

@@ -25,26 +25,26 @@ import sys
 import warnings
 from pathlib import Path
 
-from ..errors import EantError
-from ..printer import dumps
+from ..language.printer import dumps
 from ._common import (
     OK,
-    PROBLEMS,
     USAGE,
     CliError,
     add_backend_option,
     integer,
     nonnegative_int,
     positive_int,
-    read_genome,
     shown,
 )
-from ._options import add_crawler_options, crawler_params, number
+from ._genome import initial_genome
+from ._options import add_task_flags, flag_options, has_backend, task_options
+from ._resume import check_resume_flags, dump_resume, refuse_resume_flags
 
 _DEFAULT_BUDGET = 10_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from ..evolution.strategies import REGISTRY  # the strategies' names: their registry's
     p = sub.add_parser(
         "evolve",
         help="evolve a controller by EANT",
@@ -69,7 +69,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--strategy",
-        choices=("es", "cmaes"),
+        choices=tuple(REGISTRY),
         default=None,
         help="exploitation: self-adaptive (µ,λ)-ES (default) or CMA-ES (EANT2)",
     )
@@ -128,71 +128,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="allow TASK gym:<module>:<id>, which imports <module> to register the environment; "
         "without this flag no task (and no settings.json read by --resume) imports a module",
     )
+    from ..tasks.registry import KINDS
+
     g = p.add_argument_group(
-        "task options (crawler; --steps, the most steps of an episode, and --target also for gym)"
+        "task options (each task's own; --steps, the most steps of an episode, and --target "
+        "also for gym)"
     )
-    add_crawler_options(g)
-    g.add_argument(
-        "--target",
-        type=number(),
-        metavar="FRACTION",
-        help="crawler: the fraction of v* that counts as learned, in (0, 1] (default 0.8); "
-        "gym: the return that solves (default: the environment's reward threshold)",
-    )
-    g.add_argument(
-        "--episodes",
-        type=integer(1, 10_000, what="a number of episodes"),
-        metavar="K",
-        help="gym: episodes per trial, 1..10,000 (default 5); the fitness is their mean return, "
-        "each episode one interaction; solved needs the champion's mean over 100 fresh "
-        "episodes to reach the target too",
-    )
+    add_task_flags(g, KINDS, skip=("--backend",))
     p.set_defaults(func=run)
-
-
-def _task_options(name: str, given: dict[str, object]) -> dict[str, object]:
-    """The task's options from the run file's and the flags' (merged, flags first), checked
-    as the command line checks them; the names are make_task's."""
-    given = {k: v for k, v in given.items() if v is not None}
-    if name == "crawler":
-        from ..tasks.crawler.task import OPTIONS
-
-        bad = sorted(set(given) - set(OPTIONS))
-        if bad:
-            flag = "--" + bad[0].replace("_", "-")
-            raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
-        if "target" in given and not 0 < given["target"] <= 1:
-            # A fraction of v*: above 1 no trial can reach it.
-            raise CliError(
-                f"eant evolve: error: argument --target: expected a fraction in (0, 1] of v* "
-                f"for the crawler but got {given['target']:g} (see 'eant evolve --help')",
-                USAGE,
-            )
-        # The options' checks and v*'s memory, as eant crawl's.
-        crawler_params(argparse.Namespace(**given), "evolve")
-        if "theta0" in given:
-            given["theta0"] = [float(t) for t in given["theta0"]]  # as settings.json has it
-        return given
-    if name.startswith("gym:"):
-        if "steps" in given:
-            given["max_steps"] = given.pop("steps")
-        bad = sorted(set(given) - {"target", "max_steps", "episodes"})
-    else:
-        bad = sorted(set(given) - ({"backend"} if name in ("dpole", "dpole-nv") else set()))
-    if bad:
-        flag = "--" + bad[0].replace("_", "-")
-        raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
-    return given
-
-
-def _flag_options(args: argparse.Namespace) -> dict[str, object]:
-    return {
-        "delta_max": args.delta_max,
-        "steps": args.steps,
-        "theta0": args.theta0,
-        "target": args.target,
-        "episodes": args.episodes,
-    }
 
 
 def _spec(args: argparse.Namespace):
@@ -212,13 +155,10 @@ def _spec(args: argparse.Namespace):
         raise CliError(
             "eant evolve: error: give a TASK (crawler, xor, dpole, dpole-nv, gym:<id>) or --resume"
         )
-    options = dict(spec.task_options)
-    if spec.task.startswith("gym:") and "max_steps" in options:
-        options["steps"] = options.pop("max_steps")
-    options.update({k: v for k, v in _flag_options(args).items() if v is not None})
-    if args.backend is not None and _has_backend(spec.task):
-        options["backend"] = args.backend  # the others evaluate on numpy, whichever is named
-    spec.task_options = _task_options(spec.task, options)
+    flags = flag_options(args)
+    if "--backend" in flags and not has_backend(spec.task):
+        del flags["--backend"]  # the others evaluate on numpy, whichever is named
+    spec.task_options = task_options(spec.task, spec.task_options, flags)
     if args.preset is not None:
         from ..evolution.config import PRESETS
 
@@ -228,7 +168,9 @@ def _spec(args: argparse.Namespace):
     if args.strategy is not None:
         spec.evolution["strategy"] = args.strategy
     spec.evolution.setdefault("budget", _DEFAULT_BUDGET)
-    episodes = spec.task_options.get("episodes", 5 if spec.task.startswith("gym:") else 1)
+    from ..tasks.registry import explicit_options
+
+    episodes = explicit_options(spec.task, spec.task_options).get("episodes", 1)
     if spec.evolution["budget"] < episodes:
         raise CliError(
             f"eant evolve: error: a budget of {spec.evolution['budget']} interactions is less "
@@ -236,46 +178,6 @@ def _spec(args: argparse.Namespace):
             USAGE,
         )
     return spec
-
-
-def _initial_genome(spec, task):
-    """The genome to start from (``--from FILE [--genome NAME]`` or the run file's
-    ``initial``), its inputs put in the task's order by name; None when there is none."""
-    from ..parser import loads, select
-
-    if spec.from_file is not None:
-        genome = read_genome(spec.from_file, spec.genome)
-        where = spec.from_file
-    elif spec.initial is not None:
-        where = "the run file's initial genome"
-        try:
-            genome = select(loads(spec.initial, file="initial"), spec.genome)
-        except EantError as exc:
-            first = str(exc).split("\n")[0]
-            raise CliError(f"eant evolve: error: {where}: {first}") from None
-    else:
-        if spec.genome is not None:
-            raise CliError(
-                "eant evolve: error: --genome picks a block of --from's file; give --from"
-            )
-        return None
-    # One rule with eant crawl and eant trial: the genome may declare any subset of the
-    # task's inputs, in any order; an input the task does not have, or another number of
-    # outputs, is a problem of the genome (exit 1).
-    unknown = [n for n in genome.inputs if n not in task.inputs]
-    if unknown:
-        raise CliError(
-            f"{where}: error: {task.name}: the genome reads input(s) {', '.join(unknown)}, but "
-            f"the {task.name} task's inputs are {', '.join(task.inputs)}",
-            PROBLEMS,
-        )
-    if len(genome.structure.outputs) != task.outputs:
-        raise CliError(
-            f"{where}: error: {task.name}: the genome has {len(genome.structure.outputs)} "
-            f"output(s) but the {task.name} task takes {task.outputs}",
-            PROBLEMS,
-        )
-    return genome.replace(inputs=tuple(task.inputs))
 
 
 def _default_out(task: str, seed: int, *, replace: bool = False) -> Path:
@@ -305,152 +207,11 @@ def _check_out(name: str) -> None:
         raise CliError(f"eant evolve: error: --out {out}: {parent} is not a directory", USAGE)
 
 
-def _has_backend(task: str) -> bool:
-    """True for the tasks whose backend is an option (recorded in ``settings.json``)."""
-    from ..tasks.registry import explicit_options
-
-    return "backend" in explicit_options(task, {})
-
-
-def _shown(value: object) -> str:
-    """A recorded or given value as a flag would spell it (``8``, ``0.8``, ``70,40``)."""
-    if isinstance(value, float) and value.is_integer():
-        return str(int(value))
-    if isinstance(value, (list, tuple)):
-        return ",".join(_shown(v) for v in value)
-    return str(value)
-
-
-def _refuse_resume_flags(args: argparse.Namespace) -> None:
-    """The flags that have no place beside ``--resume`` whatever the run (before the run
-    directory is read)."""
-    for flag, value in (("--force", args.force or None), ("--config", args.config)):
-        if value is not None:
-            raise CliError(
-                f"eant evolve: error: --resume continues the run recorded in {args.resume}; "
-                f"do not give {flag}",
-                USAGE,
-            )
-
-
-def _check_resume_flags(args: argparse.Namespace, settings: dict, config, task) -> int:
-    """Every flag given beside ``--resume`` that names a setting must agree with the record
-    (one line naming the flag and the recorded value, exit 2), except a larger
-    ``--budget``, which extends the run; the budget to run to.  ``--workers``,
-    ``--quiet``, ``--gym-module`` and ``--dump-config`` only steer how the run is
-    carried out."""
-    from ..evolution.config import PRESETS
-    from ..tasks.registry import explicit_options
-
-    where = Path(args.resume) / "settings.json"
-
-    def clash(flag: str, value: object, name: str, recorded: object) -> CliError:
-        return CliError(
-            f"eant evolve: error: {flag} {_shown(value)} contradicts the recorded {name} "
-            f"{_shown(recorded)} in {where}",
-            USAGE,
-        )
-
-    name = settings["task"]
-    if args.task is not None and args.task != name:
-        raise clash("TASK", args.task, "task", name)
-    if args.seed is not None and args.seed != settings["seed"]:
-        raise clash("--seed", args.seed, "seed", settings["seed"])
-    if args.strategy is not None and args.strategy != config.strategy:
-        raise clash("--strategy", args.strategy, "strategy", config.strategy)
-    if args.preset is not None:
-        for key, value in PRESETS[args.preset].items():
-            held = settings["config"].get(key)
-            if held != value:
-                scalar = all(isinstance(v, (int, float, str)) for v in (held, value))
-                values = f" {_shown(held)}" if scalar else ""
-                sets = f"the preset sets {_shown(value)}" if scalar else "the preset's differs"
-                raise CliError(
-                    f"eant evolve: error: --preset {args.preset} contradicts the recorded "
-                    f"{key}{values} in {where} ({sets})",
-                    USAGE,
-                )
-    if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
-        raise CliError(
-            f"eant evolve: error: --out {args.out} contradicts the run directory "
-            f"{args.resume} (--resume continues a run where it is)",
-            USAGE,
-        )
-    recorded = explicit_options(name, settings["task_options"])
-    if args.backend is not None and "backend" in recorded and args.backend != recorded["backend"]:
-        raise clash("--backend", args.backend, "backend", recorded["backend"])
-    given = {k: v for k, v in _flag_options(args).items() if v is not None}
-    if given:
-        for key, value in _task_options(name, given).items():
-            if key not in recorded or recorded[key] != value:
-                flag = "--steps" if key == "max_steps" else "--" + key.replace("_", "-")
-                raise clash(flag, value, key, recorded.get(key, "(not set: the task's default)"))
-    if args.from_file is not None or args.genome is not None:
-        _check_resume_initial(args, settings, task, where)
-    budget = config.budget
-    if args.budget is not None:
-        if args.budget < config.budget:
-            raise CliError(
-                f"eant evolve: error: --budget {args.budget} is less than the recorded budget "
-                f"{config.budget} in {where} (a resumed run keeps its budget or extends it)",
-                USAGE,
-            )
-        budget = args.budget
-    return budget
-
-
-def _check_resume_initial(args: argparse.Namespace, settings: dict, task, where: Path) -> None:
-    """``--from FILE [--genome NAME]`` beside ``--resume``: the genome the run started from."""
-    from . import _runfile
-
-    if task is None:  # the task cannot be rebuilt: resume says why
-        return
-    genome = _initial_genome(_runfile.RunSpec(from_file=args.from_file, genome=args.genome), task)
-    if dumps(genome) != settings.get("initial"):
-        what = "initial genome" if "initial" in settings else "start (the task's initial structure)"
-        raise CliError(
-            f"eant evolve: error: --from {args.from_file} contradicts the recorded {what} "
-            f"in {where}",
-            USAGE,
-        )
-
-
-def _dump_resume(args: argparse.Namespace, settings: dict, budget: int) -> int:
-    from ..tasks.registry import explicit_options
-    from . import _runfile
-
-    sys.stdout.write(
-        _runfile.dump(
-            task=settings["task"],
-            seed=settings["seed"],
-            task_options=explicit_options(settings["task"], settings["task_options"]),
-            config={**settings["config"], "budget": budget},
-            workers=args.workers,
-            initial=settings.get("initial"),
-            note=f"the settings of the run in {args.resume}",
-        )
-    )
-    return OK
-
-
 def _task_maker(args: argparse.Namespace):
     """make_task, or make_task_importing behind the explicit --gym-module flag."""
     from ..tasks.registry import make_task, make_task_importing
 
     return make_task_importing if args.gym_module else make_task
-
-
-def _recorded_task(settings: dict, make_task):
-    """The task recorded in a run directory's settings (None when it cannot be rebuilt:
-    then :func:`~eantlang.evolution.resume` reports why)."""
-    from ..errors import ConfigurationError
-
-    try:
-        return make_task(settings["task"], **settings["task_options"])
-    except ConfigurationError:
-        raise
-    except (EantError, KeyError, TypeError):
-        return None
 
 
 class _Terminated(Exception):
@@ -468,24 +229,19 @@ def run(args: argparse.Namespace) -> int:
 
     initial = None
     if args.resume is not None:
-        _refuse_resume_flags(args)
+        refuse_resume_flags(args)
         out = Path(args.resume)
-        from ..evolution.checkpoint import read_checkpoint, read_settings
+        from ..evolution.resuming import read_run
 
-        settings = read_settings(out)
-        try:  # the schema's checks before any use of a value (budget "abc", NaN, 1e400)
-            recorded = EvolutionConfig.from_dict(settings["config"])
-        except ConfigError as exc:
-            raise CliError(
-                f"eant evolve: error: {out / 'settings.json'}: corrupt settings: {exc}", USAGE
-            ) from None
-        # The task as recorded: its options (the backend among them) are the run's.
-        task = _recorded_task(settings, _task_maker(args))
-        budget = _check_resume_flags(args, settings, recorded, task)
+        # The run as recorded, read once: its task (the backend among its options), its
+        # configuration, its checkpoint.
+        record = read_run(out, allow_imports=args.gym_module)
+        settings, recorded, task = record.settings, record.config, record.task
+        budget = check_resume_flags(args, settings, recorded, task)
         if args.dump_config:
-            return _dump_resume(args, settings, budget)
+            return dump_resume(args, settings, budget)
         label = settings["task"]
-        done = read_checkpoint(out, task=settings["task"], seed=settings["seed"])
+        done = record.checkpoint
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
         if budget != recorded.budget and finished and done["solved"]:
@@ -514,7 +270,7 @@ def run(args: argparse.Namespace) -> int:
             config = EvolutionConfig(**spec.evolution)
         except ConfigError as exc:
             raise CliError(f"eant evolve: error: {exc}", USAGE) from None
-        initial = _initial_genome(spec, task)
+        initial = initial_genome(spec, task)
         if args.dump_config:
             from ..tasks.registry import explicit_options
             from . import _runfile
@@ -563,11 +319,11 @@ def run(args: argparse.Namespace) -> int:
                 if args.resume is not None:
                     result = resume(
                         out,
-                        task=task,
                         executor=executor,
                         callback=update,
                         allow_imports=args.gym_module,
                         budget=budget,
+                        recorded=record,
                     )
                 else:
                     result = evolve(

@@ -310,7 +310,7 @@ class RunState:
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``checkpoint.json`` (without format and version)."""
-        from ..printer import dumps
+        from ..language.printer import dumps
 
         return {
             "task": self.task,
@@ -347,8 +347,8 @@ class RunState:
         anything ill-formed raises :class:`CheckpointError` naming ``where``, a fitness
         above ``fitness_bound`` (the task's :attr:`~eantlang.tasks.base.Task.fitness_bound`:
         no trial of the task gives it) among them, naming its field."""
-        from ..parser import loads
-        from ..validate import validate
+        from ..language.parser import loads
+        from ..language.validate import validate
 
         def genome(text: Any) -> Genome:
             if not isinstance(text, str):

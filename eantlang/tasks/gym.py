@@ -30,12 +30,14 @@ import math
 import numpy as np
 
 from ..errors import EantError
-from ..evaluation import fpmath
+from ..evaluation import fpmath_arrays
 from ..model import Genome
 from .base import Evaluation, Task
+from .options import MAX_STEPS, Int, Number, Option, TaskKind
 
 __all__ = [
     "DEFAULT_EPISODES",
+    "KIND",
     "OWN_ENVS",
     "TEST_EPISODES",
     "GymTask",
@@ -48,12 +50,42 @@ DEFAULT_EPISODES = 5
 #: Fresh episodes of the held-out test of a run's champion.
 TEST_EPISODES = 100
 
+#: The schema of a ``gym:<id>`` task's options; ``target`` and ``max_steps`` left out are
+#: the environment's own (its reward threshold, its step limit).
+SCHEMA: tuple[Option, ...] = (
+    Option("target", Number(), None, "the return that solves", "--target", "RETURN"),
+    Option(
+        "max_steps",
+        Int(1, MAX_STEPS, "a number of steps"),
+        None,
+        "the most steps of an episode",
+        "--steps",
+        "N",
+    ),
+    Option(
+        "episodes",
+        Int(1, 10_000, "a number of episodes"),
+        DEFAULT_EPISODES,
+        "episodes per trial; the fitness is their mean return",
+        "--episodes",
+        "K",
+    ),
+)
+
+
+def _make(name: str, options: dict, allow_imports: bool) -> GymTask:
+    return GymTask(name[4:], allow_imports=allow_imports, **options)
+
+
+#: Gymnasium's environments in the registry of tasks: ``gym:<environment id>``.
+KIND = TaskKind("gym", SCHEMA, _make, prefix=True)
+
 
 #: eantlang's own environments, id -> entry point.  They are registered by name, as
 #: Gymnasium registers its own: the module is imported by ``gym.make``, not here.
 OWN_ENVS = {
     "eantlang/Crawler-v0": "eantlang.envs:CrawlerEnv",
-    "eantlang/DoublePole-v0": "eantlang.envs_dpole:DoublePoleEnv",
+    "eantlang/DoublePole-v0": "eantlang.envs.dpole:DoublePoleEnv",
 }
 
 
@@ -221,7 +253,7 @@ class GymTask(Task):
         if self._discrete:
             return int(np.argmax(np.where(np.isnan(out), -np.inf, out)))
         o = np.nan_to_num(out, nan=0.0)
-        squashed = self._low + (fpmath.tanh_array(o) + 1.0) / 2.0 * self._span
+        squashed = self._low + (fpmath_arrays.tanh_array(o) + 1.0) / 2.0 * self._span
         return np.where(self._bounded, squashed, o).reshape(self._shape).astype(np.float32)
 
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:

@@ -23,7 +23,7 @@ import pytest
 
 from eantlang.evolution import EvolutionConfig, seeding
 from eantlang.evolution.strategies import cmaes as cmaes_module
-from eantlang.evolution.strategies import eigen
+from eantlang.evolution.strategies import cmaes_lambda, eigen
 from eantlang.evolution.strategies.carried import CarriedCMAES
 from eantlang.evolution.strategies.cmaes import CMAES, default_popsize
 
@@ -139,7 +139,7 @@ def test_the_numpy_and_numba_eigen_forms_give_the_same_bits_in_a_run(monkeypatch
 
 
 _FORBIDDEN_NAMES = {"dot", "vdot", "matmul", "linalg", "einsum", "tensordot", "inner", "kron"}
-# Transcendentals and normal samplers that are not fpmath's (their bits depend on the CPU).
+# Transcendentals and normal samplers that are not fpmath's or fpmath_arrays' (CPU-dependent bits).
 _FORBIDDEN_CALLS = {
     "exp", "expm1", "log", "log1p", "log2", "log10", "power", "pow", "tanh", "sin", "cos",
     "standard_normal", "normal", "multivariate_normal",
@@ -162,7 +162,7 @@ def test_the_module_calls_no_blas_and_no_cpu_dependent_function(name):
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
             owner = node.func.value
             if node.func.attr in _FORBIDDEN_CALLS and not (
-                isinstance(owner, ast.Name) and owner.id == "fpmath"
+                isinstance(owner, ast.Name) and owner.id in ("fpmath", "fpmath_arrays")
             ):
                 found.append(f"line {node.lineno}: {ast.unparse(node.func)}")
     assert not found, f"{name}: {found}"
@@ -313,7 +313,7 @@ def test_tell_wants_one_value_per_candidate():
 def test_the_default_population_is_the_configs():
     config = EvolutionConfig()
     assert [default_popsize(n) for n in range(1, 300)] == [
-        config.cmaes_lambda(n) for n in range(1, 300)
+        cmaes_lambda(config, n) for n in range(1, 300)
     ]
 
 

@@ -75,7 +75,7 @@ from typing import Any
 
 import numpy as np
 
-from ...evaluation import fpmath
+from ...evaluation import fpmath, fpmath_arrays
 from ..trials import rank
 from .base import Config, Strategy, as_matrix
 from .eigen import symmetric_eigen
@@ -106,6 +106,14 @@ def _weighted_rows(w: np.ndarray, rows: np.ndarray) -> np.ndarray:
     for i in range(1, len(w)):
         total = total + w[i] * rows[i]
     return total
+
+
+def cmaes_lambda(config: Config, n: int) -> int:
+    """The CMA-ES population for ``n`` weights under ``config``: its ``cmaes_popsize`` or
+    ``4 + ⌊3 ln n⌋``."""
+    if config.cmaes_popsize is not None:
+        return config.cmaes_popsize
+    return 4 + int(3 * fpmath.log(max(n, 1)))
 
 
 class CMAES(Strategy):
@@ -197,7 +205,7 @@ class CMAES(Strategy):
 
     @classmethod
     def batch_size(cls, config: Config, n: int) -> int:
-        return config.cmaes_runs * config.cmaes_lambda(n)
+        return config.cmaes_runs * cmaes_lambda(config, n)
 
     @classmethod
     def from_config(cls, config, x0, sigmas, rng, *, genes):
@@ -205,11 +213,11 @@ class CMAES(Strategy):
         per structure), k side by side (:class:`~.side_by_side.SideBySide`): the first from
         ``x0``, the others from ``x0 + N(0, cmaes_sigma0²)`` (drawn from ``rng`` first, in
         run order)."""
-        lam = config.cmaes_lambda(genes)
+        lam = cmaes_lambda(config, genes)
         x0 = np.asarray(x0, dtype=np.float64)
         starts = [x0]
         starts += [
-            x0 + config.cmaes_sigma0 * fpmath.standard_normal(rng, x0.size)
+            x0 + config.cmaes_sigma0 * fpmath_arrays.standard_normal(rng, x0.size)
             for _ in range(config.cmaes_runs - 1)
         ]
         runs = [cls(x, config.cmaes_sigma0, rng, popsize=lam) for x in starts]
@@ -219,7 +227,7 @@ class CMAES(Strategy):
 
     def ask(self) -> np.ndarray:
         """λ candidates ``m + σ·B·D·z`` (rows), ``z`` standard normal from the generator."""
-        z = fpmath.standard_normal(self.rng, (self.popsize, self.n))
+        z = fpmath_arrays.standard_normal(self.rng, (self.popsize, self.n))
         bd = self.B * self.D[None, :]
         y = np.sum(bd[None, :, :] * z[:, None, :], axis=2)  # y_k = B·D·z_k
         self._z, self._y = z, y

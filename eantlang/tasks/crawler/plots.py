@@ -8,6 +8,7 @@ import os
 
 import numpy as np
 
+from ...fileio import atomic_path
 from .physics import DEFAULT_PARAMS, CrawlerParams, robot_points
 from .trial import Trial
 
@@ -19,7 +20,7 @@ def plot_waveforms(
 ) -> None:
     """Figure 9(c): the joint angles and the touch sensor over time, written to ``path``
     (the format follows its extension)."""
-    from ...plotting import figure, save
+    from ...pictures.plotting import figure, save
 
     t = np.arange(len(trial.theta1))
     fig, axes = figure(3, sharex=True, figsize=(7, 5), top=0.93, bottom=0.1)
@@ -90,6 +91,7 @@ def animate(
             return body, arm, tip, label
 
         anim = FuncAnimation(fig, draw, frames=len(trial.theta1), blit=False)
-        anim.save(str(path), writer=PillowWriter(fps=fps), dpi=dpi)
+        with atomic_path(path) as tmp:  # whole or not at all, as every file eantlang writes
+            anim.save(str(tmp), writer=PillowWriter(fps=fps), dpi=dpi)
     finally:
         plt.close(fig)
