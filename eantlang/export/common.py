@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 from ..errors import EantError
 from ..evaluation.plan import Plan, dependency_order
+from ..language.validate import validate
 from ..model import Genome
-from ..validate import validate
 
 __all__ = [
     "C_KEYWORDS",

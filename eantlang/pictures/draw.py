@@ -382,7 +382,7 @@ def render(dot: graphviz.Digraph, fmt: str) -> bytes:
         raise DrawError(f"cannot render format {fmt!r}; expected one of " + ", ".join(FORMATS))
     import subprocess
 
-    from .procs import die_with_parent
+    from ..procs import die_with_parent
 
     try:
         # dot dies with this process (a killed eant draw leaves no dot running); its

@@ -71,7 +71,9 @@ def kind_of(name: str) -> TaskKind:
         for kind in KINDS:
             if kind.matches(name):
                 return kind
-    raise TaskError(f"unknown task {name!r}; expected {expected_names()}")
+    raise TaskError(
+        f"unknown task {name!r}{did_you_mean(str(name), TASK_NAMES)}; expected {expected_names()}"
+    )
 
 
 def make_task(name: str, **options: Any) -> Task:

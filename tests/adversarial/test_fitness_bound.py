@@ -124,7 +124,7 @@ def test_every_task_declares_its_bound():
 def test_no_crawler_trial_exceeds_its_bound():
     # Random controllers of the minimal structure, weights of every scale: their trials stay
     # below the bound the arm's geometry gives.
-    from eantlang.parser import parse
+    from eantlang.language.parser import parse
 
     g = parse(
         "genome c {\n  inputs theta1 theta2 touch\n  N0/3 Itheta1 Itheta2 Itouch\n"

@@ -208,9 +208,8 @@ PICTURES = [
 
 @pytest.mark.parametrize("template", PICTURES, ids=lambda t: " ".join(t[:2]))
 def test_every_picture_takes_the_same_formats(tmp_path, template):
-    from eantlang.draw import FORMATS
-
     from eantlang.cli._common import PICTURE_FORMATS
+    from eantlang.pictures.draw import FORMATS
 
     assert PICTURE_FORMATS == ("svg", "png", "pdf") and set(PICTURE_FORMATS) <= set(FORMATS)
     flag = template[-2]

@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 import eantlang
 from eantlang import Genome, evaluate_reference
 from eantlang.evaluation import fpmath
-from eantlang.strategies import genomes
+from eantlang.testing.strategies import genomes
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent

@@ -15,7 +15,7 @@ from test_export_bits import SHIPPED
 
 import eantlang
 from eantlang.export import to_onnx
-from eantlang.strategies import genomes
+from eantlang.testing.strategies import genomes
 
 onnx = pytest.importorskip("onnx")
 ort = pytest.importorskip("onnxruntime")
