@@ -18,7 +18,7 @@ from typing import Any
 from ..errors import WeightsError
 from . import fpmath
 from .activations import ACTIVATION_TABLE
-from .plan import Plan, dependency_order
+from .plan import Plan, dependency_order, last_reads
 
 __all__ = ["compile_step", "step_source"]
 
@@ -35,14 +35,7 @@ def step_source(plan: Plan, weights: Sequence[float], n_inputs: int) -> str:
     genome of 100,000 genes needs only as many variables as values alive at once.
     """
     order = dependency_order(plan)
-    end = len(order)
-    last: dict[int, int] = {}
-    for pos, i in enumerate(order):
-        for kind, op, _ in plan.terms[i]:
-            if kind == "v":
-                last[op] = pos
-    for i in (*plan.outputs, *plan.recurrent):
-        last[i] = end  # read by the return statement
+    last = last_reads(plan, order)  # outputs and recurrent sources: after the last neuron
     register: dict[int, int] = {}
     free: list[int] = []
     count = 0

@@ -107,7 +107,7 @@ def exp_array(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         r = (xc - k * _LN2_HI) - k * _LN2_LO
         y = _expm1_reduced_array(r)
         y += 1.0
-        ik = k.astype(np.int64) if k.ndim else np.int64(k)
+        ik = np.asarray(k).astype(np.int64)
         big = ik > 1023
         if np.any(big):
             y = np.where(big, np.ldexp(y, ik - 1) * 2.0, np.ldexp(y, np.minimum(ik, 1023)))

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from ..model import Bias, ForwardJumper, Genome, Input, Neuron, RecurrentJumper
 
-__all__ = ["Plan", "dependency_order"]
+__all__ = ["Plan", "dependency_order", "last_reads"]
 
 
 class Plan:
@@ -96,3 +96,17 @@ def dependency_order(plan: Plan) -> list[int]:
                     done.add(node)
                     order.append(node)
     return order
+
+
+def last_reads(plan: Plan, order: list[int]) -> dict[int, int]:
+    """For each neuron value read this step, the position in ``order`` of the last neuron
+    that reads it; the outputs and the recurrent sources are read after the last neuron
+    (position ``len(order)``).  Straight-line code frees a value's register there."""
+    last: dict[int, int] = {}
+    for pos, i in enumerate(order):
+        for kind, op, _ in plan.terms[i]:
+            if kind == "v":
+                last[op] = pos
+    for i in (*plan.outputs, *plan.recurrent):
+        last[i] = len(order)
+    return last

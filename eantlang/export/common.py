@@ -18,7 +18,7 @@ import re
 from dataclasses import dataclass
 
 from ..errors import EantError
-from ..evaluation.plan import Plan, dependency_order
+from ..evaluation.plan import Plan, dependency_order, last_reads
 from ..language.validate import validate
 from ..model import Genome
 
@@ -161,14 +161,7 @@ class Schedule:
         plan = Plan(genome)
         genes = genome.genes
         order = dependency_order(plan)
-        end = len(order)
-        last: dict[int, int] = {}
-        for pos, i in enumerate(order):
-            for kind, op, _ in plan.terms[i]:
-                if kind == "v":
-                    last[op] = pos
-        for i in (*plan.outputs, *plan.recurrent):
-            last[i] = end  # read after the last neuron
+        last = last_reads(plan, order)  # outputs and recurrent sources: after the last neuron
         register: dict[int, int] = {}
         free: list[int] = []
         count = 0

@@ -17,20 +17,27 @@ GLIBC_HWCAPS = (
 
 
 def numpy_dispatch_targets() -> list[str]:
-    """numpy's dispatch targets that this CPU supports (what numpy would pick)."""
-    from numpy._core import _multiarray_umath as m  # numpy >= 2; 1.x: numpy.core
+    """The dispatch targets numpy runs on this CPU (the ``current`` kernel of each of its
+    dispatched functions, the baseline left out): what ``NPY_DISABLE_CPU_FEATURES`` names."""
+    try:
+        from numpy._core import _multiarray_umath as m
+    except ImportError:  # numpy 1.x
+        from numpy.core import _multiarray_umath as m
 
-    targets = m.__cpu_dispatch__
-    features = m.__cpu_features__
-    info = getattr(m, "__cpu_targets_info__", {})
-    have = []
-    for t in targets:
-        if t in features:
-            if features[t]:
-                have.append(t)
-        else:  # a group name (X86_V3, X86_V4, AVX512_ICL ...): its own check
-            have.append(t)
-    return have if have else list(info)
+    info = getattr(m, "__cpu_targets_info__", None)
+    if not info:  # numpy 1.x: the dispatch targets the CPU has
+        return [t for t in m.__cpu_dispatch__ if m.__cpu_features__.get(t)]
+    current: set[str] = set()
+
+    def walk(node) -> None:
+        if isinstance(node, dict):
+            if isinstance(node.get("current"), str):
+                current.add(node["current"])
+            for value in node.values():
+                walk(value)
+
+    walk(info)
+    return sorted(t for t in current if not t.startswith("baseline"))
 
 
 def narrowed_env() -> dict[str, str]:

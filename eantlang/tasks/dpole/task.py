@@ -159,6 +159,9 @@ class DoublePoleTask(Task):
         self._tested: tuple[Genome, dict[str, Any]] | None = None
         # The T of solving Markov trials by network (see _key and _remember).
         self._known: OrderedDict[tuple, int] = OrderedDict()
+        # The perturbed tests of networks tested before (a solving evaluation's, then the
+        # champion's own test): computed once.
+        self._perturbed: OrderedDict[tuple, tuple[int, ...]] = OrderedDict()
         # The order of the batch champions' tests (_solves): only what they cost depends
         # on it.  Each start's T in the latest test that ran it, and which test goes first.
         self._grid_key = np.zeros(len(generalization_starts()))
@@ -255,7 +258,16 @@ class DoublePoleTask(Task):
     def perturbed(self, genome: Genome) -> list[int]:
         """T of the 100,000-action test from s0 with every force scaled by each of
         :data:`PERTURBED_SCALES` (its own weights, observed as the task observes)."""
-        start = np.array(physics.START)
+        key = _key(genome)
+        known = self._perturbed.get(key)
+        if known is None:
+            known = tuple(self._run_perturbed(genome))
+            self._perturbed[key] = known
+            if len(self._perturbed) > _KNOWN:
+                self._perturbed.popitem(last=False)
+        return list(known)
+
+    def _run_perturbed(self, genome: Genome) -> list[int]:
         if self.backend != "compiled":  # the numpy network, action by action: the same bits
             w = genome.weights[None, :]
             return [
@@ -268,6 +280,7 @@ class DoublePoleTask(Task):
             ]
         from .compiled import resume
 
+        start = np.array(physics.START)
         return [
             resume(
                 genome, start, np.zeros(1), velocities=self.velocities, steps=TEST_STEPS, scale=f
