@@ -37,6 +37,7 @@ from .config import ConfigError, EvolutionConfig
 from .engine import CallbackFunction, _observers, run_loop
 from .observers import Observer
 from .population import check_initial, initial_state
+from .recheck import check_fitness
 from .records import Result
 from .rundir import RunError
 
@@ -203,6 +204,7 @@ def _resume(
         state = initial_state(task, config, seed, initial)
     else:
         state = RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=task.fitness_bound)
+        check_fitness(state, task, str(out / CHECKPOINT))
         if state.interactions > config.budget:
             raise CheckpointError(
                 f"{out / CHECKPOINT}: corrupt checkpoint (interactions "
@@ -229,7 +231,9 @@ def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, run
     except CheckpointError:
         data = read_checkpoint(out, task=task, seed=seed, settings=settings)
     if data is not None:  # every value checked before anything is written
-        RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=run_task.fitness_bound)
+        where = str(out / CHECKPOINT)
+        check_fitness(RunState.from_json(data, where, fitness_bound=run_task.fitness_bound),
+                      run_task, where)
     if data is not None and data["solved"]:
         raise RunError(
             f"{out}: the run is solved (after {data['interactions']:,} interactions); a larger "

@@ -136,3 +136,93 @@ def test_no_crawler_trial_exceeds_its_bound():
         weights = rng.normal(scale=30.0, size=(500, len(g)))
         fitness = task.evaluate(g, weights, 0).fitness
         assert np.nanmax(fitness) <= task.fitness_bound
+
+
+def _set_champion(value):
+    # The champion and the last generation's best forged together, as a run writes them.
+    def change(data):
+        data["best"]["fitness"] = value
+        data["history"][-1][2] = value
+
+    return change
+
+
+def _lower_species(data):
+    # Below the champion's, so that only the species' own trial can tell.
+    (sp,) = [sp for sp in data["population"] if sp["fitness"] is not None][:1]
+    sp["fitness"] -= 1e-9
+
+
+@pytest.mark.parametrize(
+    ("task", "options", "change", "field"),
+    [
+        ("dpole-nv", {}, _set_champion(1e308), "best.fitness"),
+        ("dpole", {}, _set_champion(99_999.0), "best.fitness"),
+        ("crawler", {"steps": 20}, _set_champion(5.0), "best.fitness"),
+        ("xor", {}, _lower_species, "population[*].fitness"),
+    ],
+    ids=["dpole-nv-1e308", "dpole-within-bound", "crawler-within-bound", "xor-species"],
+)
+def test_a_deterministic_tasks_fitness_is_evaluated_again(tmp_path, task, options, change, field):
+    # No bound refuses these (dpole-nv has none; the others are within theirs): the
+    # recorded genome's trial does.
+    d = _cut(tmp_path, task, **options)
+    _forge(d / "checkpoint.json", change)
+    pattern = re.escape(f"field '{field}'").replace(r"\*", r"\d+")
+    with pytest.raises(CheckpointError, match=pattern + ".*gives"):
+        resume(d)
+    r = _eant("evolve", "--resume", d, "--quiet", cwd=tmp_path)
+    err = r.stderr.decode()
+    assert r.returncode == 2, err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert err.startswith("eant evolve: error: ") and "checkpoint.json" in err
+    assert re.search(pattern, err) and f"trial of task '{task}' gives" in err
+    files = sorted(p.name for p in d.iterdir())
+    assert files == ["checkpoint.json", "history.csv", "settings.json"]  # nothing rewritten
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (_set_best(1e308), "history[0][2]"),  # the champion alone: the history disagrees
+        (_set_history(1e308), "history[0][2]"),
+        (_set_species(1e308), "population[0].fitness"),  # above the champion
+    ],
+    ids=["best", "history", "species"],
+)
+def test_a_gym_champion_is_checked_against_the_record(tmp_path, change, field):
+    # A gym fitness cannot be evaluated again (its episodes' starts are not recorded), and
+    # has no bound: what the record says of it must agree with itself.
+    d = _cut(tmp_path, "gym:MountainCar-v0")  # not solved in its first generation
+    _forge(d / "checkpoint.json", change)
+    r = _eant("evolve", "--resume", d, "--quiet", cwd=tmp_path)
+    err = r.stderr.decode()
+    assert r.returncode == 2, err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert err.startswith("eant evolve: error: ") and "checkpoint.json" in err
+    assert f"field '{field}'" in err, err
+
+
+def test_a_decreasing_history_is_refused(tmp_path):
+    d = _cut(tmp_path, "dpole-nv")
+
+    def change(data):
+        data["history"].append(list(data["history"][-1]))
+        data["history"][-1][0] += 1
+        data["history"][-2][2] = 1e308  # and the generation's counters moved on with it
+        data["generation"] += 1
+
+    _forge(d / "checkpoint.json", change)
+    with pytest.raises(CheckpointError, match=r"field 'history\[1\]\[2\]'.*never decreases"):
+        resume(d)
+
+
+def test_an_untouched_checkpoint_of_each_task_resumes(tmp_path):
+    # The checks refuse only what no run writes: every task's own checkpoint passes them.
+    from eantlang.evolution.checkpoint import RunState
+    from eantlang.evolution.recheck import check_fitness
+
+    for task, options in [("dpole-nv", {}), ("crawler", {"steps": 20}), ("xor", {})]:
+        d = _cut(tmp_path / task, task, **options)
+        data = json.loads((d / "checkpoint.json").read_text())
+        check_fitness(RunState.from_json(data, "c"), make_task(task, **options), "c")
