@@ -64,10 +64,13 @@ class Problem:
 
 
 class GenomeSyntaxError(EantError, ValueError):
-    """The text does not follow the grammar of the genome language.
+    """The text does not follow the grammar of the genome language, or cannot be read into
+    a genome by eantlang.
 
     Carries ``line`` and ``column`` (1-based), the ``file`` if known, and ``context``: the
-    offending source line with a caret under the column.
+    offending source line with a caret under the column.  ``code`` is ``syntax``, or
+    ``too-long`` for an id, arity, jumper target or output count of more digits than
+    eantlang reads (:data:`eantlang.limits.MAX_INT_DIGITS`).
     """
 
     code = "syntax"
@@ -80,7 +83,9 @@ class GenomeSyntaxError(EantError, ValueError):
         *,
         file: str | None = None,
         text: str | None = None,
+        code: str = "syntax",
     ) -> None:
+        self.code = code
         self.message = message
         self.line = line
         self.column = column
@@ -94,8 +99,8 @@ class GenomeSyntaxError(EantError, ValueError):
 
     @property
     def problem(self) -> Problem:
-        """The error as a :class:`Problem` with code ``syntax``."""
-        return Problem("syntax", self.message, None, self.line, self.column, self.file)
+        """The error as a :class:`Problem` of its :attr:`code`."""
+        return Problem(self.code, self.message, None, self.line, self.column, self.file)
 
     @property
     def problems(self) -> list[Problem]:

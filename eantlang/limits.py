@@ -14,6 +14,7 @@ from __future__ import annotations
 
 __all__ = [
     "MAX_FRAMES",
+    "MAX_INT_DIGITS",
     "MAX_JSON_BYTES",
     "MAX_POPULATION",
     "MAX_STEPS",
@@ -29,6 +30,11 @@ MAX_TEXT_BYTES = 64 * 1024**2
 #: Bytes of ``settings.json`` or ``checkpoint.json`` read at most (a checkpoint holds the
 #: population's genomes and the history: a few MB for the longest runs).
 MAX_JSON_BYTES = 256 * 1024**2
+#: Digits of a genome's integer (an id, an arity, a jumper target, ``outputs``) at most:
+#: Python's default limit of integer conversion (:func:`sys.get_int_max_str_digits`), which
+#: keeps a conversion, quadratic in the digits, short; a longer one is a ``too-long``
+#: problem of the genome.
+MAX_INT_DIGITS = 4_300
 #: Steps of one trial or episode, at most (a trial's arrays grow linearly with it).
 MAX_STEPS = 10**6
 #: Frames of one animation (``--animate``): matplotlib keeps every frame in memory until the

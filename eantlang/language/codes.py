@@ -360,9 +360,14 @@ RECORDS: tuple[Code, ...] = (
     ),
     Code("non-finite", "a weight that is NaN or infinite", _check_non_finite, _help_non_finite),
     Code("syntax", "the text does not follow the grammar"),  # the parser's
+    # eantlang's own, beyond the contract's table: the parser's too.
+    Code(
+        "too-long",
+        "an id, arity, jumper target or `outputs` of more than 4,300 digits",
+    ),
 )
 
-#: Every problem code, in the order of the contract's table.
+#: Every problem code, in the order of the contract's table (and eantlang's own after it).
 CODES: tuple[str, ...] = tuple(r.code for r in RECORDS)
 
 _BY_CODE = {r.code: r for r in RECORDS}

@@ -170,13 +170,18 @@ def from_syntax_error(exc: GenomeSyntaxError, text: str | None = None) -> Diagno
     word = ""
     if text is not None and 1 <= exc.line <= len(lines):
         word = lines[exc.line - 1][exc.column - 1 : end - 1]
-    help_ = syntax_help(word, exc.message)
     fix = None
-    new = suggested(help_)
-    if new is not None and word:
-        fix = Fix(exc.line, exc.column, end, new)
+    if exc.code == "too-long":
+        help_: str | None = (
+            "ids need only differ from each other, and no genome has that many inputs or outputs"
+        )
+    else:
+        help_ = syntax_help(word, exc.message)
+        new = suggested(help_)
+        if new is not None and word:
+            fix = Fix(exc.line, exc.column, end, new)
     return Diagnostic(
-        "syntax", exc.message, exc.file, exc.line, exc.column, exc.line, end, help_, fix=fix
+        exc.code, exc.message, exc.file, exc.line, exc.column, exc.line, end, help_, fix=fix
     )
 
 

@@ -27,7 +27,7 @@ from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, Unex
 
 from ..errors import ConfigurationError, FileError, GenomeSyntaxError, SelectionError
 from ..fileio import read_bytes
-from ..limits import MAX_TEXT_BYTES
+from ..limits import MAX_INT_DIGITS, MAX_TEXT_BYTES
 from ..model import Bias, ForwardJumper, Gene, Genome, Input, Neuron, RecurrentJumper, SourceMap
 
 __all__ = [
@@ -191,18 +191,26 @@ class _Builder:
         return GenomeSyntaxError(message, line, column, file=self.file, text=self.text)
 
     def too_long(self, tok: Token, what: str, digits: int) -> GenomeSyntaxError:
-        limit = sys.get_int_max_str_digits()
-        return self.error(
-            f"{what} holds an integer of {digits:,} digits; eantlang reads ids, arities and "
-            f"output counts of at most {limit:,} digits (the most Python converts)",
+        return GenomeSyntaxError(
+            f"{what} has {digits:,} digits; eantlang reads ids, arities, jumper targets and "
+            f"output counts of at most {_int_digits():,} digits",
             tok.line,
             tok.column,
+            file=self.file,
+            text=self.text,
+            code="too-long",
         )
 
     def gene(self, tok: Token) -> Gene:
-        digits = _too_long(str(tok).partition("=")[0])
-        if digits is not None:
-            raise self.too_long(tok, f"gene '{str(tok)[:12]}...'", digits)
+        body = str(tok).partition("=")[0]
+        if body[0] == "N":  # its id and arity (not its activation's name)
+            ident, _, rest = body[1:].partition("/")
+            arity = rest.partition(":")[0]
+            field, digits = max(("id", len(ident)), ("arity", len(arity)), key=lambda x: x[1])
+        else:  # a jumper's target (not an input's name)
+            field, digits = "target", len(body) - 2 if body[0] == "J" else 0
+        if digits > _int_digits():
+            raise self.too_long(tok, f"the {field} of gene '{str(tok)[:12]}...'", digits)
         return _gene(tok)
 
     def integer(self, tok: Token, what: str) -> int:
@@ -301,11 +309,17 @@ class _Builder:
 
 
 def _too_long(text: str) -> int | None:
-    """The digits of the longest integer in ``text`` if Python converts none that long
-    (:func:`sys.get_int_max_str_digits`, 4,300 by default), else None."""
-    limit = sys.get_int_max_str_digits()
+    """The digits of the longest integer in ``text`` if it has more than eantlang reads
+    (:func:`_int_digits`), else None."""
     longest = max((len(run) for run in _DIGITS.findall(text)), default=0)
-    return longest if limit and longest > limit else None
+    return longest if longest > _int_digits() else None
+
+
+def _int_digits() -> int:
+    """The digits of an integer read at most: :data:`~eantlang.limits.MAX_INT_DIGITS`, or
+    fewer if this interpreter converts fewer (:func:`sys.set_int_max_str_digits`)."""
+    python = sys.get_int_max_str_digits()
+    return min(MAX_INT_DIGITS, python) if python else MAX_INT_DIGITS
 
 
 _DIGITS = re.compile(r"[0-9]+", re.ASCII)

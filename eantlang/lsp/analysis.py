@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 from ..language.diagnostics import check_text
 from ..language.highlight import Token, scan
+from ..limits import MAX_INT_DIGITS
 from ..model import ACTIVATIONS, Genome
 from . import hover as _hover
 from .outline import Symbol, symbols
@@ -97,7 +98,7 @@ class Analysis:
         return [
             w
             for w in self.words
-            if w.block == block and w.head.kind == "neuron" and int(w.head.text[1:]) == neuron_id
+            if w.block == block and w.head.kind == "neuron" and id_of(w) == neuron_id
         ]
 
     def _jumper_words(self, block: int, neuron_id: int) -> list[Word]:
@@ -106,7 +107,7 @@ class Analysis:
             for w in self.words
             if w.block == block
             and w.head.kind in ("forward", "recurrent")
-            and int(w.head.text[2:]) == neuron_id
+            and id_of(w) == neuron_id
         ]
 
     # -- navigation  ---------------------------------------------------------------------------
@@ -151,6 +152,8 @@ class Analysis:
             text = text[1:]
         if not text.isdigit() or not text.isascii():
             raise ValueError(f"a neuron id is a non-negative integer, not {new!r}")
+        if len(text) > MAX_INT_DIGITS:
+            raise ValueError(f"a neuron id has at most {MAX_INT_DIGITS:,} digits")
         target = int(text)
         if target != nid and self._neuron_words(w.block, target):
             raise ValueError(f"neuron N{target} already exists in this genome")
@@ -274,8 +277,8 @@ class Analysis:
         seen = set()
         for w in self.words:
             if w.block == block and w.head.kind == "neuron":
-                nid = int(w.head.text[1:])
-                if nid not in seen:
+                nid = id_of(w)
+                if nid is not None and nid not in seen:
                     seen.add(nid)
                     out.append((nid, f"line {w.head.line}"))
         return out

@@ -89,13 +89,21 @@ def block_at(tokens: Iterable[Token], line: int, col: int) -> int:
 
 
 def id_of(word: Word) -> int | None:
-    """The neuron id a word names: a neuron's own, the one a jumper reads; else None."""
+    """The neuron id a word names: a neuron's own, the one a jumper reads; else None (and
+    for an id of more digits than Python converts: a ``too-long`` problem)."""
     h = word.head
     if h.kind == "neuron":
-        return int(h.text[1:])
+        return _int(h.text[1:])
     if h.kind in ("forward", "recurrent"):
-        return int(h.text[2:])
+        return _int(h.text[2:])
     return None
+
+
+def _int(digits: str) -> int | None:
+    try:
+        return int(digits)
+    except ValueError:
+        return None
 
 
 def id_span(word: Word) -> Span:

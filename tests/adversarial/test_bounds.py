@@ -312,9 +312,46 @@ def test_a_number_of_5000_digits_is_a_genome_problem_at_its_position(tmp_path, t
     for command in (["check"], ["fmt"], ["crawl"], ["eval", "--inputs", "[[1]]"]):
         argv = [command[0], "big.eant", *command[1:]]
         err = one_line(eant(*argv, cwd=tmp_path), status=1)
-        assert err.startswith(f"big.eant:{where}: error[syntax]:") and "5,000 digits" in err
-    with pytest.raises(GenomeSyntaxError, match="5,000 digits"):
+        assert err.startswith(f"big.eant:{where}: error[too-long]:") and "5,000 digits" in err
+    r = eant("check", "--format", "json", "big.eant", cwd=tmp_path)
+    (d,) = json.loads(r.stdout)
+    assert r.returncode == 1 and d["code"] == "too-long"
+    assert f"{d['line']}:{d['col']}" == where and d["help"]
+    with pytest.raises(GenomeSyntaxError, match="5,000 digits") as info:
         loads(text)
+    assert info.value.problem.code == "too-long"
+    assert f"{info.value.line}:{info.value.column}" == where
+
+
+def test_a_number_of_4300_digits_is_read(tmp_path):
+    # Up to the limit an id is an id: the genome is valid, evaluates and prints back.
+    ident = "7" * 4300
+    (tmp_path / "ok.eant").write_text(f"N{ident}/2 Ix JR{ident}\n")
+    assert eant("check", "ok.eant", cwd=tmp_path).returncode == 0
+    r = eant("eval", "ok.eant", "--inputs", "[[1], [1]]", cwd=tmp_path)
+    assert r.returncode == 0 and json.loads(r.stdout) == [[1.0], [2.0]]
+    r = eant("fmt", "ok.eant", cwd=tmp_path)
+    assert r.returncode == 0 and r.stdout.decode().split() == [f"N{ident}/2", "Ix", f"JR{ident}"]
+
+
+@pytest.mark.parametrize(
+    ("text", "status", "shown"),
+    [
+        (f"N0/1 Ix={BIG}\n", 1, "error[non-finite]"),  # 1e5000: infinite
+        (f"N0/1 Ix=1e{BIG}\n", 1, "error[non-finite]"),
+        (f"N0/1 Ix=1e-{BIG}\n", 0, "Ix=0"),  # rounds to 0
+        (f"N0/1 Ix=0.{'0' * 5000}1\n", 0, "Ix=0"),
+        (f"N0/1 Ix={BIG}.{BIG}e-{BIG}\n", 0, "Ix=0"),
+        (f"N0/1 Ia{BIG}\n", 0, f"Ia{BIG}"),  # a name of any length, digits and all
+        (f"N0/1:a{BIG} Ix\n", 0, f"N0/1:a{BIG}"),  # fmt keeps a name it does not know
+    ],
+    ids=["mantissa", "exponent", "tiny", "long-fraction", "all", "input-name", "activation"],
+)
+def test_long_weights_and_names_are_read_as_the_language_says(tmp_path, text, status, shown):
+    (tmp_path / "w.eant").write_text(text)
+    r = eant("fmt", "w.eant", cwd=tmp_path)
+    out = (r.stdout + r.stderr).decode()
+    assert r.returncode == status and shown in out and "Traceback" not in out, out[:300]
 
 
 def test_a_failed_write_names_its_file(tmp_path, monkeypatch):

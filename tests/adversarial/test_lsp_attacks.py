@@ -170,5 +170,12 @@ def test_a_huge_id_is_a_diagnostic(client):
         if message.get("method") == "textDocument/publishDiagnostics":
             break
     (d,) = message["params"]["diagnostics"]
-    assert d["code"] == "syntax" and "5,000 digits" in d["message"]
+    assert d["code"] == "too-long" and "5,000 digits" in d["message"]
+    assert d["range"]["start"] == {"line": 0, "character": 0}
     assert "result" in _hover(client, uri, 0, 1)
+    for method in ("textDocument/definition", "textDocument/references"):
+        params = {"textDocument": {"uri": uri}, "position": {"line": 0, "character": 2}}
+        if method.endswith("references"):
+            params["context"] = {"includeDeclaration": True}
+        r = client.request(method, params)
+        assert "result" in r, r  # the id is no id: nothing to find, no error

@@ -163,6 +163,18 @@ def test_syntax_errors_carry_line_column_and_a_caret():
     assert isinstance(err, ValueError) and isinstance(err, eantlang.EantError)
 
 
+def test_an_integer_of_more_digits_than_eantlang_reads_is_too_long():
+    # 4,300 digits are read; one more is a problem of the gene, at the gene.
+    ok = "9" * 4300
+    assert eantlang.problems(eantlang.parse(f"N{ok}/1 Ix")) == []
+    with pytest.raises(GenomeSyntaxError) as info:
+        eantlang.loads(f"genome a {{\n  N0/2 Ix JF{ok}9\n}}\n", file="t.eant")
+    err = info.value
+    assert (err.line, err.column, err.file) == (2, 11, "t.eant")
+    assert err.problem.code == "too-long" and "4,301 digits" in err.message
+    assert str(err.problem).startswith("t.eant:2:11: error[too-long]: the target of gene 'JF")
+
+
 def test_every_code_of_the_contract_is_tested_here():
     # The docs' table of codes, the records (eantlang.language.codes), this file's tests.
     text = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
