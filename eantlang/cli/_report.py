@@ -25,6 +25,7 @@ __all__ = [
     "FORMATS",
     "ProblemsShown",
     "add_format_option",
+    "no_genome",
     "print_diagnostics",
     "print_error",
     "report",
@@ -95,6 +96,13 @@ def unreadable(path: str, message: str) -> Diagnostic:
     if at is not None:
         line, rest = int(at.group(1)), at.group(2)
     return Diagnostic("unreadable", rest, path, line, 1, line, 1)
+
+
+def no_genome(path: str, message: str, help_: str | None = None) -> Diagnostic:
+    """``--genome NAME`` naming no block of the file (``message``, the one line that says
+    so) as a diagnostic of code ``no-genome`` at 1:1, for ``--format json``."""
+    rest = message[len(path) + 1 :].lstrip() if message.startswith(f"{path}:") else message
+    return Diagnostic("no-genome", rest, path, 1, 1, 1, 1, help_)
 
 
 def from_error(

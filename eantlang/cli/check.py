@@ -10,9 +10,17 @@ from __future__ import annotations
 import argparse
 
 from ..language.diagnostics import Diagnostic, check_text, diagnose
+from ..language.hints import did_you_mean
 from ..language.parser import select
 from ._common import OK, PROBLEMS, USAGE, CliError, each_file, fail, read_file, shown
-from ._report import add_format_option, dump_json, print_diagnostics, resolve, unreadable
+from ._report import (
+    add_format_option,
+    dump_json,
+    no_genome,
+    print_diagnostics,
+    resolve,
+    unreadable,
+)
 
 #: The start of every error line of the command that is not a problem of a genome.
 PREFIX = "eant check"
@@ -73,6 +81,9 @@ def _check(path: str, name: str | None, verbose: bool, how: str) -> tuple[int, l
         try:
             chosen = select(genomes, name, file=path)
         except LookupError as exc:
+            if how == "json":
+                names = [g.name for g in genomes if g.name is not None]
+                return USAGE, [no_genome(path, str(exc), did_you_mean(name, names))]
             return fail(CliError(str(exc), USAGE), PREFIX), []
         found = diagnose(chosen, text)
         genomes = [chosen]

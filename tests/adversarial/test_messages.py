@@ -166,6 +166,22 @@ def test_check_json_reports_a_missing_file(tmp_path):
     assert found[0]["line"] == 1 and found[0]["severity"] == "error"
 
 
+def test_check_json_reports_a_genome_name_that_is_not_in_the_file(tmp_path):
+    # Every outcome of --format json is the array: a --genome that names no block too, with
+    # the exit status of the usage error it is (2), the valid files' genomes checked.
+    (tmp_path / "two.eant").write_text("genome a {\n  N0/1 Ix\n}\ngenome fig {\n  N0/1 Ix\n}\n")
+    r = eant("check", "--format", "json", "--genome", "fig", FIG5, "two.eant", cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr == b""
+    (d,) = json.loads(r.stdout)
+    assert (d["file"], d["code"], d["line"], d["col"]) == (FIG5, "no-genome", 1, 1)
+    assert d["message"] == "no genome named 'fig' (genomes: 'fig5')"
+    assert d["help"] == "did you mean `fig5`?"
+    r = eant("check", "--genome", "fig", FIG5, cwd=tmp_path)  # the same, as a line
+    assert r.returncode == 2 and r.stdout == b""
+    line = f"eant check: error: {FIG5}: no genome named 'fig' (genomes: 'fig5')\n"
+    assert r.stderr.decode() == line
+
+
 def test_json_reports_the_line_of_a_byte_that_is_not_utf8(tmp_path):
     data = b"genome a {\n  inputs x\n  N0/1 Ix  # caf\xe9\n}\n"
     r = eant("check", "--format", "json", "-", cwd=tmp_path, stdin=data)
