@@ -150,7 +150,8 @@ def atomic_path(
     except OSError as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        if exc.filename is None:  # a write that failed (ENOSPC): name the file written
+        if exc.filename is None or os.fspath(exc.filename) == tmp:
+            # A write that failed (ENOSPC): name the file written, not its temporary name.
             raise OSError(exc.errno, exc.strerror or str(exc), target) from None
         raise
     except BaseException:

@@ -157,6 +157,15 @@ def option_help(kind: TaskKind, option: Option) -> str:
     text = ", ".join(parts)
     if option.default is not None:
         text += f" (default {_shown(option.default)})"
+    if kind.name == "crawler" and option.name == "delta_max":
+        from ..tasks.crawler import CrawlerParams
+        from ..tasks.crawler.optimum import max_useful_move
+
+        width = max_useful_move(CrawlerParams())
+        text += (
+            f"; any size: a change beyond {width} (the wider joint range) lands on the "
+            f"joint's limit, so v* takes the memory and gives the value of {width}"
+        )
     if kind.name == "crawler" and option.name == "steps":
         from ..tasks.crawler import CrawlerParams
 

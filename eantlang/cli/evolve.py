@@ -18,6 +18,7 @@ usage errors and bad run directories.  The engine is
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import re
 import signal
@@ -353,7 +354,20 @@ def run(args: argparse.Namespace) -> int:
         stopped = True
         raise CliError(
             f"eant evolve: error: a worker process died (killed, or out of memory); "
-            f"continue with: eant evolve --resume {out}",
+            f"continue with: eant evolve --resume {shown(out)}",
+            USAGE,
+        ) from None
+    except OSError as exc:
+        if not (out / "settings.json").is_file():
+            raise  # the run never started: nothing to continue
+        # A full disk, a failing device: the run's files stay whole (each write is atomic),
+        # its last checkpoint too.
+        stopped = True
+        where = f"{shown(os.fspath(exc.filename))}: " if exc.filename else ""
+        full = " once there is space" if exc.errno == errno.ENOSPC else ""
+        raise CliError(
+            f"eant evolve: error: {where}cannot write: {exc.strerror or exc}; continue "
+            f"with: eant evolve --resume {shown(out)}{full}",
             USAGE,
         ) from None
     finally:

@@ -67,6 +67,13 @@ def test_a_huge_delta_max_gives_the_same_optimum_in_small_memory(tmp_path, delta
     assert r.stdout == ref.stdout and float(r.stdout) > 14
 
 
+@pytest.mark.parametrize("command", ["crawl", "evolve"])
+def test_the_help_states_what_a_huge_delta_max_costs(tmp_path, command):
+    out = " ".join(eant(command, "--help", cwd=tmp_path).stdout.decode().split())
+    assert "a change beyond 169 (the wider joint range) lands on the joint's limit" in out
+    assert "v* takes the memory and gives the value of 169" in out
+
+
 def test_evolve_crawler_with_a_huge_delta_max_runs(tmp_path):
     r = eant(
         "evolve",
@@ -263,6 +270,24 @@ def test_forged_settings_of_too_many_steps_are_refused(tmp_path):
     assert "1,000,000" in err
 
 
+@pytest.mark.parametrize("key", ["sigma0", "cmaes_sigma0"])
+def test_forged_settings_of_a_huge_step_size_are_refused_and_leave_the_run(tmp_path, key):
+    # settings.json claiming sigma0 = 1e308, its digest recomputed: refused by resume and by
+    # --force, naming the field, and nothing in the directory changes: with its settings
+    # put back the run resumes to the uninterrupted files.
+    d = _cut(tmp_path)
+    honest = (d / "settings.json").read_bytes()
+    _forge(d / "settings.json", lambda s: s["config"].update({key: 1e308}))
+    before = {p.name: p.read_bytes() for p in d.iterdir()}
+    err = one_line(eant("evolve", "--resume", d, "--quiet", cwd=tmp_path))
+    assert "settings.json" in err and f"{key} <= 1e+100" in err
+    err = one_line(eant("evolve", "crawler", "--out", d, "--force", "--quiet", cwd=tmp_path))
+    assert "--force replaces only a finished run" in err and f"{key} <= 1e+100" in err
+    assert {p.name: p.read_bytes() for p in d.iterdir()} == before
+    (d / "settings.json").write_bytes(honest)
+    assert eant("evolve", "--resume", d, "--quiet", cwd=tmp_path).returncode == 0
+
+
 @pytest.mark.parametrize(
     ("value", "words"),
     [
@@ -370,3 +395,45 @@ def test_a_failed_write_names_its_file(tmp_path, monkeypatch):
         fileio.atomic_write(target, "x\n")
     assert caught.value.filename == str(target) and caught.value.errno == errno.ENOSPC
     assert not target.exists() and not fileio.stray_temporaries(tmp_path)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A file system of 64 KiB (a tmpfs; skipped where none can be mounted), grown by
+    calling the fixture's value with a size."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mount = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)], capture_output=True
+    )
+    if mount.returncode != 0:
+        pytest.skip("cannot mount a tmpfs here")
+
+    def grow(size: str) -> None:
+        subprocess.run(["mount", "-o", f"remount,size={size}", str(disk)], check=True)
+
+    grow.path = disk
+    try:
+        yield grow
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def test_a_full_disk_during_a_run_is_one_line_and_the_run_resumes(tmp_path, small_disk):
+    from eantlang.fileio import stray_temporaries
+
+    argv = ["evolve", "crawler", "--budget", "3000", "--steps", "50", "--quiet", "--seed", "3"]
+    ref = eant(*argv, "--out", "ref", cwd=tmp_path)
+    assert ref.returncode == 0, ref.stderr
+    err = one_line(eant(*argv, "--out", "disk/run", cwd=tmp_path))
+    assert err.startswith("eant evolve: error: disk/run/") and "No space left on device" in err
+    assert err.rstrip().endswith("continue with: eant evolve --resume disk/run once there is space")
+    run = small_disk.path / "run"
+    assert ".eant-" not in err and not stray_temporaries(run)
+    small_disk("8m")
+    r = eant("evolve", "--resume", "disk/run", "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    names = sorted(p.name for p in (tmp_path / "ref").iterdir())
+    assert sorted(p.name for p in run.iterdir()) == names
+    for name in names:
+        assert (run / name).read_bytes() == (tmp_path / "ref" / name).read_bytes(), name
