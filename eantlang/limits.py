@@ -13,6 +13,7 @@ This module is the bottom layer: it imports nothing of eantlang.
 from __future__ import annotations
 
 __all__ = [
+    "MAX_COUNT",
     "MAX_FRAMES",
     "MAX_INT_DIGITS",
     "MAX_JSON_BYTES",
@@ -35,6 +36,10 @@ MAX_JSON_BYTES = 256 * 1024**2
 #: keeps a conversion, quadratic in the digits, short; a longer one is a ``too-long``
 #: problem of the genome.
 MAX_INT_DIGITS = 4_300
+#: A count of the engine's configuration (a budget, a population size, a number of
+#: generations) at most: 10^30, the most digits (30) an integer option takes on the command
+#: line, and far fewer than ``settings.json`` reads back (100).
+MAX_COUNT = 10**30
 #: Steps of one trial or episode, at most (a trial's arrays grow linearly with it).
 MAX_STEPS = 10**6
 #: Frames of one animation (``--animate``): matplotlib keeps every frame in memory until the

@@ -37,6 +37,7 @@ import argparse
 import dataclasses
 import difflib
 import re
+import sys
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -150,6 +151,15 @@ def read(path: str) -> RunSpec:
         where = f"{path}:{m[1]}:{m[2]}" if m else path
         reason = re.sub(r"\s*\(at line \d+, column \d+\)", "", message) or "invalid TOML"
         raise CliError(f"{where}: not a TOML run file: {reason}", USAGE) from None
+    except ValueError:  # an integer of more digits than Python converts
+        long = max(re.finditer(r"[0-9][0-9_]*", text), key=lambda m: len(m[0]))
+        line = text.count("\n", 0, long.start()) + 1
+        digits = len(long[0].replace("_", ""))
+        raise CliError(
+            f"{path}:{line}: an integer of {digits:,} digits; a run file's numbers have at "
+            f"most {sys.get_int_max_str_digits():,}",
+            USAGE,
+        ) from None
 
     def bad(table: str | None, key: str | None, reason: str) -> CliError:
         line = _line_of(text, table, key)

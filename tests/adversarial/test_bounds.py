@@ -119,6 +119,24 @@ def test_a_run_file_generation_beyond_the_budget_is_refused(tmp_path, key, value
     assert not (tmp_path / "runs").exists()
 
 
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        ("1" * 5000, "run.toml:5: an integer of 5,000 digits; a run file's numbers have at most"),
+        ("9" * 31, "run.toml:5: evolution.budget: expected budget <= 10^30"),
+        ("1_" * 3000 + "1", "run.toml:5: evolution.budget: expected budget <= 10^30"),
+    ],
+    ids=["5000-digits", "31-digits", "underscores"],
+)
+def test_a_run_file_budget_that_no_run_could_resume_is_refused(tmp_path, value, words):
+    # A budget of more digits than settings.json reads back would start a run that no
+    # resume takes: refused before the run, as a number Python cannot convert is.
+    (tmp_path / "run.toml").write_text(f'task = "xor"\n\n[evolution]\n\nbudget = {value}\n')
+    err = one_line(eant("evolve", "--config", "run.toml", "--quiet", cwd=tmp_path))
+    assert err.startswith(f"eant evolve: error: {words}"), err
+    assert not (tmp_path / "runs").exists()
+
+
 def test_the_generation_limit_follows_the_budget():
     assert EvolutionConfig(budget=5).lam == 6  # the defaults of a short run stay
     EvolutionConfig(budget=5000, lam=5000)
