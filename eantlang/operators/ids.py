@@ -8,10 +8,14 @@ handed out again; :attr:`IdSource.next_id` is the whole state and is saved with 
 
 from __future__ import annotations
 
+from ..limits import MAX_INT_DIGITS
 from ..model import Genome, Neuron
 from .errors import OperatorError
 
 __all__ = ["IdSource"]
+
+#: The first id that a genome's text cannot hold (it has one digit too many).
+_END = 10**MAX_INT_DIGITS
 
 
 class IdSource:
@@ -48,8 +52,15 @@ class IdSource:
         self._next = value
 
     def fresh(self) -> int:
-        """A new id, never returned before by this source."""
+        """A new id, never returned before by this source; :class:`OperatorError` once the
+        ids would have more digits than a genome's text may hold (4,300:
+        :data:`~eantlang.limits.MAX_INT_DIGITS`)."""
         value = self._next
+        if value >= _END:
+            raise OperatorError(
+                f"no new neuron id: every id of at most {MAX_INT_DIGITS:,} digits above the "
+                "genome's is taken (a genome's text holds no longer id)"
+            )
         self._next = value + 1
         return value
 

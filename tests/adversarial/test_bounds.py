@@ -375,6 +375,11 @@ def test_a_number_of_4300_digits_is_read(tmp_path):
     assert r.returncode == 0 and json.loads(r.stdout) == [[1.0], [2.0]]
     r = eant("fmt", "ok.eant", cwd=tmp_path)
     assert r.returncode == 0 and r.stdout.decode().split() == [f"N{ident}/2", "Ix", f"JR{ident}"]
+    # The largest id of 4,300 digits: a mutation that needs a new id has none to give.
+    (tmp_path / "top.eant").write_text(f"N{'9' * 4300}/2 Ix Iy\n")
+    r = eant("mutate", "top.eant", "--seed", "1", "--op", "add-subnetwork", cwd=tmp_path)
+    err = one_line(r, status=1)
+    assert err.startswith("top.eant: no new neuron id: every id of at most 4,300 digits")
 
 
 @pytest.mark.parametrize(
