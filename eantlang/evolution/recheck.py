@@ -8,8 +8,10 @@ claims is checked against what a run can have written:
 - for a deterministic task (:attr:`~eantlang.tasks.base.Task.ignores_seeds`: ``crawler``,
   ``xor``, ``dpole``, ``dpole-nv``) the engine evaluated every trial with seed 0, so the
   fitness a checkpoint records for a genome is that genome's trial: the champion and every
-  species are evaluated again, in one batch, and must give the recorded fitness bit for
-  bit;
+  species are evaluated again, in one batch, and must give the recorded fitness to a
+  relative :data:`TOLERANCE` (this eantlang gives it bit for bit; the tolerance lets a
+  crawler or XOR run of an eantlang whose arithmetic differed in the last bits, before it
+  became the same on every CPU, resume as it always could);
 - for every task, the recorded values must agree with each other as the engine writes
   them: the history's best fitness never decreases; in a run that is not solved the last
   history row's best is the champion's fitness and no species is better than the
@@ -30,7 +32,11 @@ import math
 from ..tasks.base import Task
 from .checkpoint import CheckpointError, RunState
 
-__all__ = ["check_fitness"]
+__all__ = ["TOLERANCE", "check_fitness"]
+
+#: The relative difference between a recorded fitness and its genome's trial that is
+#: taken for the same value (an earlier arithmetic's last bits: at most 4e-16 measured).
+TOLERANCE = 1e-9
 
 
 def check_fitness(state: RunState, task: Task, where: str) -> None:
@@ -90,7 +96,7 @@ def _reevaluated(state: RunState, task: Task) -> str | None:
     weights = [g.weights[None, :] for g in genomes]
     fitness = task.evaluate_all(genomes, weights, [0] * len(genomes)).fitness
     for (field, _, claimed), got in zip(claims, fitness.tolist(), strict=True):
-        if not _same(claimed, got):
+        if not (_same(claimed, got) or math.isclose(claimed, got, rel_tol=TOLERANCE)):
             return (
                 f"field {field!r} is {claimed!r} but its genome's trial of task "
                 f"{task.name!r} gives {got!r}"

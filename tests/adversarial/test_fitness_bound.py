@@ -148,9 +148,10 @@ def _set_champion(value):
 
 
 def _lower_species(data):
-    # Below the champion's, so that only the species' own trial can tell.
+    # Below the champion's, so that only the species' own trial can tell (by more than
+    # an earlier arithmetic's last bits: the check's tolerance).
     (sp,) = [sp for sp in data["population"] if sp["fitness"] is not None][:1]
-    sp["fitness"] -= 1e-9
+    sp["fitness"] -= 1e-6
 
 
 @pytest.mark.parametrize(
@@ -226,3 +227,20 @@ def test_an_untouched_checkpoint_of_each_task_resumes(tmp_path):
         d = _cut(tmp_path / task, task, **options)
         data = json.loads((d / "checkpoint.json").read_text())
         check_fitness(RunState.from_json(data, "c"), make_task(task, **options), "c")
+
+
+def test_a_fitness_off_in_its_last_bits_resumes(tmp_path):
+    # A run of an eantlang whose arithmetic differed in the last bits (before it became the
+    # same on every CPU) recorded such values: within the tolerance they are the same.
+    from eantlang.evolution.recheck import TOLERANCE
+
+    d = _cut(tmp_path, "crawler", steps=20)
+
+    def change(data):
+        best = data["best"]["fitness"]
+        off = math.nextafter(math.nextafter(best, math.inf), math.inf)
+        assert off != best and abs(off - best) < TOLERANCE * best
+        data["best"]["fitness"] = data["history"][-1][2] = off
+
+    _forge(d / "checkpoint.json", change)
+    assert resume(d).interactions > 0
