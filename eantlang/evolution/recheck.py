@@ -28,15 +28,32 @@ caught).
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 from ..tasks.base import Task
-from .checkpoint import CheckpointError, RunState
+from .checkpoint import CHECKPOINT, CheckpointError, RunState, read_checkpoint
 
-__all__ = ["TOLERANCE", "check_fitness"]
+__all__ = ["TOLERANCE", "check_fitness", "check_run"]
 
 #: The relative difference between a recorded fitness and its genome's trial that is
 #: taken for the same value (an earlier arithmetic's last bits: at most 4e-16 measured).
 TOLERANCE = 1e-9
+
+
+def check_run(out: Path, task: Task, seed: int) -> None:
+    """Refuse the checkpoint of the run directory ``out`` if its fitness values fail
+    :func:`check_fitness` — whichever settings it was written under (a budget extension
+    interrupted between its writes leaves one of the extended settings).  A checkpoint
+    that is missing, corrupt or foreign is left to the reader that reports it."""
+    where = str(out / CHECKPOINT)
+    try:
+        data = read_checkpoint(out, task=task.name, seed=seed)
+        if data is None:
+            return
+        state = RunState.from_json(data, where, fitness_bound=task.fitness_bound)
+    except CheckpointError:
+        return
+    check_fitness(state, task, where)
 
 
 def check_fitness(state: RunState, task: Task, where: str) -> None:

@@ -37,7 +37,7 @@ from .config import ConfigError, EvolutionConfig
 from .engine import CallbackFunction, _observers, run_loop
 from .observers import Observer
 from .population import check_initial, initial_state
-from .recheck import check_fitness
+from .recheck import check_run
 from .records import Result
 from .rundir import RunError
 
@@ -133,6 +133,7 @@ def read_run(
         checkpoint = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
     except CheckpointError as exc:
         error = exc
+    check_run(out, task, seed)  # its fitness values, under whichever settings it was written
     return RecordedRun(out, settings, task, config, seed, initial, checkpoint, stamp, error)
 
 
@@ -204,7 +205,6 @@ def _resume(
         state = initial_state(task, config, seed, initial)
     else:
         state = RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=task.fitness_bound)
-        check_fitness(state, task, str(out / CHECKPOINT))
         if state.interactions > config.budget:
             raise CheckpointError(
                 f"{out / CHECKPOINT}: corrupt checkpoint (interactions "
@@ -231,9 +231,7 @@ def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, run
     except CheckpointError:
         data = read_checkpoint(out, task=task, seed=seed, settings=settings)
     if data is not None:  # every value checked before anything is written
-        where = str(out / CHECKPOINT)
-        check_fitness(RunState.from_json(data, where, fitness_bound=run_task.fitness_bound),
-                      run_task, where)
+        RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=run_task.fitness_bound)
     if data is not None and data["solved"]:
         raise RunError(
             f"{out}: the run is solved (after {data['interactions']:,} interactions); a larger "

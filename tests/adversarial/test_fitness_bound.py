@@ -244,3 +244,12 @@ def test_a_fitness_off_in_its_last_bits_resumes(tmp_path):
 
     _forge(d / "checkpoint.json", change)
     assert resume(d).interactions > 0
+
+
+def test_a_forged_champion_is_refused_before_a_budget_extension_writes(tmp_path):
+    d = _cut(tmp_path, "dpole-nv")
+    _forge(d / "checkpoint.json", _set_champion(1e308))
+    before = {p.name: p.read_bytes() for p in d.iterdir()}
+    with pytest.raises(CheckpointError, match=r"field 'best\.fitness'.*gives"):
+        resume(d, budget=800)
+    assert {p.name: p.read_bytes() for p in d.iterdir()} == before
