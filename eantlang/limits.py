@@ -36,9 +36,9 @@ MAX_JSON_BYTES = 256 * 1024**2
 #: keeps a conversion, quadratic in the digits, short; a longer one is a ``too-long``
 #: problem of the genome.
 MAX_INT_DIGITS = 4_300
-#: A count of the engine's configuration (a budget, a population size, a number of
-#: generations) at most: 10^30, the most digits (30) an integer option takes on the command
-#: line, and far fewer than ``settings.json`` reads back (100).
+#: An integer of a run file (a budget, a population size, a number of generations) is
+#: below 10^30: the most digits (30) an integer option takes on the command line, and far
+#: fewer than ``settings.json`` reads back (100).
 MAX_COUNT = 10**30
 #: Steps of one trial or episode, at most (a trial's arrays grow linearly with it).
 MAX_STEPS = 10**6

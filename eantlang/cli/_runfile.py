@@ -43,6 +43,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..limits import MAX_COUNT
 from ._common import USAGE, CliError, integer
 from ._options import MAX_SEED
 
@@ -166,6 +167,14 @@ def read(path: str) -> RunSpec:
         where = f"{path}:{line}" if line else path
         name = key if table is None else (f"[{table}]" if key is None else f"{table}.{key}")
         return CliError(f"{where}: {name}: {reason}", USAGE)
+
+    # A count of more digits than an option takes (30, :func:`._common.integer`) is of no
+    # use, and one of more than 100 would start a run whose settings.json no resume reads.
+    evolution = data.get("evolution")
+    for key, value in evolution.items() if type(evolution) is dict else ():
+        if type(value) is int and abs(value) >= MAX_COUNT:
+            digits = len(str(abs(value)))
+            raise bad("evolution", key, f"expected at most 30 digits but got {digits:,}")
 
     spec = RunSpec()
     top = {k.name: k for k in TOP}

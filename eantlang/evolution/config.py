@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..errors import EantError
-from ..limits import MAX_COUNT, MAX_POPULATION, MAX_STEP_SIZE, SMALL_POPULATION, population_limit
+from ..limits import MAX_POPULATION, MAX_STEP_SIZE, SMALL_POPULATION, population_limit
 from ..operators import OperatorError
 from ..operators.structural import THESIS_WEIGHTS, check_weights
 from ..tasks.base import DEFAULT_WEIGHT_SCALE
@@ -376,8 +376,6 @@ def _int(cfg: EvolutionConfig, name: str, low: int) -> None:
     value = getattr(cfg, name)
     if type(value) is not int or value < low:
         raise ConfigError(f"EvolutionConfig: expected an int >= {low} but got {name}={value!r}")
-    if value > MAX_COUNT:  # more digits than settings.json reads back
-        raise ConfigError(f"EvolutionConfig: expected {name} <= 10^30 but got a larger one")
 
 
 def _positive(cfg: EvolutionConfig, name: str, *, none: bool = False, zero: bool = False) -> None:
@@ -398,6 +396,7 @@ def _operation_weights(cfg: EvolutionConfig) -> None:
     value = cfg.operation_weights
     if value is None:
         return
+
     if isinstance(value, (tuple, list)) and all(
         isinstance(p, (tuple, list)) and len(p) == 2 for p in value
     ):

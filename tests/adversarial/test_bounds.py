@@ -123,8 +123,8 @@ def test_a_run_file_generation_beyond_the_budget_is_refused(tmp_path, key, value
     ("value", "words"),
     [
         ("1" * 5000, "run.toml:5: an integer of 5,000 digits; a run file's numbers have at most"),
-        ("9" * 31, "run.toml:5: evolution.budget: expected budget <= 10^30"),
-        ("1_" * 3000 + "1", "run.toml:5: evolution.budget: expected budget <= 10^30"),
+        ("9" * 31, "run.toml:5: evolution.budget: expected at most 30 digits but got 31"),
+        ("1_" * 3000 + "1", "run.toml:5: evolution.budget: expected at most 30 digits but"),
     ],
     ids=["5000-digits", "31-digits", "underscores"],
 )
