@@ -39,7 +39,7 @@ from eantlang.evaluation.fpmath_jit import tanh as _tanh
 from eantlang.evolution.exploration import PROGRESS
 from eantlang.tasks.dpole import DoublePoleTask
 from eantlang.tasks.dpole.physics import START, advance, failed, force, observe
-from eantlang.tasks.dpole.task import PERTURBED_SCALES
+from eantlang.tasks.dpole.spec import PERTURBED_SCALES
 
 __all__ = ["fixed_network", "run_cmaes", "run_neat"]
 
