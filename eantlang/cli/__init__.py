@@ -40,6 +40,7 @@ COMMANDS: dict[str, str] = {
     "evolve": "evolve a controller by EANT",
     "export": "write a genome's controller as C, Python or ONNX",
     "lsp": "run the language server (LSP over stdio) for editors",
+    "trial": "run one trial of a genome on a task and print its fitness",
 }
 ORDER = tuple(COMMANDS)
 

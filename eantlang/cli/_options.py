@@ -287,10 +287,13 @@ def task_flags() -> dict[str, str]:
     }
 
 
-def task_options(name: str, given: dict[str, object], flags: dict[str, object]) -> dict:
+def task_options(
+    name: str, given: dict[str, object], flags: dict[str, object], *, command: str = "evolve"
+) -> dict:
     """The task's options: the run file's (``given``, already checked) with the flags'
     (flag -> value) over them, each checked by the task's schema; the names are
-    make_task's."""
+    make_task's.  ``command`` (``evolve``, ``trial``) words the errors; the crawler's v*
+    memory is checked for ``evolve`` only (a trial computes no v*)."""
     from ..tasks.registry import kind_of
 
     kind = kind_of(name)
@@ -300,7 +303,7 @@ def task_options(name: str, given: dict[str, object], flags: dict[str, object]) 
             continue
         option = kind.by_flag(flag)
         if option is None:
-            raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
+            raise CliError(f"eant {command}: error: task {name} does not take {flag}", USAGE)
         try:
             options[option.name] = option.check(value)
         except ValueError as exc:
@@ -310,13 +313,13 @@ def task_options(name: str, given: dict[str, object], flags: dict[str, object]) 
             except argparse.ArgumentTypeError as words:
                 reason = str(words)
             raise CliError(
-                f"eant evolve: error: argument {flag}: {reason} for task {name} "
-                "(see 'eant evolve --help')",
+                f"eant {command}: error: argument {flag}: {reason} for task {name} "
+                f"(see 'eant {command} --help')",
                 USAGE,
             ) from None
     if kind.name == "crawler":
         # The options' checks and v*'s memory, as eant crawl's.
-        crawler_params(options, "evolve")
+        crawler_params(options, command, optimum=command == "evolve")
     return options
 
 

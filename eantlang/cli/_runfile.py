@@ -34,7 +34,6 @@ EvolutionConfig field explicit, as the run recorded it in settings.json).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import difflib
 import re
 import tomllib
@@ -127,7 +126,7 @@ class RunSpec:
 def read(path: str) -> RunSpec:
     """The :class:`RunSpec` of the run file at ``path``; a :class:`CliError` (exit 2) naming
     the file and line for an unreadable file, a TOML error, an unknown key or a bad value."""
-    from ..evolution.config import ConfigError, EvolutionConfig
+    from ..evolution.config import FIELDS, ConfigError, EvolutionConfig
     from ..fileio import read_bytes
     from ..limits import MAX_TEXT_BYTES
 
@@ -196,7 +195,7 @@ def read(path: str) -> RunSpec:
                 raise bad("task_options", key, str(exc)) from None
 
     evolution = data.get("evolution", {})
-    names = [f.name for f in dataclasses.fields(EvolutionConfig)]
+    names = list(FIELDS)
     for key, value in evolution.items():
         if key not in names:
             close = difflib.get_close_matches(key, names, n=1)

@@ -1,4 +1,4 @@
-"""``eant trial TASK FILE [--json] [--steps N] [--start ...]``: one trial of a genome on a task.
+"""``eant trial TASK FILE [--json] [--start ...] [TASK OPTIONS]``: one trial of a genome on a task.
 
 TASK is any task of ``eant evolve``: ``crawler`` (seed paper, section 3), ``xor``,
 ``dpole``/``dpole-nv`` (double pole balancing, ``docs/dpole.md``) or
@@ -11,10 +11,13 @@ prints its record:
   most (default 100,000 with velocities, 1,000 without); ``--generalization`` runs the 625
   starts instead and prints the score (``--json``: every start's T); ``--animate GIF`` and
   ``--plot PNG`` draw the trial;
-- crawler: the keys of ``eant crawl --json``; ``--steps N``, ``--start T1,T2`` (degrees);
+- crawler: the keys of ``eant crawl --json``; ``--start T1,T2`` (degrees, as ``--theta0``);
 - xor: ``{"fitness", "outputs", "solved"}`` (the four patterns);
-- gym: ``{"fitness", "solved"}``, one episode seeded by ``--seed`` (default 0), ``--steps``
-  caps its length.
+- gym: ``{"fitness", "solved"}``, the task's episodes seeded by ``--seed`` (default 0).
+
+The task's options are flags made from its schema (:mod:`eantlang.tasks.options`), as
+``eant evolve``'s are, and checked alike: the crawler's ``--delta-max``, ``--steps``,
+``--theta0``; a gym task's ``--steps``, ``--target``, ``--episodes``.
 
 ``--backend compiled|numpy`` (default compiled) evaluates the controller on the numba
 kernel or on the numpy backend, as ``eant crawl`` and ``eant evolve`` do; xor and gym
@@ -40,9 +43,9 @@ from ._common import (
     add_backend_option,
     draw_file,
     nonnegative_int,
-    positive_int,
     read_genome,
 )
+from ._options import add_task_flags, crawler_params, flag_options, has_backend, task_options
 
 __all__ = ["register", "run"]
 
@@ -73,7 +76,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("file", metavar="FILE", help="the controller's genome file")
     p.add_argument("--genome", metavar="NAME", help="the genome to use, in a file of several")
     p.add_argument("--json", action="store_true", help="print the trial's record as JSON")
-    p.add_argument("--steps", type=positive_int, metavar="N", help="actions (time steps) at most")
     p.add_argument(
         "--start",
         type=_start,
@@ -96,6 +98,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--animate", metavar="GIF", help="double pole, crawler: animate the trial")
     add_backend_option(p)
+    p.set_defaults(backend=None)  # not given: compiled
+    from ..tasks.registry import KINDS
+
+    g = p.add_argument_group(
+        "task options (each task's own, as eant evolve takes them; --steps also caps the "
+        "double pole's trial)"
+    )
+    add_task_flags(g, KINDS, skip=("--backend",))
     p.set_defaults(func=run)
 
 
@@ -113,28 +123,37 @@ def run(args: argparse.Namespace) -> int:
     task = args.task
     if task in ("dpole", "dpole-nv"):
         _refuse(args, task, ("--seed",))
-        return _dpole(args, velocities=task == "dpole")
+        return _dpole(args, _options(args, own=("--steps",)), velocities=task == "dpole")
     if task == "crawler":
-        _refuse(args, task, ("--generalization", "--seed"))
-        return _crawler(args)
+        _refuse(args, task, ("--generalization", "--seed", "--target"))
+        return _crawler(args, _options(args))
     if task == "xor":
-        _refuse(args, task, ("--steps", "--start", "--generalization", "--seed", "--plot"))
-        _refuse(args, task, ("--animate",))
-        return _xor(args)
-    if task.startswith("gym:"):
-        _refuse(args, task, ("--start", "--generalization", "--plot", "--animate"))
-        return _gym(args)
-    from ..tasks.registry import TASK_NAMES, did_you_mean
+        _refuse(args, task, ("--start", "--generalization", "--seed", "--plot", "--animate"))
+        return _xor(args, _options(args))
+    from ..tasks.registry import TaskError, kind_of
 
-    raise CliError(
-        f"eant trial: error: unknown task {task!r}{did_you_mean(task, TASK_NAMES)}; expected "
-        "crawler, xor, dpole, dpole-nv or gym:<environment id>",
-        USAGE,
-    )
+    try:
+        kind_of(task)
+    except TaskError as exc:
+        raise CliError(f"eant trial: error: {exc}", USAGE) from None
+    # Any other task (gym:<id>, a task registered later): one evaluation of the genome.
+    _refuse(args, task, ("--start", "--generalization", "--plot", "--animate"))
+    return _evaluate(args, _options(args))
 
 
-def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
-    from ..tasks.dpole import DoublePoleError, DoublePoleTask, generalization_starts, run_trial
+def _options(args: argparse.Namespace, *, own: tuple[str, ...] = ()) -> dict[str, object]:
+    """The task's options from its schema's flags, checked as ``eant evolve`` checks them
+    (``own``: flags the trial reads itself; ``--backend`` for a task without the option:
+    its trial runs numpy either way)."""
+    flags = {f: v for f, v in flag_options(args).items() if f not in own}
+    if not has_backend(args.task):
+        flags.pop("--backend", None)
+    return task_options(args.task, {}, flags, command="trial")
+
+
+def _dpole(args: argparse.Namespace, options: dict, *, velocities: bool) -> int:
+    from ..tasks.dpole import DoublePoleError, generalization_starts, run_trial
+    from ..tasks.registry import make_task
 
     if args.start is not None and len(args.start) not in (4, 6):
         raise CliError(
@@ -145,7 +164,7 @@ def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
     genome = read_genome(args.file, args.genome)
     if args.generalization:
         _refuse(args, args.task, ("--steps", "--start", "--plot", "--animate"))
-        task = DoublePoleTask(velocities=velocities, backend=args.backend)
+        task = make_task(args.task, **options)
         try:
             score, balanced = task.generalization(genome)
         except DoublePoleError as exc:
@@ -169,7 +188,7 @@ def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
             velocities=velocities,
             steps=args.steps,
             start=args.start,
-            backend=args.backend,
+            backend=options.get("backend", "compiled"),
         )
     except DoublePoleError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
@@ -188,12 +207,7 @@ def _dpole(args: argparse.Namespace, *, velocities: bool) -> int:
     return OK
 
 
-def _crawler(args: argparse.Namespace) -> int:
-    from ..tasks.crawler import CrawlerError, CrawlerParams
-
-    changes: dict[str, object] = {}
-    if args.steps is not None:
-        changes["steps"] = args.steps
+def _crawler(args: argparse.Namespace, options: dict) -> int:
     if args.start is not None:
         if len(args.start) != 2:
             raise CliError(
@@ -201,21 +215,21 @@ def _crawler(args: argparse.Namespace) -> int:
                 f"2 numbers, but got {len(args.start)}",
                 USAGE,
             )
-        changes["theta0"] = tuple(args.start)
-    try:
-        params = CrawlerParams(**changes)
-    except CrawlerError as exc:
-        raise CliError(f"eant trial: error: {str(exc).removeprefix('CrawlerParams: ')}") from None
+        if args.theta0 is not None:
+            raise CliError("eant trial: error: give --start or --theta0, not both", USAGE)
+        options = {**options, "theta0": tuple(args.start)}
+    params = crawler_params(options, "trial", optimum=False)
+    args.backend = options.get("backend", "compiled")
     from .crawl import run_and_report
 
     return run_and_report(args, read_genome(args.file, args.genome), params)
 
 
-def _xor(args: argparse.Namespace) -> int:
-    from ..tasks.xor import XorTask
+def _xor(args: argparse.Namespace, options: dict) -> int:
+    from ..tasks.registry import make_task
 
     genome = read_genome(args.file, args.genome)
-    task = XorTask()
+    task = make_task("xor", **options)
     try:
         outputs = task.outputs_of(genome, genome.weights[None, :])[0]
         ev = task.evaluate(genome, genome.weights[None, :], 0)
@@ -234,17 +248,19 @@ def _xor(args: argparse.Namespace) -> int:
     return OK
 
 
-def _gym(args: argparse.Namespace) -> int:
-    from ..tasks.gym import GymTask, GymTaskError
+def _evaluate(args: argparse.Namespace, options: dict) -> int:
+    """One evaluation of the genome's own weights by the task (its episodes seeded by
+    ``--seed``): prints the fitness, or ``{"fitness", "solved"}``."""
+    from ..tasks.registry import make_task
 
     genome = read_genome(args.file, args.genome)
     try:
-        task = GymTask(args.task[4:], max_steps=args.steps)
-    except GymTaskError as exc:
+        task = make_task(args.task, **options)
+    except EantError as exc:
         raise CliError(f"eant trial: error: {exc}", USAGE) from None
     try:
         ev = task.evaluate(genome, genome.weights[None, :], 0 if args.seed is None else args.seed)
-    except GymTaskError as exc:
+    except EantError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
     fitness = float(ev.fitness[0])
     if args.json:

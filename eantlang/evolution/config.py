@@ -1,15 +1,19 @@
-"""The parameters of an EANT run, in one frozen dataclass with documented defaults.
+"""The parameters of an EANT run: one frozen :class:`EvolutionConfig` made of a group per
+concern — :class:`Stopping`, :class:`Exploitation`, :class:`Exploration`,
+:class:`Restarts` — and each registered strategy's own parameters, defined in its module
+(:data:`eantlang.evolution.strategies.REGISTRY`, the one list of their names); every field
+declares its check (:func:`eantlang.evolution.checks.param`).
 
-EANT's meta-level evolution (Kassahun's thesis §5.3.5–5.3.6, seed paper section 2) has two
-time-scales: *exploitation* optimises the weights of every structure by an evolution strategy
-for ``exploitation_generations`` generations; *exploration* then selects structures and makes
-structurally mutated (and crossed-over) offspring.  The thesis gives no values for µ, λ, the
-number of exploitation generations N or the protection age M; the defaults below were tuned
-with ``bench/evolve.py`` on seeds other than those reported in ``docs/evolution.md``, which
-lists them beside the values of the literature.
+EANT has two time-scales (Kassahun's thesis §5.3.5–5.3.6, seed paper section 2):
+*exploitation* optimises the weights of every structure by an evolution strategy for
+``exploitation_generations`` generations; *exploration* then selects structures and makes
+structurally mutated (and crossed-over) offspring.  The thesis gives no values for µ, λ, N or
+the protection age M; the defaults were tuned with ``bench/evolve.py`` on seeds other than
+those reported in ``docs/evolution.md``, which lists them beside the literature's.
 
-No configuration file is needed: ``EvolutionConfig()`` is a complete configuration and
-``config.replace(budget=2000)`` changes one field.
+A configuration is flat to its users: ``EvolutionConfig(budget=2000, lam=10)`` sets fields of
+any group, ``config.lam`` reads one, ``config.replace(budget=3000)`` changes one, and
+``to_dict`` (``settings.json``, a run file's ``[evolution]``) holds every field by its name.
 """
 
 from __future__ import annotations
@@ -19,77 +23,103 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ..errors import EantError
 from ..limits import MAX_POPULATION, MAX_STEP_SIZE, SMALL_POPULATION, population_limit
+from ..model import ACTIVATIONS
 from ..operators import OperatorError
 from ..operators.structural import THESIS_WEIGHTS, check_weights
 from ..tasks.base import DEFAULT_WEIGHT_SCALE
+from .checks import (
+    NO_TASK,
+    STEP_BOUND,
+    ConfigError,
+    Flag,
+    Int,
+    Number,
+    OneOf,
+    Probability,
+    check_fields,
+    fail,
+    param,
+)
+from .strategies import REGISTRY
 
 __all__ = [
     "DEFAULT_WEIGHT_SCALE",
+    "FIELDS",
     "PRESETS",
     "STRATEGIES",
     "TASK_FIELDS",
     "ConfigError",
     "EvolutionConfig",
+    "Exploitation",
+    "Exploration",
+    "Restarts",
+    "Stopping",
     "weight_scale",
 ]
 
 if TYPE_CHECKING:
     from ..tasks.base import Task
 
-#: The exploitation strategies: the self-adaptive (µ,λ)-ES of EANT, CMA-ES of EANT2.
-STRATEGIES: tuple[str, ...] = ("es", "cmaes")
-_RECOMBINATIONS = ("intermediate", "discrete", "none")
 
-#: The fields a task may choose: left None in a configuration, they take the task's value
-#: (its mapping ``evolution_defaults``, :class:`eantlang.tasks.base.Task`) or else the
-#: engine's default given here (:meth:`EvolutionConfig.for_task`).
-TASK_FIELDS: dict[str, Any] = {
-    "exploitation_generations": 2,
-    "p_m": 0.05,
-    "force_mutation": True,
-    "max_structures": 6,
-    "operation_weights": None,
-    "stagnation_trials": 0,
-    "stagnation_growth": 1.0,
-}
-
-
-class ConfigError(EantError, ValueError):
-    """A parameter of :class:`EvolutionConfig` has a bad value (names the field and value)."""
+def _operation_weights(name: str, value: Any) -> tuple[tuple[str, float], ...]:
+    """Check ``operation_weights`` and give it as a tuple of (name, weight) pairs (so that
+    the configuration stays hashable and compares equal however it was given)."""
+    if isinstance(value, (tuple, list)) and all(
+        isinstance(p, (tuple, list)) and len(p) == 2 for p in value
+    ):
+        pairs = [tuple(p) for p in value]
+        if len({k for k, _ in pairs}) != len(pairs):
+            raise fail(f"a name repeats in {name}={value!r}")
+        value = dict(pairs)
+    try:
+        check_weights("EvolutionConfig", value)
+    except OperatorError as exc:
+        message = str(exc).removeprefix("EvolutionConfig: ").replace("weights=", f"{name}=")
+        raise fail(message if f"{name}=" in message else f"{name}: {message}") from None
+    return tuple((str(k), float(w)) for k, w in value.items())
 
 
 @dataclass(frozen=True, slots=True)
-class EvolutionConfig:
-    """Every parameter of an EANT run (frozen; see ``docs/evolution.md`` for the table).
-
-    Budget and time-scales:
+class Stopping:
+    """When a run ends.
 
     - ``budget``: interactions (trials, episodes) the run may spend; 10,000 as GA-IS needed.
-    - ``strategy``: ``"es"`` (self-adaptive (µ,λ)-ES, EANT) or ``"cmaes"`` (CMA-ES, EANT2).
-    - ``exploitation_generations``: ES generations per structure and exploration step (N;
-      None: the task's choice, else 2 — :data:`TASK_FIELDS`).
+    - ``keep_going``: evolve past the task's target to the budget instead of stopping at the
+      first solving trial (``settings.json`` holds it only when true).
+    """
 
-    Self-adaptive (µ,λ)-ES (thesis §5.3.4):
+    budget: int = param(10_000, Int(1))
+    keep_going: bool = param(False, Flag())
 
-    - ``mu``, ``lam``: parents and offspring per structure and generation.
-    - ``recombination``: of the parents' weights, ``"intermediate"`` (their mean),
-      ``"discrete"`` (each weight from a random parent) or ``"none"`` (one random parent);
-      step sizes are always recombined intermediately.
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+
+@dataclass(frozen=True, slots=True)
+class Exploitation:
+    """The weights' time-scale.
+
+    - ``strategy``: a name of :data:`~eantlang.evolution.strategies.REGISTRY`: ``"es"``
+      (self-adaptive (µ,λ)-ES, EANT) or ``"cmaes"`` (CMA-ES, EANT2).
+    - ``exploitation_generations``: strategy generations per structure and exploration step
+      (N; None: the task's choice, else 2 — :data:`TASK_FIELDS`).
     - ``optimise_outputs``: also optimise the output neurons' own weights (EANT2 leaves
       them at 1: they only scale the outputs); None leaves it to the task (its field
       ``optimise_outputs``, default True; XOR: False, so that its output stays in (0, 1)).
-    - ``sigma0``: initial step size of every weight (None: half the task's weight scale);
-      ``eps0``: the floor of step sizes.
+    """
 
-    CMA-ES (EANT2, Siebel & Sommer §5.2):
+    strategy: str = param("es", OneOf(lambda: tuple(REGISTRY)))
+    exploitation_generations: int | None = param(None, Int(1), task=2)
+    optimise_outputs: bool | None = param(None, Flag())
 
-    - ``cmaes_popsize``: offspring per generation; None for CMA-ES' default ``4 + 3 ln n``.
-    - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: the task's
-      weight scale; the grid on seeds 1000-1199 is in ``docs/evolution.md``).
+    def __post_init__(self) -> None:
+        check_fields(self)
 
-    Structures (thesis §5.3.3, §5.3.5):
+
+@dataclass(frozen=True, slots=True)
+class Exploration:
+    """The structures' time-scale (thesis §5.3.3, §5.3.5).
 
     - ``initial_structures``: copies of the initial structure (figure 9(a): one neuron per
       output reading every input) with independent random weights.
@@ -131,18 +161,33 @@ class EvolutionConfig:
     - ``hidden_activation``: the activation of the neurons that add-subnetwork adds (one of
       :data:`eantlang.model.ACTIVATIONS`); None (default): the genome's default activation
       (the task's: linear for the crawler, sigmoid for XOR).
+    """
 
-    Several CMA-ES runs per structure (EANT2):
+    initial_structures: int = param(3, Int(1), generation=True)
+    initial_bias: bool | None = param(None, Flag())
+    initial_weight_scale: float | None = param(
+        None, Number(high=MAX_STEP_SIZE, why=STEP_BOUND), scale=0.5
+    )
+    subnetwork_weight_scale: float = param(8.0, Number(low_open=False))
+    p_m: float | None = param(None, Probability(), task=0.05)
+    p_crossover: float = param(0.1, Probability())
+    offspring: int = param(1, Int(1), generation=True)
+    max_structures: int | None = param(None, Int(1), task=6)
+    protection_age: int = param(1, Int(0))
+    operation_weights: tuple[tuple[str, float], ...] | dict[str, float] | None = param(  # noqa: RUF009 (a Field)
+        None, _operation_weights, task=None
+    )
+    force_mutation: bool | None = param(None, Flag(), task=True)
+    restart_fraction: float = param(0.0, Probability())
+    hidden_activation: str | None = param(None, OneOf(ACTIVATIONS))
 
-    - ``cmaes_runs``: CMA-ES instances per structure and exploitation phase, side by side:
-      the first from the structure's weights, the others from them plus ``N(0,
-      cmaes_sigma0²)`` noise; every generation asks each for its population (the trials in
-      run order) and the structure keeps the best weights of all.  Default 1.
-    - ``cmaes_carry``: a structure's CMA-ES carries on from phase to phase (and a child that
-      copies its parent's structure continues a copy of it) instead of starting afresh from
-      its weights (:mod:`eantlang.evolution.strategies.carried`); needs ``cmaes_runs`` 1.
+    def __post_init__(self) -> None:
+        check_fields(self)
 
-    Restarts:
+
+@dataclass(frozen=True, slots=True)
+class Restarts:
+    """Starting over when a run stagnates.
 
     - ``stagnation_trials``: when the best fitness of the run has not risen for this many
       interactions (and again at the end of each next window while it does not), the run
@@ -155,123 +200,102 @@ class EvolutionConfig:
       the task's choice (the crawler 2), else 1 (every window ``stagnation_trials``).
     """
 
-    budget: int = 10_000
-    strategy: str = "es"
-    exploitation_generations: int | None = None
-    mu: int = 2
-    lam: int = 6
-    recombination: str = "intermediate"
-    optimise_outputs: bool | None = None
-    sigma0: float | None = None
-    eps0: float = 1e-3
-    cmaes_popsize: int | None = None
-    cmaes_sigma0: float | None = None
-    initial_structures: int = 3
-    initial_bias: bool | None = None
-    initial_weight_scale: float | None = None
-    subnetwork_weight_scale: float = 8.0
-    p_m: float | None = None
-    p_crossover: float = 0.1
-    offspring: int = 1
-    max_structures: int | None = None
-    protection_age: int = 1
-    operation_weights: tuple[tuple[str, float], ...] | dict[str, float] | None = None
-    force_mutation: bool | None = None
-    restart_fraction: float = 0.0
-    hidden_activation: str | None = None
-    cmaes_runs: int = 1
-    cmaes_carry: bool = False
-    stagnation_trials: int | None = None
-    stagnation_growth: float | None = None
+    stagnation_trials: int | None = param(None, Int(0), task=0)
+    stagnation_growth: float | None = param(None, Number(1.0, low_open=False), task=1.0)
 
     def __post_init__(self) -> None:
-        _int(self, "budget", 1)
-        if self.strategy not in STRATEGIES:
-            raise ConfigError(
-                f"EvolutionConfig: expected strategy in {STRATEGIES} but got "
-                f"strategy={self.strategy!r}"
-            )
-        if self.exploitation_generations is not None:
-            _int(self, "exploitation_generations", 1)
-        _int(self, "mu", 1)
-        _int(self, "lam", 1)
-        if self.mu > self.lam:
-            raise ConfigError(
-                f"EvolutionConfig: a (µ,λ)-ES needs mu <= lam but got mu={self.mu!r}, "
-                f"lam={self.lam!r}"
-            )
-        if self.recombination not in _RECOMBINATIONS:
-            raise ConfigError(
-                f"EvolutionConfig: expected recombination in {_RECOMBINATIONS} but got "
-                f"recombination={self.recombination!r}"
-            )
-        if self.optimise_outputs is not None and type(self.optimise_outputs) is not bool:
-            raise ConfigError(
-                f"EvolutionConfig: expected bool but got optimise_outputs={self.optimise_outputs!r}"
-            )
-        _positive(self, "sigma0", none=True)
-        _positive(self, "eps0")
-        if self.cmaes_popsize is not None:
-            _int(self, "cmaes_popsize", 2)
-        _positive(self, "cmaes_sigma0", none=True)
-        _int(self, "initial_structures", 1)
-        if self.initial_bias is not None and type(self.initial_bias) is not bool:
-            raise ConfigError(
-                f"EvolutionConfig: expected bool but got initial_bias={self.initial_bias!r}"
-            )
-        _positive(self, "initial_weight_scale", none=True)
-        _positive(self, "subnetwork_weight_scale", zero=True)
-        if self.p_m is not None:
-            _probability(self, "p_m")
-        _probability(self, "p_crossover")
-        _int(self, "offspring", 1)
-        if self.max_structures is not None:
-            _int(self, "max_structures", 1)
-        _int(self, "protection_age", 0)
-        _operation_weights(self)
-        if self.force_mutation is not None and type(self.force_mutation) is not bool:
-            raise ConfigError(
-                f"EvolutionConfig: expected bool but got force_mutation={self.force_mutation!r}"
-            )
-        _probability(self, "restart_fraction")
-        if self.hidden_activation is not None:
-            from ..model import ACTIVATIONS
+        check_fields(self)
 
-            if self.hidden_activation not in ACTIVATIONS:
-                raise ConfigError(
-                    f"EvolutionConfig: expected hidden_activation in {ACTIVATIONS} or None "
-                    f"but got hidden_activation={self.hidden_activation!r}"
-                )
-        _int(self, "cmaes_runs", 1)
-        for name in ("sigma0", "cmaes_sigma0", "initial_weight_scale"):
-            value = getattr(self, name)
-            if value is not None and value > MAX_STEP_SIZE:
-                raise ConfigError(
-                    f"EvolutionConfig: expected {name} <= {MAX_STEP_SIZE:g} (a larger step "
-                    f"size or weight overflows the first mutation) but got {name}={value!r}"
-                )
+
+#: The concerns' groups by attribute; then each registered strategy's own parameters, in
+#: the registry's order (the attribute ``strategies``, :meth:`EvolutionConfig.parameters`).
+_CONCERNS: dict[str, type] = {
+    "stopping": Stopping,
+    "exploitation": Exploitation,
+    "exploration": Exploration,
+    "restarts": Restarts,
+}
+_GROUPS: dict[str, type] = {
+    **_CONCERNS,
+    **{name: cls.parameters for name, cls in REGISTRY.items()},
+}
+
+#: The order of the fields in ``settings.json`` and run files, as recorded since the first
+#: version (a field of a new group goes after them, in its group's order).
+_RECORDED_ORDER = (
+    "budget", "keep_going", "strategy", "exploitation_generations", "mu", "lam",
+    "recombination", "optimise_outputs", "sigma0", "eps0", "cmaes_popsize", "cmaes_sigma0",
+    "initial_structures", "initial_bias", "initial_weight_scale", "subnetwork_weight_scale",
+    "p_m", "p_crossover", "offspring", "max_structures", "protection_age",
+    "operation_weights", "force_mutation", "restart_fraction", "hidden_activation",
+    "cmaes_runs", "cmaes_carry", "stagnation_trials", "stagnation_growth",
+)  # fmt: skip
+
+
+def _fields() -> dict[str, tuple[str, dataclasses.Field]]:
+    found = {f.name: (attr, f) for attr, cls in _GROUPS.items() for f in dataclasses.fields(cls)}
+    order = [n for n in _RECORDED_ORDER if n in found]
+    order += [n for n in found if n not in order]
+    return {n: found[n] for n in order}
+
+
+#: Every field of a configuration by its flat name: (its group: a concern's attribute or a
+#: strategy's name, the field).
+FIELDS: dict[str, tuple[str, dataclasses.Field]] = _fields()
+
+#: The fields a task may choose: left None in a configuration, they take the task's value
+#: (its mapping ``evolution_defaults``, :class:`eantlang.tasks.base.Task`) or else the
+#: engine's default given here (:meth:`EvolutionConfig.for_task`).
+TASK_FIELDS: dict[str, Any] = {
+    n: f.metadata["task"] for n, (_, f) in FIELDS.items() if f.metadata["task"] is not NO_TASK
+}
+
+#: The strategies' names: :data:`eantlang.evolution.strategies.REGISTRY`'s.
+STRATEGIES: tuple[str, ...] = tuple(REGISTRY)
+
+
+@dataclass(frozen=True, slots=True, init=False, repr=False)
+class EvolutionConfig:
+    """Every parameter of an EANT run (frozen; see ``docs/evolution.md`` for the table): a
+    group per concern (:class:`Stopping`, :class:`Exploitation`, :class:`Exploration`,
+    :class:`Restarts`) and ``strategies``, each registered strategy's parameters), built
+    from flat keywords, ``EvolutionConfig(budget=2000, lam=10)``, whose fields are read flat,
+    ``config.lam``.  Every field's value is checked by its declared check; across groups, a
+    generation's sizes are bounded by the budget."""
+
+    stopping: Stopping
+    exploitation: Exploitation
+    exploration: Exploration
+    restarts: Restarts
+    strategies: tuple[Any, ...]
+
+    def __init__(self, **fields: Any) -> None:
+        unknown = [n for n in fields if n not in FIELDS]
+        if unknown:
+            raise TypeError(f"EvolutionConfig() got an unexpected keyword argument {unknown[0]!r}")
+        groups = {}
+        for key, cls in _GROUPS.items():
+            groups[key] = cls(**{n: v for n, v in fields.items() if FIELDS[n][0] == key})
+        for attr in _CONCERNS:
+            object.__setattr__(self, attr, groups.pop(attr))
+        object.__setattr__(self, "strategies", tuple(groups.values()))
         limit = population_limit(self.budget)
-        for name in ("lam", "cmaes_popsize", "initial_structures", "offspring"):
+        for name, (_, f) in FIELDS.items():
             value = getattr(self, name)
-            if value is not None and value > limit:
-                raise ConfigError(
-                    f"EvolutionConfig: expected {name} <= {limit:,} but got {name}={value!r} "
+            if f.metadata["generation"] and value is not None and value > limit:
+                raise fail(
+                    f"expected {name} <= {limit:,} but got {name}={value!r} "
                     f"(one generation never needs more than the budget, {self.budget:,} "
                     f"interactions, or {SMALL_POPULATION} when that is less; and never more "
                     f"than {MAX_POPULATION:,}: each is a weight vector in memory)"
                 )
-        if type(self.cmaes_carry) is not bool or (self.cmaes_carry and self.cmaes_runs > 1):
-            raise ConfigError(
-                "EvolutionConfig: cmaes_carry is true or false, and true needs cmaes_runs 1 "
-                f"(got cmaes_carry={self.cmaes_carry!r}, cmaes_runs={self.cmaes_runs!r})"
-            )
-        if self.stagnation_trials is not None:
-            _int(self, "stagnation_trials", 0)
-        g = self.stagnation_growth
-        if g is not None and not (type(g) in (int, float) and 1 <= g < math.inf):
-            raise ConfigError(
-                f"EvolutionConfig: expected a number >= 1 but got stagnation_growth={g!r}"
-            )
+
+    def __repr__(self) -> str:
+        return f"EvolutionConfig({', '.join(f'{n}={getattr(self, n)!r}' for n in FIELDS)})"
+
+    def parameters(self, strategy: str) -> Any:
+        """The parameters of the strategy named ``strategy`` (its ``parameters`` dataclass)."""
+        return self.strategies[_STRATEGY_INDEX[strategy]]
 
     @classmethod
     def preset(cls, name: str, **changes: Any) -> EvolutionConfig:
@@ -285,10 +309,10 @@ class EvolutionConfig:
 
     def for_task(self, task: Task, *, recorded: bool = False) -> EvolutionConfig:
         """This configuration with the task's choices filled in for the fields left None:
-        those that depend on the scale of the task's weights (:func:`weight_scale`):
-        ``sigma0`` and ``initial_weight_scale`` become half of it, ``cmaes_sigma0`` all of
-        it; and those of :data:`TASK_FIELDS`, the task's ``evolution_defaults`` or else the
-        engine's default.
+        those that depend on the scale of the task's weights (:func:`weight_scale`; a field
+        declared with a ``scale`` takes that multiple of it: ``sigma0`` and
+        ``initial_weight_scale`` half of it, ``cmaes_sigma0`` all of it); and those of
+        :data:`TASK_FIELDS`, the task's ``evolution_defaults`` or else the engine's default.
 
         ``recorded``: the configuration is one a run recorded (its ``settings.json``), which
         holds every choice made when it started: a field of :data:`TASK_FIELDS` it leaves
@@ -304,27 +328,29 @@ class EvolutionConfig:
             if getattr(self, name) is None and value is not None:
                 # (operation_weights None: the uniform choice, nothing to fill in)
                 changes[name] = value
-        if self.sigma0 is None or self.cmaes_sigma0 is None or self.initial_weight_scale is None:
+        scaled = {
+            name: f.metadata["scale"]
+            for name, (_, f) in FIELDS.items()
+            if f.metadata["scale"] is not None and getattr(self, name) is None
+        }
+        if scaled:
             scale = weight_scale(task)
-            for name, value in (
-                ("sigma0", scale / 2),
-                ("cmaes_sigma0", scale),
-                ("initial_weight_scale", scale / 2),
-            ):
-                if getattr(self, name) is None:
-                    changes[name] = value
+            changes.update({name: scale * k for name, k in scaled.items()})
         return self.replace(**changes) if changes else self
 
     def replace(self, **changes: Any) -> EvolutionConfig:
         """A copy with some fields changed (checked like the constructor's arguments)."""
-        return dataclasses.replace(self, **changes)
+        return EvolutionConfig(**{**{n: getattr(self, n) for n in FIELDS}, **changes})
 
     def to_dict(self) -> dict[str, Any]:
-        """The parameters as a JSON-able dict (field order kept; ``operation_weights`` as a
-        dict)."""
-        data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        """The parameters as a JSON-able dict by flat name (in :data:`FIELDS`' order;
+        ``operation_weights`` as a dict; ``keep_going`` only when true, so that the files of
+        a run that stops at its target keep their bytes)."""
+        data = {n: getattr(self, n) for n in FIELDS}
         if data["operation_weights"] is not None:
             data["operation_weights"] = dict(data["operation_weights"])
+        if not data["keep_going"]:
+            del data["keep_going"]
         return data
 
     @classmethod
@@ -332,14 +358,39 @@ class EvolutionConfig:
         """The configuration of :meth:`to_dict`'s dict; unknown keys are an error."""
         if not isinstance(data, dict):
             raise ConfigError(f"EvolutionConfig: expected a dict but got {data!r}")
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(data) - names)
+        unknown = sorted(set(data) - set(FIELDS))
         if unknown:
             raise ConfigError(f"EvolutionConfig: unknown parameter(s) {unknown}")
-        try:
-            return cls(**data)
-        except TypeError as exc:
-            raise ConfigError(f"EvolutionConfig: {exc}") from None
+        return cls(**data)
+
+
+_STRATEGY_INDEX = {name: k for k, name in enumerate(REGISTRY)}
+
+
+def _flat(group: str, name: str) -> property:
+    if group in _CONCERNS:
+
+        def get(self: EvolutionConfig) -> Any:
+            return getattr(getattr(self, group), name)
+
+        return property(get, doc=f"``{group}.{name}``")
+    k = _STRATEGY_INDEX[group]
+
+    def get_own(self: EvolutionConfig) -> Any:
+        return getattr(self.strategies[k], name)
+
+    return property(get_own, doc=f"``parameters({group!r}).{name}``")
+
+
+def _frozen(self: EvolutionConfig, name: str, value: Any = None) -> None:
+    raise dataclasses.FrozenInstanceError(f"cannot assign to field {name!r}")
+
+
+for _name, (_attr, _) in FIELDS.items():
+    setattr(EvolutionConfig, _name, _flat(_attr, _name))
+del _name, _attr
+EvolutionConfig.__setattr__ = _frozen  # type: ignore[method-assign, assignment]
+EvolutionConfig.__delattr__ = _frozen  # type: ignore[method-assign, assignment]
 
 
 def weight_scale(task: Task) -> float:
@@ -372,48 +423,6 @@ def task_defaults(task: Task) -> dict[str, Any]:
     return chosen
 
 
-def _int(cfg: EvolutionConfig, name: str, low: int) -> None:
-    value = getattr(cfg, name)
-    if type(value) is not int or value < low:
-        raise ConfigError(f"EvolutionConfig: expected an int >= {low} but got {name}={value!r}")
-
-
-def _positive(cfg: EvolutionConfig, name: str, *, none: bool = False, zero: bool = False) -> None:
-    value = getattr(cfg, name)
-    if none and value is None:
-        return
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if not ok or not math.isfinite(value) or value < 0 or (value == 0 and not zero):
-        raise ConfigError(
-            f"EvolutionConfig: expected a finite number {'>=' if zero else '>'} 0 but got "
-            f"{name}={value!r}"
-        )
-
-
-def _operation_weights(cfg: EvolutionConfig) -> None:
-    """Check ``operation_weights`` and store it as a tuple of (name, weight) pairs (so that
-    the configuration stays hashable and compares equal however it was given)."""
-    value = cfg.operation_weights
-    if value is None:
-        return
-
-    if isinstance(value, (tuple, list)) and all(
-        isinstance(p, (tuple, list)) and len(p) == 2 for p in value
-    ):
-        pairs = [tuple(p) for p in value]
-        if len({k for k, _ in pairs}) != len(pairs):
-            raise ConfigError(
-                f"EvolutionConfig: a name repeats in operation_weights={value!r}"
-            )
-        value = dict(pairs)
-    try:
-        check_weights("EvolutionConfig", value)
-    except OperatorError as exc:
-        raise ConfigError(str(exc).replace("weights=", "operation_weights=")) from None
-    normalised = tuple((str(k), float(w)) for k, w in value.items())
-    object.__setattr__(cfg, "operation_weights", normalised)
-
-
 #: Named configurations (:meth:`EvolutionConfig.preset`, ``eant evolve --preset``,
 #: ``bench/evolve.py --preset``): each a dict of fields over the defaults.
 #:
@@ -438,12 +447,3 @@ PRESETS: dict[str, dict[str, Any]] = {
         "stagnation_trials": 0,
     },
 }
-
-
-def _probability(cfg: EvolutionConfig, name: str) -> None:
-    value = getattr(cfg, name)
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if not ok or not 0.0 <= value <= 1.0:
-        raise ConfigError(
-            f"EvolutionConfig: expected a probability in [0, 1] but got {name}={value!r}"
-        )

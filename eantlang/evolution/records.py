@@ -6,8 +6,8 @@ figure 7: a population of structures evolving over exploration generations).
   (:data:`HISTORY_FIELDS` are its columns in ``history.csv`` and in checkpoints);
 - :class:`Result`: the outcome of a run (``summary.json`` is :meth:`Result.summary`).
 
-JSON has no NaN: :func:`nan_to_none` and :func:`none_to_nan` translate NaN fitness to null
-and back.
+JSON has no NaN: :func:`nan_to_none` and :func:`none_to_nan` (of
+:mod:`eantlang.evolution.trials`) translate NaN fitness to null and back.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import numpy as np
 
 from ..model import Genome, Neuron
 from .config import EvolutionConfig
+from .trials import nan_to_none, none_to_nan
 
 __all__ = [
     "HISTORY_FIELDS",
@@ -39,20 +40,6 @@ HISTORY_FIELDS = (
     "mean_size",
     "best_size",
 )
-
-
-def nan_to_none(x: float) -> float | None:
-    """JSON has no NaN: NaN becomes null."""
-    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
-
-
-def none_to_nan(x: Any) -> float:
-    """The inverse of :func:`nan_to_none` (checks the type)."""
-    if x is None:
-        return math.nan
-    if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise TypeError(f"expected a number or null but got {x!r}")
-    return float(x)
 
 
 @dataclass(frozen=True, slots=True)

@@ -13,10 +13,25 @@ every counted batch and a curve of (trials so far, best so far).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
-__all__ = ["Trials", "rank"]
+__all__ = ["Trials", "nan_to_none", "none_to_nan", "rank"]
+
+
+def nan_to_none(x: float) -> float | None:
+    """JSON has no NaN: NaN becomes null."""
+    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
+
+
+def none_to_nan(x: Any) -> float:
+    """The inverse of :func:`nan_to_none` (checks the type)."""
+    if x is None:
+        return math.nan
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise TypeError(f"expected a number or null but got {x!r}")
+    return float(x)
 
 
 def rank(fitness: np.ndarray) -> np.ndarray:

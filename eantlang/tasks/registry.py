@@ -106,7 +106,7 @@ def _make(name: str, options: dict[str, Any], *, allow_imports: bool) -> Task:
 
 
 #: The task names of the registry (besides ``gym:<environment id>``).
-TASK_NAMES = ("crawler", "xor", "dpole", "dpole-nv")
+TASK_NAMES: tuple[str, ...] = tuple(k.name for k in KINDS if not k.prefix)
 
 
 def did_you_mean(word: str, choices: Sequence[str]) -> str:

@@ -12,6 +12,7 @@ import re
 from pathlib import Path
 
 import networkx as nx
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "eantlang"
@@ -147,7 +148,7 @@ def test_the_sub_layers_are_read():
     assert at("eantlang.operators") < at("eantlang.tasks") < at("eantlang.envs.dpole")
     assert at("eantlang.pictures.graph") < at("eantlang.pictures.draw") < 5
     config, strategies = at("eantlang.evolution.config"), at("eantlang.evolution.strategies")
-    assert config < strategies < at("eantlang.evolution.engine") < at("eantlang.cli")
+    assert strategies < config < at("eantlang.evolution.engine") < at("eantlang.cli")
 
 
 #: The modules that import a module by a computed name: the facade (its names on first
@@ -231,9 +232,19 @@ def test_the_top_level_holds_few_modules():
     assert len(top) <= 10, top
 
 
-def test_the_strategy_names_are_the_registrys():
-    # The configuration checks the names (it imports no strategy); the registry is theirs.
-    from eantlang.evolution.config import STRATEGIES
+def test_the_strategy_names_are_the_registrys(monkeypatch):
+    # The registry is the one list of the strategies' names: the configuration's check of
+    # ``strategy`` reads it when it checks, and its fields are the registered strategies'.
+    from eantlang.evolution.config import FIELDS, STRATEGIES, ConfigError, EvolutionConfig
     from eantlang.evolution.strategies import REGISTRY
 
     assert tuple(REGISTRY) == STRATEGIES
+    owners = {group for group, _ in FIELDS.values()}
+    assert set(REGISTRY) <= owners
+    for name, cls in REGISTRY.items():
+        assert EvolutionConfig().parameters(name) == cls.parameters()
+    monkeypatch.setitem(REGISTRY, "mine", REGISTRY["es"])
+    assert EvolutionConfig(strategy="mine").strategy == "mine"
+    monkeypatch.delitem(REGISTRY, "mine")
+    with pytest.raises(ConfigError, match="strategy"):
+        EvolutionConfig(strategy="mine")

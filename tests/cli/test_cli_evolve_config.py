@@ -297,3 +297,55 @@ def test_every_option_of_every_task_round_trips(tmp_path, capsys, kind):
     )
     assert status == 0, err
     assert same == toml
+
+
+#: A controller that fits each task, for ``eant trial``.
+TRIAL_GENOMES = {
+    "crawler": "crawler_handmade.eant",
+    "xor": "xor.eant",
+    "dpole": "dpole_linear.eant",
+    "dpole-nv": "dpole_nv_champion.eant",
+    "gym": "genome g {\n  inputs o0 o1 o2 o3\n  outputs 2\n  N0/2 Io2=1 Io3=1\n"
+    "  N1/2 Io2=-1 Io3=-1\n}\n",
+}
+
+
+@pytest.mark.parametrize("kind", list(EVERY_OPTION))
+def test_trial_takes_every_option_of_every_task(tmp_path, capsys, kind):
+    # eant trial's flags are the same schema's: with every option of EVERY_OPTION, its trial
+    # is one evaluation of the task that the dumped run file's [task_options] make.
+    import tomllib
+
+    from eantlang.language.parser import load
+    from eantlang.tasks.registry import make_task
+
+    argv = EVERY_OPTION[kind]
+    if kind == "crawler":  # a trial reports no solving: the crawler's target is refused
+        at = argv.index("--target")
+        status, _, err = run(capsys, "trial", argv[0], HANDMADE, *argv[at : at + 2])
+        assert status == 2
+        assert err.strip() == "eant trial: error: task crawler does not take --target"
+        argv = argv[:at] + argv[at + 2 :]
+    status, toml, err = run(capsys, "evolve", *argv, "--dump-config")
+    assert status == 0, err
+    task = make_task(argv[0], **tomllib.loads(toml)["task_options"])
+    source = TRIAL_GENOMES[kind]
+    if source.endswith(".eant"):
+        path = ROOT / "examples" / source
+    else:
+        path = tmp_path / "g.eant"
+        path.write_text(source)
+    genome = load(path)[0]
+    w = genome.weights[None, :]
+    if kind.startswith("dpole"):  # --steps, the trial's own: 300 actions of the task's run
+        status, out, err = run(capsys, "trial", argv[0], path, *argv[1:], "--steps", "300")
+        balanced, damping = task.run([genome], [w], steps=300)
+        want = balanced[0] if kind == "dpole" else damping[0]
+    else:
+        status, out, err = run(capsys, "trial", argv[0], path, *argv[1:], "--seed", "3")
+        if kind != "gym":  # deterministic: no --seed
+            assert status == 2 and "--seed" in err
+            status, out, err = run(capsys, "trial", argv[0], path, *argv[1:])
+        want = task.evaluate(genome, w, 3).fitness[0]
+    assert status == 0, err
+    assert float(out) == float(want)

@@ -111,7 +111,7 @@ def test_gym(capsys, tmp_path):
         (["dpole-nv", LINEAR], 1, "x_dot"),
         (["dpole", LINEAR, "--start", "1,2,3"], 2, "4 or 6"),
         (["dpole", LINEAR, "--start", "a,b,c,d"], 2, "numbers"),
-        (["dpole", LINEAR, "--steps", "0"], 2, "positive"),
+        (["dpole", LINEAR, "--steps", "0"], 2, "--steps"),
         (["nope", LINEAR], 2, "unknown task"),
         (["xor", LINEAR, "--steps", "3"], 2, "--steps"),
         (["dpole", "/no/such/file.eant"], 2, "file.eant"),
@@ -158,3 +158,37 @@ def test_backend_option(capsys, argv):
         assert got["compiled"] == got["numpy"]
     status, _, err = trial(capsys, *argv, "--backend", "fortran")
     assert status == 2 and "invalid choice" in err
+
+
+def test_a_registered_task_is_a_trial_with_its_schemas_flags(monkeypatch, capsys, tmp_path):
+    # A new task is its module's KIND and its entry in the registry's KINDS: eant trial then
+    # runs it, with a flag for each option of its schema, checked by the option's kind.
+    from eantlang.tasks import registry
+    from eantlang.tasks.base import Evaluation, Task
+    from eantlang.tasks.options import Int, Option, TaskKind
+
+    class Level(Task):
+        inputs = ("x",)
+        outputs = 1
+
+        def __init__(self, level: int = 1) -> None:
+            self.level = level
+
+        def evaluate(self, genome, weights, seed):
+            n = len(weights)
+            return Evaluation(np.full(n, self.level + seed / 10), np.full(n, self.level > 5))
+
+    option = Option("level", Int(1, 9, "a level"), 1, "the level", "--level", "N")
+    kind = TaskKind("level", (option,), lambda name, options, allow_imports: Level(**options))
+    monkeypatch.setattr(registry, "KINDS", (*registry.KINDS, kind))
+    path = tmp_path / "g.eant"
+    path.write_text("N0/1 Ix=0.5\n")
+    status, out, err = trial(capsys, "level", str(path), "--level", "7", "--seed", "2", "--json")
+    assert status == 0, err
+    assert json.loads(out) == {"fitness": 7.2, "solved": True}
+    status, out, _ = trial(capsys, "level", str(path))
+    assert status == 0 and float(out) == 1.0
+    status, _, err = trial(capsys, "level", str(path), "--level", "0")
+    assert status == 2 and "--level" in err and len(err.splitlines()) == 1
+    status, _, err = trial(capsys, "xor", str(EXAMPLES / "xor.eant"), "--level", "3")
+    assert status == 2 and err.strip() == "eant trial: error: task xor does not take --level"

@@ -13,8 +13,9 @@ each, as evosax keeps them:
 - :mod:`~eantlang.evolution.strategies.random_search`: random search, a baseline (used by
   ``bench/baselines``; not an engine strategy).
 
-:data:`REGISTRY` maps ``EvolutionConfig.strategy`` to the class; a new strategy is a new
-module here and one entry in it (and in ``eantlang.evolution.config.STRATEGIES``).
+:data:`REGISTRY` maps ``EvolutionConfig.strategy`` to the class: the one list of the
+strategies' names.  A new strategy is a new module here (its class with the dataclass of its
+``parameters``) and one entry in it; ``EvolutionConfig`` then has its fields.
 """
 
 from __future__ import annotations

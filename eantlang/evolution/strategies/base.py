@@ -9,8 +9,9 @@ One loop drives every strategy (:func:`eantlang.evolution.exploitation.drive`): 
 evaluates, counts the trials (:class:`eantlang.evolution.trials.Trials`), cuts a batch at
 the budget and stops at the first solving trial.
 
-A new strategy is one module of this package defining a subclass with a ``name`` and a
-:meth:`Strategy.from_config`, listed in :data:`eantlang.evolution.strategies.REGISTRY`.
+A new strategy is one module of this package defining a subclass with a ``name``, the
+dataclass of its ``parameters`` and a :meth:`Strategy.from_config`, listed in
+:data:`eantlang.evolution.strategies.REGISTRY`.
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ import numpy as np
 __all__ = ["Config", "Strategy"]
 
 #: The run's parameters: an :class:`eantlang.evolution.config.EvolutionConfig`, of which a
-#: strategy reads the fields it needs (the config, above, picks the strategy by name; a
-#: strategy imports nothing of it).
+#: strategy reads the fields it needs (the configuration, above, holds each registered
+#: strategy's ``parameters``; a strategy imports nothing of it).
 Config = Any
 
 
@@ -35,6 +36,9 @@ class Strategy:
     """
 
     name: ClassVar[str]
+    #: The dataclass of the strategy's own parameters (fields of ``EvolutionConfig``, made
+    #: by :func:`eantlang.evolution.checks.param`): a strategy of the registry has one.
+    parameters: ClassVar[type]
     popsize: int
 
     @classmethod

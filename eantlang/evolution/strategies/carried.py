@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .. import seeding
-from ..records import nan_to_none, none_to_nan
+from ..trials import nan_to_none, none_to_nan
 from .base import Strategy
 from .cmaes import CMAES
 

@@ -71,17 +71,52 @@ history — so :meth:`CMAES.from_json` continues bit for bit; a dict with only `
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ...evaluation import fpmath, fpmath_arrays
+from ...limits import MAX_STEP_SIZE
+from ..checks import STEP_BOUND, Flag, Int, Number, check_fields, fail, param
 from ..trials import rank
 from .base import Config, Strategy, as_matrix
 from .eigen import symmetric_eigen
 from .side_by_side import SideBySide
 
-__all__ = ["CMAES", "default_popsize"]
+__all__ = ["CMAES", "CMAESParameters", "default_popsize"]
+
+
+@dataclass(frozen=True, slots=True)
+class CMAESParameters:
+    """CMA-ES' parameters in EANT2 (Siebel & Sommer §5.2), fields of ``EvolutionConfig``.
+
+    - ``cmaes_popsize``: offspring per generation; None for CMA-ES' default ``4 + 3 ln n``.
+    - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: the task's
+      weight scale; the grid on seeds 1000-1199 is in ``docs/evolution.md``).
+    - ``cmaes_runs``: CMA-ES instances per structure and exploitation phase, run as one:
+      the first from the structure's weights, the others from them plus ``N(0,
+      cmaes_sigma0²)`` noise; every generation asks each for its population (the trials in
+      run order) and the structure keeps the best weights of all.  Default 1.
+    - ``cmaes_carry``: a structure's CMA-ES carries on from phase to phase (and a child that
+      copies its parent's structure continues a copy of it) instead of starting afresh from
+      its weights (:mod:`eantlang.evolution.strategies.carried`); needs ``cmaes_runs`` 1.
+    """
+
+    cmaes_popsize: int | None = param(None, Int(2), generation=True)
+    cmaes_sigma0: float | None = param(
+        None, Number(high=MAX_STEP_SIZE, why=STEP_BOUND), scale=1.0
+    )
+    cmaes_runs: int = param(1, Int(1))
+    cmaes_carry: bool = param(False, Flag())
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        if self.cmaes_carry and self.cmaes_runs > 1:
+            raise fail(
+                "cmaes_carry true needs cmaes_runs 1 "
+                f"(got cmaes_carry={self.cmaes_carry!r}, cmaes_runs={self.cmaes_runs!r})"
+            )
 
 TOLX = 1e-11
 TOLFUN = 1e-11
@@ -123,6 +158,7 @@ class CMAES(Strategy):
     else the μ best only."""
 
     name = "cmaes"
+    parameters = CMAESParameters
 
     def __init__(
         self,

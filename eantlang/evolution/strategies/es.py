@@ -11,14 +11,48 @@ next (the best candidate's step sizes, :meth:`SelfAdaptiveES.step_sizes`).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from ...limits import MAX_STEP_SIZE
+from ..checks import STEP_BOUND, Int, Number, OneOf, check_fields, fail, param
 from ..trials import rank
 from .base import Config, Strategy, as_matrix
 
-__all__ = ["SelfAdaptiveES"]
+__all__ = ["ESParameters", "SelfAdaptiveES"]
+
+#: How the parents' weights are recombined (step sizes: always intermediately).
+RECOMBINATIONS: tuple[str, ...] = ("intermediate", "discrete", "none")
+
+
+@dataclass(frozen=True, slots=True)
+class ESParameters:
+    """The self-adaptive (µ,λ)-ES' parameters (thesis §5.3.4), fields of ``EvolutionConfig``.
+
+    - ``mu``, ``lam``: parents and offspring per structure and generation (µ <= λ).
+    - ``recombination``: of the parents' weights, ``"intermediate"`` (their mean),
+      ``"discrete"`` (each weight from a random parent) or ``"none"`` (one random parent);
+      step sizes are always recombined intermediately.
+    - ``sigma0``: initial step size of every weight (None: half the task's weight scale);
+      ``eps0``: the floor of step sizes.
+    """
+
+    mu: int = param(2, Int(1))
+    lam: int = param(6, Int(1), generation=True)
+    recombination: str = param("intermediate", OneOf(RECOMBINATIONS))
+    sigma0: float | None = param(
+        None, Number(high=MAX_STEP_SIZE, why=STEP_BOUND), scale=0.5
+    )
+    eps0: float = param(1e-3, Number())
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        if self.mu > self.lam:
+            raise fail(
+                f"a (µ,λ)-ES needs mu <= lam but got mu={self.mu!r}, lam={self.lam!r}"
+            )
 
 
 class SelfAdaptiveES(Strategy):
@@ -26,6 +60,7 @@ class SelfAdaptiveES(Strategy):
     sizes ``sigmas``."""
 
     name = "es"
+    parameters = ESParameters
 
     def __init__(
         self,
