@@ -115,17 +115,39 @@ def test_every_module_has_a_layer():
     assert not missing, f"declare these modules' layer in docs/architecture.md: {missing}"
 
 
-def test_no_upward_edge():
-    table = layers()
+def upward_edges(edges, table: dict[str, float]) -> list[str]:
+    """The edges that point to a higher layer (or into bench)."""
     upward = []
-    for a, b in sorted(imports()):
+    for a, b in sorted(edges):
         if b.split(".")[0] == "bench":
             upward.append(f"{a} -> {b} (the package never imports bench)")
             continue
         la, lb = layer_of(a, table), layer_of(b, table)
         if la is not None and lb is not None and lb > la:
             upward.append(f"{a} (layer {la}) -> {b} (layer {lb})")
+    return upward
+
+
+def test_no_upward_edge():
+    upward = upward_edges(imports(), layers())
     assert not upward, "imports against the layers:\n" + "\n".join(upward)
+
+
+@pytest.mark.parametrize(
+    ("importer", "imported"),
+    [
+        ("eantlang.tasks.xor", "eantlang.envs.dpole"),  # 4.1 -> 4.2
+        ("eantlang.operators.structural", "eantlang.tasks.base"),  # 4.0 -> 4.1
+        ("eantlang.pictures.graph", "eantlang.pictures.draw"),  # 4.0 -> 4.1
+        ("eantlang.evolution.strategies.es", "eantlang.evolution.config"),  # 5.1 -> 5.2
+        ("eantlang.evolution.config", "eantlang.evolution.exploitation"),  # 5.2 -> 5.4
+        ("eantlang.evolution.exploitation", "eantlang.evolution.engine"),  # 5.4 -> 5.5
+        ("eantlang.evolution.trials", "bench.evolve"),
+    ],
+)
+def test_an_edge_against_the_sub_layers_is_caught(importer, imported):
+    assert upward_edges({(importer, imported)}, layers())
+    assert not upward_edges({(imported, importer)}, layers()) or imported.startswith("bench")
 
 
 def test_only_the_cli_imports_the_facade():
@@ -165,19 +187,59 @@ def _calls(tree: ast.AST, names: set[str]):
                 yield node
 
 
+_IMPORTERS = {"import_module", "__import__"}
+
+
+def computed_imports(tree: ast.AST) -> list[int]:
+    """The lines that reach an importer by a name: a call or any other use of
+    ``import_module`` or ``__import__`` (``importlib.import_module(name)``, an alias taken
+    by ``from importlib import import_module as load``, ``getattr(importlib,
+    "import_module")``); a module imported this way is no edge of the layer walk."""
+    lines = []
+    for node in ast.walk(tree):
+        names = (
+            [node.id] if isinstance(node, ast.Name)
+            else [node.attr] if isinstance(node, ast.Attribute)
+            else [a.name for a in node.names] if isinstance(node, ast.ImportFrom)
+            else [node.value] if isinstance(node, ast.Constant) and isinstance(node.value, str)
+            else []
+        )  # fmt: skip
+        if _IMPORTERS.intersection(names):
+            lines.append(node.lineno)
+    return sorted(set(lines))
+
+
 def test_computed_imports_stand_only_in_their_places():
     found = []
     for name, (path, _) in modules().items():
         tree = ast.parse(path.read_text(encoding="utf-8"))
-        for node in _calls(tree, {"import_module", "__import__"}):
-            if name not in COMPUTED_IMPORTS:
-                found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+        if name not in COMPUTED_IMPORTS:
+            found += [f"{path.relative_to(ROOT)}:{line}" for line in computed_imports(tree)]
     assert not found, f"imports by a computed name outside {sorted(COMPUTED_IMPORTS)}: {found}"
 
 
 def test_the_computed_imports_are_seen():
     tree = ast.parse((PACKAGE / "cli" / "__init__.py").read_text(encoding="utf-8"))
-    assert list(_calls(tree, {"import_module", "__import__"}))
+    assert computed_imports(tree)
+
+
+@pytest.mark.parametrize(
+    "source",
+    [
+        "import importlib\nmod = importlib.import_module(name)\n",
+        "from importlib import import_module as load\nmod = load(name)\n",
+        "mod = __import__(name)\n",
+        "import builtins\nmod = builtins.__import__(name)\n",
+        "import importlib\nmod = getattr(importlib, 'import_module')(name)\n",
+        "import importlib as il\nf = il.import_module\n",
+    ],
+)
+def test_a_computed_import_is_caught(source):
+    assert computed_imports(ast.parse(source))
+
+
+def test_a_plain_import_is_no_computed_one():
+    assert not computed_imports(ast.parse("import importlib.resources\nfrom . import x\n"))
 
 
 def _reads_a_task(node: ast.Call) -> bool:
@@ -188,16 +250,32 @@ def _reads_a_task(node: ast.Call) -> bool:
     return name in ("task", "inner") or name.endswith("_task")
 
 
+def reads_of_a_task(tree: ast.AST) -> list[int]:
+    """The lines that read a task by ``getattr`` or ``hasattr``."""
+    return [n.lineno for n in _calls(tree, {"getattr", "hasattr"}) if _reads_a_task(n)]
+
+
 def test_evolution_reads_no_task_by_name():
     found = []
     for name, (path, _) in modules().items():
         if not name.startswith("eantlang.evolution"):
             continue
         tree = ast.parse(path.read_text(encoding="utf-8"))
-        for node in _calls(tree, {"getattr", "hasattr"}):
-            if _reads_a_task(node):
-                found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+        found += [f"{path.relative_to(ROOT)}:{line}" for line in reads_of_a_task(tree)]
     assert not found, f"declare the field in tasks.base.Task instead: {found}"
+
+
+@pytest.mark.parametrize(
+    "source",
+    [
+        "x = getattr(task, 'weight_scale', 2.0)\n",
+        "x = hasattr(self.task, 'episodes')\n",
+        "x = getattr(job.inner, 'test')\n",
+        "x = getattr(the_task, 'artifacts', None)\n",
+    ],
+)
+def test_a_read_of_a_task_by_name_is_caught(source):
+    assert reads_of_a_task(ast.parse(source))
 
 
 def test_no_import_cycle():
