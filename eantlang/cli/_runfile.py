@@ -204,7 +204,8 @@ def read(path: str) -> RunSpec:
         try:
             EvolutionConfig(**_alone(key, value, evolution))  # the field's own validator
         except ConfigError as exc:
-            raise bad("evolution", key, str(exc).removeprefix("EvolutionConfig: ")) from None
+            reason = str(exc).removeprefix("EvolutionConfig: ").removeprefix(f"{key}: ")
+            raise bad("evolution", key, reason) from None
         spec.evolution[key] = value
     try:
         EvolutionConfig(**spec.evolution)  # the checks across fields (mu <= lam)
