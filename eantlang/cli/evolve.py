@@ -26,6 +26,7 @@ import warnings
 from pathlib import Path
 
 from ..language.printer import dumps
+from . import _cluster
 from ._common import (
     OK,
     USAGE,
@@ -88,6 +89,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="N",
         help="evaluate in N worker processes (default 1: in this process)",
     )
+    _cluster.add_scheduler_option(p)
     p.add_argument("--out", metavar="DIR", help="run directory (default runs/<task>-<seed>)")
     p.add_argument(
         "--resume",
@@ -228,6 +230,8 @@ def run(args: argparse.Namespace) -> int:
     from ..evolution.progress import progress_bar
 
     initial = None
+    if args.scheduler is not None and args.workers is not None:
+        raise CliError("eant evolve: error: give --workers N or --scheduler ADDRESS, not both")
     if args.resume is not None:
         refuse_resume_flags(args)
         out = Path(args.resume)
@@ -294,7 +298,9 @@ def run(args: argparse.Namespace) -> int:
             out = _default_out(spec.task, seed, replace=args.force)
         label, budget, start, finished = task.name, config.budget, 0, False
     executor = None
-    if workers > 1:
+    if args.scheduler is not None:  # the run file's workers give way to the flag
+        executor = _cluster.connect(args.scheduler)
+    elif workers > 1:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
@@ -349,6 +355,14 @@ def run(args: argparse.Namespace) -> int:
         )
         # One line: the status of the signal, without main's "interrupted" after it.
         return 128 + (signal.SIGTERM if isinstance(exc, _Terminated) else signal.SIGINT)
+    except _cluster.lost_errors(executor) as exc:
+        stopped = True
+        raise CliError(
+            f"eant evolve: error: the Dask cluster at {shown(args.scheduler)} could not finish "
+            f"the work ({type(exc).__name__}); continue with: eant evolve --resume {shown(out)} "
+            f"--scheduler {shown(args.scheduler)}",
+            USAGE,
+        ) from None
     except BrokenProcessPool:
         stopped = True
         raise CliError(
