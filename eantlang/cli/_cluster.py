@@ -31,9 +31,20 @@ from concurrent.futures import Executor
 from .._version import __version__
 from ._common import USAGE, CliError, shown
 
-__all__ = ["INSTALL_HINT", "ClusterExecutor", "add_scheduler_option", "connect", "lost_errors"]
+__all__ = [
+    "INSTALL_HINT",
+    "ClusterExecutor",
+    "ClusterLost",
+    "add_scheduler_option",
+    "connect",
+    "lost_errors",
+]
 
 INSTALL_HINT = "pip install 'eantlang[dask]'"
+
+
+class ClusterLost(ConnectionError):
+    """The scheduler no longer answers in the middle of a run."""
 
 
 def add_scheduler_option(parser: argparse.ArgumentParser) -> None:
@@ -54,14 +65,18 @@ class ClusterExecutor(Executor):
     number of workers the cluster's threads at the time it is asked (the engine splits a
     generation into that many chunks)."""
 
-    def __init__(self, client) -> None:
+    def __init__(self, client, log_level: int = logging.NOTSET) -> None:
         self.client = client
+        self._log_level = log_level  # logging.disable's level before connecting
         self.address = client.scheduler.address
         self._inner = client.get_executor(pure=False)
 
     @property
     def _max_workers(self) -> int:  # read by evolution.parallel.workers
-        return max(1, sum(self.client.nthreads().values()))
+        try:
+            return max(1, sum(self.client.nthreads().values()))
+        except OSError as exc:  # the scheduler went away
+            raise ClusterLost(str(exc)) from None
 
     def submit(self, fn, /, *args, **kwargs) -> concurrent.futures.Future:
         return self._inner.submit(fn, *args, **kwargs)
@@ -73,6 +88,7 @@ class ClusterExecutor(Executor):
             self._inner.shutdown(wait=wait and not cancel_futures)
         finally:
             self.client.close()
+            logging.disable(self._log_level)
 
 
 def _distributed():
@@ -130,10 +146,11 @@ def connect(address: str) -> ClusterExecutor:
 
     _check_address(address)
     timeout = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"), "s")
-    # Connecting logs each failed attempt; the command says it in one line instead.
-    quiet = logging.getLogger("distributed")
-    level = quiet.level
-    quiet.setLevel(logging.CRITICAL)
+    # distributed logs every failed attempt and a lost scheduler with tracebacks (its
+    # loggers each with a level of their own); the command says each in one line instead:
+    # no logging in this process until the executor is shut down.
+    level = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)
     client = None
     try:
         try:
@@ -156,20 +173,25 @@ def connect(address: str) -> ClusterExecutor:
     except BaseException:
         if client is not None:
             client.close()
+        logging.disable(level)
         raise
-    finally:
-        quiet.setLevel(level)
-    return ClusterExecutor(client)
+    return ClusterExecutor(client, level)
 
 
 def lost_errors(executor: Executor | None) -> tuple[type[BaseException], ...]:
     """What a run on ``executor`` stops on when its cluster cannot finish the work: a job
     that killed workers again and again, futures cancelled because the scheduler went away,
-    a closed connection.  None for another executor."""
+    a closed connection, a scheduler that no longer answers.  None for another executor."""
     if not isinstance(executor, ClusterExecutor):
         return ()
     from distributed import KilledWorker
     from distributed.client import FutureCancelledError
     from distributed.comm import CommClosedError
 
-    return (KilledWorker, FutureCancelledError, concurrent.futures.CancelledError, CommClosedError)
+    return (
+        KilledWorker,
+        FutureCancelledError,
+        concurrent.futures.CancelledError,
+        CommClosedError,
+        ClusterLost,
+    )

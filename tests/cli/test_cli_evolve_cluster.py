@@ -158,41 +158,65 @@ def test_runs_on_a_cluster_give_the_files_of_one_worker(cluster, tmp_path):
     assert _files(tmp_path / "cut") == _files(tmp_path / "crawler-1")
 
 
+def _start_run(c: Cluster, out: Path, args: list[str]) -> subprocess.Popen:
+    """``eant evolve ARGS --scheduler`` on ``c`` into ``out``, once it has checkpointed its
+    third generation (the run goes on)."""
+    cmd = [sys.executable, "-m", "eantlang", "evolve", *args, "--scheduler", c.address]
+    run = subprocess.Popen(
+        [*cmd, "--out", str(out)],
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=die_with_parent,
+    )
+    c.procs.append(run)
+    checkpoint = out / "checkpoint.json"
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() or json.loads(checkpoint.read_text())["generation"] < 3:
+        assert run.poll() is None and time.monotonic() < deadline, run.communicate()
+        time.sleep(0.05)
+    return run
+
+
+def _generation(out: Path) -> int:
+    return json.loads((out / "checkpoint.json").read_text())["generation"]
+
+
 def test_a_worker_killed_in_the_middle_changes_nothing(tmp_path):
+    # A lost worker's work is done again by the other: the same files.  A lost scheduler
+    # stops the run with one line and its resume hint; the resume gives the same files.
+    args = [*CRAWLER, "--budget", "6000"]
     c = Cluster(tmp_path)
     try:
         c.add_worker()
         victim = c.add_worker()
         c.wait_for(2)
-        args = [*CRAWLER, "--budget", "6000"]
-        cmd = [sys.executable, "-m", "eantlang", "evolve", *args, "--scheduler", c.address]
-        run = subprocess.Popen(
-            [*cmd, "--out", str(tmp_path / "run")],
-            env=ENV,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            start_new_session=True,
-            preexec_fn=die_with_parent,
-        )
-        c.procs.append(run)
-        checkpoint = tmp_path / "run" / "checkpoint.json"
-        deadline = time.monotonic() + 120
-        while not checkpoint.exists() or json.loads(checkpoint.read_text())["generation"] < 3:
-            assert run.poll() is None and time.monotonic() < deadline, run.communicate()
-            time.sleep(0.05)
-        killed_at = json.loads(checkpoint.read_text())["generation"]
+        run = _start_run(c, tmp_path / "run", args)
+        killed_at = _generation(tmp_path / "run")
         victim.send_signal(signal.SIGKILL)
         _, err = run.communicate(timeout=300)
         assert run.returncode == 0, err
         assert err == "", err
-        final = json.loads(checkpoint.read_text())
+        final = json.loads((tmp_path / "run" / "checkpoint.json").read_text())
         assert final["finished"] and final["generation"] > killed_at + 2  # ran on after it
+        run = _start_run(c, tmp_path / "cut", args)
+        os.killpg(c.procs[0].pid, signal.SIGKILL)  # the scheduler
+        _, err = run.communicate(timeout=120)
     finally:
         c.close()
+    assert run.returncode == 2, err
+    assert err.count("\n") == 1 and err.startswith("eant evolve: error: the Dask cluster at "), err
+    assert err.endswith(
+        f"continue with: eant evolve --resume {tmp_path / 'cut'} --scheduler {c.address}\n"
+    ), err
+    assert not json.loads((tmp_path / "cut" / "checkpoint.json").read_text())["finished"]
+    done = _eant("--resume", str(tmp_path / "cut"), "--quiet")
+    assert done.returncode == 0, done.stderr
     here = _eant(*args, "--workers", "1", "--out", str(tmp_path / "one"))
     assert here.returncode == 0, here.stderr
-    assert _files(tmp_path / "run") == _files(tmp_path / "one")
+    assert _files(tmp_path / "run") == _files(tmp_path / "one") == _files(tmp_path / "cut")
 
 
 def _free_port() -> int:
