@@ -38,6 +38,7 @@ nav:
   - Crawling robot: crawler.md
   - Double pole: dpole.md
   - Evolution: evolution.md
+  - Scaling on a cluster: scaling.md
   - Gymnasium results: gym.md
   - Reliability: reliability.md
   - Testing: testing.md

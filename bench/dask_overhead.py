@@ -20,7 +20,8 @@ Measured, all wall time (``time.perf_counter``) of the client:
    tasks are queued: the cost that grows with the number of tasks per generation),
    ``pipelined_cpu_us`` the CPU time of this process for them per task (the client's and,
    on the default local cluster, the scheduler's, which runs in this process: the
-   scheduler's cost per task, apart from the machine's load); and
+   scheduler's cost per task, apart from the machine's load), ``worker_cpu_us`` the CPU
+   time the workers spent on them per task (their processes', ``client.run``); and
    ``round_trip_us``, the median of ``n_tasks`` tasks submitted one after the other, each
    waited for (the latency one generation's barrier adds at least once).
 2. **An eantlang chunk**: the jobs that a real run submits to its executor (recorded by
@@ -95,10 +96,13 @@ def _median_us(values: list[float]) -> float:
 
 def _trivial(client, n_tasks: int) -> dict[str, float]:
     client.gather(client.map(operator.add, range(50), range(50), pure=False))  # warm up
+    workers = client.run(time.process_time)
     start, cpu = time.perf_counter(), time.process_time()
     client.gather(client.map(operator.add, range(n_tasks), range(n_tasks), pure=False))
     pipelined = (time.perf_counter() - start) / n_tasks
     pipelined_cpu = (time.process_time() - cpu) / n_tasks
+    after = client.run(time.process_time)
+    worker_cpu = sum(after[w] - workers[w] for w in workers if w in after) / n_tasks
     each = []
     for i in range(n_tasks):
         start = time.perf_counter()
@@ -107,6 +111,7 @@ def _trivial(client, n_tasks: int) -> dict[str, float]:
     return {
         "pipelined_us": pipelined * 1e6,
         "pipelined_cpu_us": pipelined_cpu * 1e6,
+        "worker_cpu_us": worker_cpu * 1e6,
         "round_trip_us": _median_us(each),
     }
 
@@ -214,7 +219,7 @@ def table(figures: dict[str, Any]) -> str:
             "| | µs per task | bytes to the worker | bytes back |",
             "|---|---|---|---|",
             f"| trivial task, pipelined | {t['pipelined_us']:,.0f} "
-            f"(CPU here {t['pipelined_cpu_us']:,.0f}) | | |",
+            f"(CPU: here {t['pipelined_cpu_us']:,.0f}, workers {t['worker_cpu_us']:,.0f}) | | |",
             f"| trivial task, one round trip | {t['round_trip_us']:,.0f} | | |",
             f"| {c['task']} chunk: compute in process | {c['compute_us']:,.0f} | | |",
             f"| {c['task']} chunk: round trip | {c['round_trip_us']:,.0f} "

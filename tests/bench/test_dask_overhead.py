@@ -38,6 +38,7 @@ def test_measure_on_a_given_client_gives_every_figure():
     assert figures["workers"] == 2 and figures["n_tasks"] == 20
     t, c = figures["trivial"], figures["chunk"]
     assert t["pipelined_us"] > 0 and t["round_trip_us"] > 0 and t["pipelined_cpu_us"] >= 0
+    assert t["worker_cpu_us"] >= 0
     assert c["count"] > 0 and c["compute_us"] > 0 and c["round_trip_us"] > 0
     assert c["function"].startswith("eantlang.evolution.")
     assert 0 < c["task_bytes"] < c["payload_bytes"] <= c["payload_bytes_max"]
