@@ -111,14 +111,16 @@ def _check_address(address: str) -> None:
     try:
         scheme, location = parse_address(address, strict=True)
         get_backend(scheme)  # a known protocol
+        if scheme == "inproc":
+            raise ValueError("an inproc address is of the process that made it")
         if scheme in ("tcp", "tls"):
             _, port = parse_host_port(location)
             if not 0 < int(port) < 65536:
                 raise ValueError(f"port {port} is out of 1..65535")
     except (ValueError, TypeError) as exc:
         raise CliError(
-            f"eant evolve: error: --scheduler {shown(address)}: not a scheduler address "
-            f"({exc}); give tcp://HOST:PORT",
+            f"eant evolve: error: --scheduler {shown(address) or repr(address)}: not a scheduler "
+            f"address ({shown(exc)}); give tcp://HOST:PORT",
             USAGE,
         ) from None
 
@@ -159,6 +161,12 @@ def connect(address: str) -> ClusterExecutor:
             raise CliError(
                 f"eant evolve: error: --scheduler {shown(address)}: no Dask scheduler answered "
                 f"within {timeout:g} s ({type(exc).__name__})",
+                USAGE,
+            ) from None
+        except (ValueError, TypeError, ImportError) as exc:  # a protocol that cannot serve
+            raise CliError(
+                f"eant evolve: error: --scheduler {shown(address)}: cannot connect "
+                f"({type(exc).__name__}: {shown(exc)})",
                 USAGE,
             ) from None
         try:

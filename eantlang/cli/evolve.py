@@ -298,7 +298,7 @@ def run(args: argparse.Namespace) -> int:
             out = _default_out(spec.task, seed, replace=args.force)
         label, budget, start, finished = task.name, config.budget, 0, False
     executor = None
-    if args.scheduler is not None:  # the run file's workers give way to the flag
+    if args.scheduler is not None and not finished:  # the run file's workers give way
         executor = _cluster.connect(args.scheduler)
     elif workers > 1:
         import multiprocessing

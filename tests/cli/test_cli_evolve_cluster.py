@@ -247,6 +247,8 @@ def test_an_unreachable_scheduler_is_one_line_within_the_timeout(tmp_path):
     ("address", "words"),
     [
         ("localhost", "not a scheduler address"),
+        ("", "--scheduler '': not a scheduler address"),
+        ("inproc://x/1/2", "an inproc address is of the process that made it"),
         ("tcp://127.0.0.1:99999", "port 99999 is out of 1..65535"),
         ("bogus://host:1", "unknown address scheme 'bogus'"),
     ],
@@ -357,3 +359,14 @@ def test_a_worker_with_another_eantlang_is_refused(empty_cluster, tmp_path):
     finally:
         os.killpg(worker.pid, signal.SIGKILL)
         worker.wait(timeout=30)
+
+
+def test_a_finished_run_resumed_with_a_scheduler_needs_no_cluster(tmp_path):
+    # Nothing is computed again, so nothing connects (the address answers nobody): the
+    # result line.
+    out = str(tmp_path / "r")
+    assert _eant("xor", "--budget", "60", "--out", out).returncode == 0
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    done = _eant("--resume", out, "--scheduler", address)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    assert "; finished earlier; results in" in done.stdout
