@@ -194,8 +194,14 @@ def test_a_worker_killed_in_the_middle_changes_nothing(tmp_path):
         victim = c.add_worker()
         c.wait_for(2)
         run = _start_run(c, tmp_path / "run", args)
+        with distributed.Client(c.address, timeout=30) as client:
+            (address,) = (w for w, pid in client.run(os.getpid).items() if pid == victim.pid)
+            # Killed while the scheduler has given it work: that work is lost with it.
+            deadline = time.monotonic() + 60
+            while not client.processing([address])[address]:
+                assert run.poll() is None and time.monotonic() < deadline
+            victim.send_signal(signal.SIGKILL)
         killed_at = _generation(tmp_path / "run")
-        victim.send_signal(signal.SIGKILL)
         _, err = run.communicate(timeout=300)
         assert run.returncode == 0, err
         assert err == "", err
