@@ -370,8 +370,14 @@ def run(args: argparse.Namespace) -> int:
     )
     # No wall time here: the same seed prints the same line (the progress bar shows it).
     when = "; finished earlier" if finished else ""
+    test = result.test or {}
+    tested = (
+        f", test mean {test['test_mean']:.6g} over {test['test_episodes']:,} fresh episodes"
+        if "test_mean" in test and "test_episodes" in test
+        else ""
+    )
     print(
         f"{result.task} seed {result.seed}: {outcome}, best fitness {result.best_fitness:.6g} "
-        f"({len(result.best)} genes){when}; results in {shown(out)}"
+        f"({len(result.best)} genes){tested}{when}; results in {shown(out)}"
     )
     return OK

@@ -9,8 +9,9 @@ Importing this module (or :mod:`eantlang.envs`) registers ``eantlang/DoublePole-
 
 The environment is the compiled simulation of :mod:`eantlang.tasks.dpole.physics`:
 
-- observation: the contract's normalised state, a ``Box`` of shape ``(6,)`` (float64,
-  unbounded but for float64's largest values) with
+- observation: the contract's normalised state, a ``Box`` of shape ``(6,)`` (float64;
+  positions bounded by twice their failure limits, velocities by float32's largest value,
+  as Gymnasium's CartPole bounds its own, so that ``sample()`` works) with
   velocities (x/4.8, ẋ/2, θ1/0.52, θ̇1/2, θ2/0.52, θ̇2/2), ``(3,)`` without (x/4.8, θ1/0.52,
   θ2/0.52); float64 so that an episode matches the task's trials to the last bit;
 - action: ``Box(-1, 1, (1,), float64)``; the force is 10·clip(a, −1, 1) N (NaN counts as 0),
@@ -18,7 +19,8 @@ The environment is the compiled simulation of :mod:`eantlang.tasks.dpole.physics
 - reward: 1 for each action that ends inside the limits, 0 for the failing one, so the
   return of an episode is the contract's T;
 - ``terminated`` when the cart leaves ±2.4 m or a pole passes 0.628329 rad; ``truncated``
-  after ``steps`` actions (default 100,000 with velocities, 1,000 without);
+  after ``steps`` actions (default 100,000 with velocities, 1,000 without); registered with
+  ``max_episode_steps=100000`` and ``reward_threshold=100000`` (every action balanced);
 - ``reset(options={"start": (x, ẋ, θ1, θ̇1[, θ2, θ̇2])})`` starts from another state (default
   s0 = (0, 0, 0.07, 0, 0, 0)); the system is deterministic, the seed only seeds
   ``np_random``; ``info["state"]`` is the raw state (6 floats);
@@ -35,13 +37,28 @@ import numpy as np
 from gymnasium import spaces
 
 from ..tasks.dpole import physics
+from ..tasks.dpole.physics import THETA_LIMIT, X_LIMIT
 from ..tasks.dpole.render import render_frame
 from ..tasks.dpole.spec import DAMPING_STEPS, MARKOV_STEPS, DoublePoleError, start_rows
 
-__all__ = ["ENV_ID", "DoublePoleEnv", "register", "render_frame"]
+__all__ = ["ENV_ID", "DoublePoleEnv", "observation_space", "register", "render_frame"]
 
 #: The id the environment is registered under.
 ENV_ID = "eantlang/DoublePole-v0"
+
+
+def observation_space(velocities: bool) -> spaces.Box:
+    """The observation's bounds, after Gymnasium's CartPole: a position twice its failure
+    limit, normalised (|x| <= 2 · 2.4 m, |θ| <= 2 · 0.628329 rad: every state of an episode
+    lies inside the limits, and its failing state one action of 0.02 s past them), a
+    velocity float32's largest value (no limit, finite bounds so that ``sample()`` works)."""
+    x = 2 * X_LIMIT / 4.8
+    theta = 2 * THETA_LIMIT / 0.52
+    fast = float(np.finfo(np.float32).max)
+    high = [x, fast, theta, fast, theta, fast] if velocities else [x, theta, theta]
+    high = np.array(high, dtype=np.float64)
+    return spaces.Box(-high, high, dtype=np.float64)
+
 
 class DoublePoleEnv(gym.Env):
     """Double pole balancing as a Gymnasium environment (see the module documentation)."""
@@ -71,10 +88,7 @@ class DoublePoleEnv(gym.Env):
         self.velocities = velocities
         self.steps = steps
         n = 6 if velocities else 3
-        # Unbounded in effect (velocities have no limit), with finite bounds as gymnasium's
-        # checker asks.
-        big = float(np.finfo(np.float64).max)
-        self.observation_space = spaces.Box(-big, big, shape=(n,), dtype=np.float64)
+        self.observation_space = observation_space(velocities)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float64)
         self._state = np.array(physics.START, dtype=np.float64)
         self._obs = np.empty(n)

@@ -23,7 +23,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import os
 import warnings
 from collections.abc import Sequence
@@ -36,7 +35,14 @@ if TYPE_CHECKING:
     from ..tasks.base import Task
     from .records import GenerationRecord, Result
 
-__all__ = ["fitness_unit", "plot_fitness", "write_history", "write_results"]
+__all__ = [
+    "METHODS",
+    "fitness_unit",
+    "method_name",
+    "plot_fitness",
+    "write_history",
+    "write_results",
+]
 
 
 def write_history(path: str | os.PathLike[str], history: Sequence[GenerationRecord]) -> None:
@@ -51,6 +57,15 @@ def write_history(path: str | os.PathLike[str], history: Sequence[GenerationReco
     atomic_write(path, buf.getvalue())
 
 
+#: A strategy's method as the titles name it (EANT's self-adaptive ES, EANT2's CMA-ES).
+METHODS = {"es": "EANT (self-adaptive ES)", "cmaes": "EANT2 (CMA-ES)"}
+
+
+def method_name(strategy: str) -> str:
+    """The method of ``strategy`` (``EvolutionConfig.strategy``) as a title names it."""
+    return METHODS.get(strategy, f"EANT ({strategy})")
+
+
 def fitness_unit(task: Task) -> str | None:
     """The unit of ``task``'s fitness (its field ``fitness_unit``), for the y label."""
     return task.fitness_unit
@@ -63,27 +78,26 @@ def plot_fitness(
     title: str = "",
     target: float | None = None,
     unit: str | None = None,
+    counts: str = "trials",
 ) -> None:
     """Plot the best fitness against interactions into ``path`` (format from extension).
 
     ``target``: the fitness that solves the task, drawn as a dashed line (a task's
     ``fitness_target``, by default its ``target``); ``unit``: what the fitness measures, in the y
-    label (:func:`fitness_unit`).
+    label (:func:`fitness_unit`); ``counts``: what one interaction is, in the x label (a
+    task's ``interaction_unit``: trials, evaluations, episodes).
     """
-    from ..pictures.plotting import figure, save
+    from ..pictures.plotting import fitness_figure
 
-    x = [r.interactions for r in history]
-    y = [r.best_fitness for r in history]
-    fig, ax = figure(figsize=(6, 4), left=0.13)
-    ax.step(x, y, where="post", marker="o", ms=3, label="best fitness")
-    if target is not None and math.isfinite(target):
-        ax.axhline(target, color="tab:red", ls="--", lw=1, label=f"target {target:.4g}")
-        ax.legend(loc="best")
-    ax.set_xlabel("interactions (trials)")
-    ax.set_ylabel(f"best fitness ({unit})" if unit else "best fitness")
-    ax.set_title(title or "EANT: best fitness")
-    ax.grid(True, alpha=0.3)
-    save(fig, path, dpi=100)
+    fitness_figure(
+        [r.interactions for r in history],
+        [r.best_fitness for r in history],
+        path,
+        title=title or "EANT: best fitness",
+        xlabel=f"interactions ({counts})",
+        ylabel=f"best fitness ({unit})" if unit else "best fitness",
+        target=target,
+    )
 
 
 def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> list[str]:
@@ -98,9 +112,10 @@ def write_results(out: str | os.PathLike[str], result: Result, task: Task) -> li
     plot_fitness(
         result.history,
         out / "fitness.png",
-        title=f"EANT on {result.task}",
+        title=f"{method_name(result.config.strategy)} on {result.task}",
         target=task.fitness_target,
         unit=fitness_unit(task),
+        counts=task.interaction_unit,
     )
     try:
         from ..pictures.draw import topology

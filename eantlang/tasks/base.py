@@ -21,6 +21,8 @@ field                         default       meaning
 ``target``                    ``None``      the fitness that solves the task (None: none)
 ``fitness_target``            ``target``    the target line of ``fitness.png`` (None: none)
 ``fitness_unit``              ``None``      what the fitness measures (``fitness.png``)
+``interaction_unit``          ``"trials"``  what one interaction is (``fitness.png``'s x
+                                            label: trials, evaluations, episodes)
 ``params``                    ``None``      the task's parameters (the crawler's
                                             :class:`~eantlang.tasks.crawler.CrawlerParams`)
 ``options``                   ``{}``        ``make_task(name, **options)`` rebuilds it
@@ -102,6 +104,8 @@ class Task:
     target: float | None = None
     #: What the fitness measures, for the y label of ``fitness.png`` (None: unlabelled).
     fitness_unit: str | None = None
+    #: What one interaction is, for the x label of ``fitness.png`` (gym: episodes).
+    interaction_unit: str = "trials"
     #: The task's parameters, when it has a parameter record (the crawler's).
     params: Any = None
     #: Interactions (episodes) one trial costs: the engine counts ``episodes`` per row.
@@ -216,7 +220,14 @@ class _Adapted(Task):
         self.name = inner.name  # type: ignore[attr-defined]
         self.inputs = tuple(inner.inputs)  # type: ignore[attr-defined]
         self.outputs = inner.outputs  # type: ignore[attr-defined]
-        fields = ("activation", "initial_bias", "weight_scale", "optimise_outputs", "fitness_unit")
+        fields = (
+            "activation",
+            "initial_bias",
+            "weight_scale",
+            "optimise_outputs",
+            "fitness_unit",
+            "interaction_unit",
+        )
         for field in (*fields, "episodes", "evolution_defaults", "ignores_seeds", "fitness_bound"):
             if hasattr(inner, field):
                 setattr(self, field, getattr(inner, field))

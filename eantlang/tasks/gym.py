@@ -1,54 +1,80 @@
 """Gymnasium environments as tasks: ``gym:<environment id>`` (e.g. ``gym:CartPole-v1``).
 
 Any environment with a ``Box`` observation and a ``Box`` or ``Discrete`` action space works.
-The mapping (documented in ``docs/evolution.md``):
+The mapping (documented in ``docs/gym.md``):
 
 - inputs: the observation's components, flattened, named ``o0, o1, ...``, fed unscaled;
 - ``Box`` action of d components: d outputs; where both bounds are finite, output o becomes
-  ``low + (tanh(o) + 1) / 2 · (high − low)``; an unbounded component takes o as it is;
+  ``low + (tanh(o) + 1) / 2 · (high − low)``; an unbounded component takes o as it is; the
+  action has the action space's dtype;
 - ``Discrete(n)`` action: n outputs, the action is the index of the largest (NaN loses);
 - a trial is ``episodes`` episodes (default 5), each one interaction; its fitness is the
   mean return (sum of rewards) over them, so that one lucky episode decides nothing;
-- a trial reaches the target when its mean return reaches ``target`` (default: the
-  environment's ``reward_threshold``; without one the run spends its budget), which stops
-  the run; the task is *solved* only if the champion's mean return over
-  :data:`TEST_EPISODES` fresh episodes reaches it too (:meth:`GymTask.test`, recorded in
-  ``summary.json`` as ``test_mean`` and ``test_episodes``);
+- a trial *solves* the task when its mean return reaches ``target`` (default: the
+  environment's ``reward_threshold``; without one no trial solves and the run spends its
+  budget) **and** its network passes the held-out test (:meth:`GymTask.test`): a mean
+  return of at least ``target`` over :data:`TEST_EPISODES` fresh episodes.  The first
+  solving trial ends the run; a trial that reaches the target but fails the test does not,
+  and the run goes on.  The test's episodes are not trials: the budget and ``interactions``
+  count training episodes (docs/gym.md says so and what the tests cost);
 - reproducible: episode k of row p of a batch resets its environment with seed number
   p·episodes + k drawn from ``numpy.random.SeedSequence(seed)``, made even; the test's
-  seeds are odd, so training and test episodes never share a start.
+  seeds are the same odd ones for every network (:data:`TEST_ENTROPY`), so training and
+  test episodes never share a start and every network is tested on the same episodes;
+- ``vector`` (default ``"sync"``): a batch's episodes run side by side in a
+  ``gymnasium.vector`` environment, in process (``"sync"``) or one process per slot
+  (``"async"``), the networks evaluated by the compiled kernel in one call per environment
+  step (:mod:`.episodes`); ``"none"`` steps one environment at a time with the numpy
+  network.  All three give the same returns, bit for bit.
 
 This realises the reinforcement-learning setting of the seed paper (section 1, figure 1) on
-standard benchmarks.  Environments are made inside :meth:`GymTask.evaluate`, so the task
-itself is a small picklable value that any executor can ship to its workers.
+standard benchmarks.  Environments are made where the episodes run, so the task itself is a
+small picklable value that any executor can ship to its workers.
 """
 
 from __future__ import annotations
 
+import functools
 import math
+from collections import OrderedDict
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-from ..errors import EantError
 from ..evaluation import fpmath_arrays
 from ..model import Genome
 from .base import Evaluation, Task
-from .options import MAX_STEPS, Int, Number, Option, TaskKind
+from .gymenv import MUJOCO_HINT, OWN_ENVS, GymTaskError, check_id, make_env, register_own
+from .options import MAX_STEPS, Choice, Int, Number, Option, TaskKind
 
 __all__ = [
     "DEFAULT_EPISODES",
     "KIND",
+    "MUJOCO_HINT",
     "OWN_ENVS",
+    "TEST_ENTROPY",
     "TEST_EPISODES",
+    "VECTOR_MODES",
     "GymTask",
     "GymTaskError",
+    "make_env",
     "register_own",
 ]
 
 #: Episodes per trial unless given (``--episodes``).
 DEFAULT_EPISODES = 5
-#: Fresh episodes of the held-out test of a run's champion.
+#: Fresh episodes of the held-out test of a network.
 TEST_EPISODES = 100
+#: The entropy of the test's seeds (``numpy.random.SeedSequence(TEST_ENTROPY)``, made odd):
+#: the same episodes for every network of every run.
+TEST_ENTROPY = 7
+#: Tested networks a task keeps the test of (the oldest dropped).
+_KNOWN = 1024
+
+#: The ways to run a batch's episodes (``vector``): a ``gymnasium.vector`` environment in
+#: process, one across processes, or one environment at a time in a Python loop.
+VECTOR_MODES: tuple[str, ...] = ("sync", "async", "none")
 
 #: The schema of a ``gym:<id>`` task's options; ``target`` and ``max_steps`` left out are
 #: the environment's own (its reward threshold, its step limit).
@@ -70,6 +96,14 @@ SCHEMA: tuple[Option, ...] = (
         "--episodes",
         "K",
     ),
+    Option(
+        "vector",
+        Choice(VECTOR_MODES, "a way to run episodes"),
+        "sync",
+        "run a batch's episodes in a gymnasium.vector environment in process (sync), across "
+        "processes (async), or one at a time (none); the same returns",
+        "--vector",
+    ),
 )
 
 
@@ -81,60 +115,16 @@ def _make(name: str, options: dict, allow_imports: bool) -> GymTask:
 KIND = TaskKind("gym", SCHEMA, _make, prefix=True)
 
 
-#: eantlang's own environments, id -> entry point.  They are registered by name, as
-#: Gymnasium registers its own: the module is imported by ``gym.make``, not here.
-OWN_ENVS = {
-    "eantlang/Crawler-v0": "eantlang.envs:CrawlerEnv",
-    "eantlang/DoublePole-v0": "eantlang.envs.dpole:DoublePoleEnv",
-}
-
-
-class GymTaskError(EantError, ValueError):
-    """The environment is unknown or its spaces do not fit the mapping."""
-
-
-def register_own() -> None:
-    """Register eantlang's environments (:data:`OWN_ENVS`) with Gymnasium; idempotent.
-
-    Gymnasium >= 1.0 loads no plugin entry points, so a ``gym:eantlang/...`` task calls this
-    before making its environment, and ``import eantlang.envs`` calls it too."""
-    import gymnasium as gym
-
-    from .crawler import CrawlerParams
-
-    steps = {"eantlang/Crawler-v0": CrawlerParams().steps}
-    for env_id, entry_point in OWN_ENVS.items():
-        if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry_point, max_episode_steps=steps.get(env_id))
-
-
-def _check_id(env_id: str, allow_imports: bool) -> None:
-    """Refuse an id that would make Gymnasium import a module (``module:Name-vN``) unless
-    ``allow_imports``, and an id that is not registered: no module is ever imported
-    because a name said so (ids read back from ``settings.json`` included)."""
-    if ":" in env_id:
-        if allow_imports:
-            return
-        raise GymTaskError(
-            f"gym: {env_id!r} names a module to import ({env_id.split(':', 1)[0]!r}); "
-            "eantlang imports no module named by a task id unless the command line allows "
-            "it explicitly (--gym-module)"
-        )
-    import gymnasium as gym
-
-    if env_id in OWN_ENVS:
-        register_own()
-    if env_id not in gym.registry:
-        import difflib
-
-        # Gymnasium's own did-you-mean is in the error of gym.make, which is not called for
-        # an unknown id: the closest registered id instead (CartPol-v1: CartPole-v1).
-        known = list(dict.fromkeys([*gym.registry, *OWN_ENVS]))
-        close = difflib.get_close_matches(env_id, known, n=1)
-        hint = f" (did you mean 'gym:{close[0]}'?)" if close else ""
-        raise GymTaskError(
-            f"gym: cannot make environment {env_id!r}: not a registered environment id{hint}"
-        )
+def _key(genome: Genome) -> tuple:
+    """A network's identity for the kept tests: its genes, inputs, activation, outputs and
+    weights' bytes (its name left out)."""
+    return (
+        genome.genes,
+        genome.inputs,
+        genome.activation,
+        genome.outputs,
+        genome.weights.tobytes(),
+    )
 
 
 class GymTask(Task):
@@ -143,11 +133,13 @@ class GymTask(Task):
     ``target``: the return that solves the task (default: the environment's
     ``reward_threshold``, None if it has none); ``max_steps``: cap on the steps of an
     episode (default: the environment's own limit); ``episodes``: episodes per trial, its
-    fitness their mean return (default :data:`DEFAULT_EPISODES`).
+    fitness their mean return (default :data:`DEFAULT_EPISODES`); ``vector``: how a batch's
+    episodes run (:data:`~.episodes.VECTOR_MODES`, default ``"sync"``).
     """
 
     activation = "linear"
     fitness_unit = "return per episode"
+    interaction_unit = "episodes"
 
     def __init__(
         self,
@@ -156,11 +148,12 @@ class GymTask(Task):
         target: float | None = None,
         max_steps: int | None = None,
         episodes: int | None = None,
+        vector: str = "sync",
         allow_imports: bool = False,
     ) -> None:
         if not isinstance(env_id, str) or not env_id:
             raise GymTaskError(f"gym: expected an environment id but got {env_id!r}")
-        _check_id(env_id, allow_imports)
+        check_id(env_id, allow_imports)
         if max_steps is not None and (
             isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
         ):
@@ -175,9 +168,14 @@ class GymTask(Task):
             isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1
         ):
             raise GymTaskError(f"gym: expected episodes >= 1 but got episodes={episodes!r}")
+        if vector not in VECTOR_MODES:
+            raise GymTaskError(
+                f"gym: expected vector in {', '.join(VECTOR_MODES)} but got vector={vector!r}"
+            )
         self.env_id = env_id
         self.max_steps = max_steps
         self.episodes = DEFAULT_EPISODES if episodes is None else episodes
+        self.vector = vector
         self.name = f"gym:{env_id}"
         env = self._make()
         try:
@@ -189,6 +187,7 @@ class GymTask(Task):
         self._target_option = None if target is None else float(target)
         self.target = self._target_option if target is not None else threshold
         self.inputs = tuple(f"o{i}" for i in range(int(np.prod(obs.shape))))
+        self._dtype = np.dtype(act.dtype) if act.dtype is not None else np.dtype(np.int64)
         if self._discrete:
             self.outputs = int(act.n)
         else:
@@ -199,6 +198,9 @@ class GymTask(Task):
             self._low = np.where(self._bounded, low, 0.0)
             self._span = np.where(self._bounded, high - low, 1.0)
             self._shape = act.shape
+        #: The tests this task object ran (networks, in this process; bench/ reads it).
+        self.tests_run = 0
+        self._tested: OrderedDict[tuple, dict[str, Any]] = OrderedDict()
 
     @property
     def options(self) -> dict[str, object]:
@@ -209,25 +211,17 @@ class GymTask(Task):
         if self.max_steps is not None:
             out["max_steps"] = self.max_steps
         out["episodes"] = self.episodes
+        out["vector"] = self.vector
         return out
 
     def __repr__(self) -> str:
         return (
             f"GymTask({self.env_id!r}, target={self.target!r}, max_steps={self.max_steps!r}, "
-            f"episodes={self.episodes!r})"
+            f"episodes={self.episodes!r}, vector={self.vector!r})"
         )
 
     def _make(self):
-        import gymnasium as gym
-
-        kwargs = {} if self.max_steps is None else {"max_episode_steps": self.max_steps}
-        if self.env_id in OWN_ENVS:
-            register_own()
-        try:
-            return gym.make(self.env_id, **kwargs)
-        except Exception as exc:  # gymnasium raises several kinds for unknown ids
-            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise GymTaskError(f"gym: cannot make environment {self.env_id!r}: {first}") from None
+        return make_env(self.env_id, self.max_steps)
 
     def _spaces(self, obs, act) -> None:
         from gymnasium import spaces
@@ -252,41 +246,100 @@ class GymTask(Task):
         out = np.asarray(out, dtype=np.float64)
         if self._discrete:
             return int(np.argmax(np.where(np.isnan(out), -np.inf, out)))
+        return self.actions(out.reshape(1, -1))[0]
+
+    def actions(self, out: np.ndarray) -> np.ndarray:
+        """The actions of rows of network outputs (rows, outputs): :meth:`action` of each."""
+        out = np.asarray(out, dtype=np.float64)
+        if self._discrete:
+            return np.argmax(np.where(np.isnan(out), -np.inf, out), axis=1)
         o = np.nan_to_num(out, nan=0.0)
         squashed = self._low + (fpmath_arrays.tanh_array(o) + 1.0) / 2.0 * self._span
-        return np.where(self._bounded, squashed, o).reshape(self._shape).astype(np.float32)
+        mapped = np.where(self._bounded, squashed, o)
+        return mapped.reshape(len(out), *self._shape).astype(self._dtype)
+
+    # -- the protocol ----------------------------------------------------------------------
 
     def evaluate(self, genome: Genome, weights: np.ndarray, seed: int) -> Evaluation:
-        """:attr:`episodes` episodes per row of ``weights`` (P, len(genome)), all stepped in
-        lockstep; fitness is the mean return, solved where it reaches :attr:`target`."""
-        w = np.asarray(weights, dtype=np.float64)
-        k = self.episodes
-        seeds = np.random.SeedSequence(int(seed)).generate_state(w.shape[0] * k, dtype=np.uint32)
-        returns = self.returns(genome, np.repeat(w, k, axis=0), seeds & ~np.uint32(1))
-        mean = returns.reshape(-1, k).mean(axis=1)
-        solved = np.zeros(len(mean), dtype=bool) if self.target is None else mean >= self.target
-        return Evaluation(mean, solved)
+        """:attr:`episodes` episodes per row of ``weights`` (P, len(genome)); fitness is the
+        mean return, solved where it reaches :attr:`target` and the row's network passes
+        :meth:`test` (the first such row: those after it do not count)."""
+        return self.evaluate_many([genome], [weights], [seed])[0]
 
-    def test(self, genome: Genome, seed: int, episodes: int = TEST_EPISODES) -> dict:
-        """The held-out test of a run's champion: its mean return over ``episodes`` fresh
-        episodes (odd seeds, drawn apart from training's), and whether it reaches
-        :attr:`target` (``passed``; False without a target)."""
-        seeds = np.random.SeedSequence([int(seed), 7]).generate_state(episodes, dtype=np.uint32)
+    def evaluate_many(
+        self,
+        genomes: Sequence[Genome],
+        weights_list: Sequence[np.ndarray],
+        seeds: Sequence[int],
+    ) -> list[Evaluation]:
+        """:meth:`evaluate` of several structures, every episode of all of them side by
+        side (one vector environment, one kernel call per step)."""
+        if not len(genomes) == len(weights_list) == len(seeds):
+            raise ValueError(
+                "evaluate_many: expected as many weight batches and seeds as genomes but got "
+                f"{len(genomes)} genomes, {len(weights_list)} batches, {len(seeds)} seeds"
+            )
+        k = self.episodes
+        ws = [np.asarray(w, dtype=np.float64) for w in weights_list]
+        starts = [
+            np.random.SeedSequence(int(s)).generate_state(len(w) * k, dtype=np.uint32)
+            & ~np.uint32(1)
+            for w, s in zip(ws, seeds, strict=True)
+        ]
+        returns = self._returns(genomes, ws, starts, repeat=k)
+        out = []
+        at = 0
+        for genome, w in zip(genomes, ws, strict=True):
+            mean = returns[at : at + len(w) * k].reshape(-1, k).mean(axis=1)
+            at += len(w) * k
+            solved = np.zeros(len(mean), dtype=bool)
+            if self.target is not None:
+                for i in np.flatnonzero(mean >= self.target):
+                    if self.test(genome.with_weights(w[i]))["passed"]:
+                        solved[i] = True
+                        break  # the first solving trial; those after it do not count
+            out.append(Evaluation(mean, solved))
+        return out
+
+    def test(self, genome: Genome, seed: int = 0, episodes: int = TEST_EPISODES) -> dict:
+        """The held-out test of a network (its own weights): its mean return over
+        ``episodes`` fresh episodes, the same for every network (odd seeds from
+        :data:`TEST_ENTROPY`, apart from training's even ones), and whether it reaches
+        :attr:`target` (``passed``; False without a target).  ``seed`` (the run's) is not
+        used: the test is a function of the network alone, so a run's champion gets the
+        result that decided its trial, in any process.  Kept per network: run once."""
+        key = (_key(genome), episodes)
+        known = self._tested.get(key)
+        if known is not None:
+            return dict(known)
+        seeds = np.random.SeedSequence(TEST_ENTROPY).generate_state(episodes, dtype=np.uint32)
         w = np.asarray(genome.weights, dtype=np.float64)[None, :]
-        returns = self.returns(genome, np.repeat(w, episodes, axis=0), seeds | np.uint32(1))
+        returns = self._returns([genome], [w], [seeds | np.uint32(1)], repeat=episodes)
+        self.tests_run += 1
         mean = float(np.mean(returns))
-        return {
+        out = {
             "test_mean": mean,
             "test_min": float(np.min(returns)),
             "test_episodes": episodes,
             "passed": self.target is not None and mean >= self.target,
         }
+        self._tested[key] = out
+        if len(self._tested) > _KNOWN:
+            self._tested.popitem(last=False)
+        return dict(out)
+
+    def __getstate__(self):
+        plain, proxies = super().__getstate__()
+        return {**plain, "_tested": OrderedDict()}, proxies
+
+    # -- running episodes ------------------------------------------------------------------
 
     def returns(self, genome: Genome, weights: np.ndarray, seeds: np.ndarray) -> np.ndarray:
         """The return of one episode per row of ``weights``, row p started from ``seeds[p]``."""
-        from ..evaluation import Network
-
         w = np.asarray(weights, dtype=np.float64)
+        return self._returns([genome], [w], [np.asarray(seeds)], repeat=1)
+
+    def _check(self, genome: Genome, w: np.ndarray) -> None:
         if w.ndim != 2 or w.shape[1] != len(genome):
             raise GymTaskError(f"gym: expected weights of shape (P, {len(genome)}), got {w.shape}")
         if genome.n_outputs != self.outputs:
@@ -297,26 +350,45 @@ class GymTask(Task):
         unknown = [n for n in genome.inputs if n not in self.inputs]
         if unknown:
             raise GymTaskError(f"gym: the network reads input {unknown[0]!r}, not an observation")
-        columns = np.array([self.inputs.index(n) for n in genome.inputs], dtype=np.intp)
-        p = w.shape[0]
-        envs = [self._make() for _ in range(p)]
-        try:
-            obs = np.zeros((p, len(self.inputs)))
-            for i, env in enumerate(envs):
-                o, _ = env.reset(seed=int(seeds[i]))
-                obs[i] = np.asarray(o, dtype=np.float64).reshape(-1)
-            returns = np.zeros(p)
-            alive = np.ones(p, dtype=bool)
-            network = Network(genome, weights=w)
-            while alive.any():
-                out = np.asarray(network.step(obs[:, columns]), dtype=np.float64).reshape(p, -1)
-                for i in np.flatnonzero(alive):
-                    o, r, terminated, truncated, _ = envs[i].step(self.action(out[i]))
-                    returns[i] += float(r)
-                    obs[i] = np.asarray(o, dtype=np.float64).reshape(-1)
-                    if terminated or truncated:
-                        alive[i] = False
-        finally:
-            for env in envs:
-                env.close()
-        return returns
+
+    def _returns(
+        self,
+        genomes: Sequence[Genome],
+        ws: Sequence[np.ndarray],
+        seeds: Sequence[np.ndarray],
+        *,
+        repeat: int,
+    ) -> np.ndarray:
+        """The returns of the episodes of every (genome, weight row) pair, ``repeat`` per
+        pair, pair j's episodes started from ``seeds[genome][j·repeat:]``, in that order."""
+        for genome, w in zip(genomes, ws, strict=True):
+            self._check(genome, w)
+        every = np.concatenate([np.asarray(s) for s in seeds]) if seeds else np.zeros(0)
+        if self.vector == "none" or not all(np.isfinite(w).all() for w in ws):
+            from .episodes import run_one_by_one
+
+            parts = [
+                run_one_by_one(
+                    self._make, self.action, g, self.inputs, np.repeat(w, repeat, axis=0), s
+                )
+                for g, w, s in zip(genomes, ws, seeds, strict=True)
+            ]
+            return np.concatenate(parts) if parts else np.zeros(0)
+        from ..evaluation.kernel import flat_weights, pack, run_pairs
+        from .episodes import run_vector
+
+        def unfed(problem: str) -> Exception:
+            return GymTaskError(f"gym: {problem}")
+
+        packed = pack(genomes, self.inputs, fed="the observations are", unfed=unfed)
+        pair_genome, pair_offset, flat = flat_weights(packed, ws)
+        n_out = self.outputs
+
+        def step(x: np.ndarray, pairs: np.ndarray, state: np.ndarray) -> np.ndarray:
+            out = run_pairs(packed, (pair_genome[pairs], pair_offset[pairs], flat), x[None], state)
+            return self.actions(out[0, :, :n_out])
+
+        pairs = np.repeat(np.arange(len(pair_genome)), repeat)
+        key = (self.env_id, self.max_steps)
+        make = functools.partial(make_env, self.env_id, self.max_steps)
+        return run_vector(key, make, self.vector, step, packed.max_recurrent, every, pairs)

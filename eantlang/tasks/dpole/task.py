@@ -116,6 +116,7 @@ class DoublePoleTask(Task):
     outputs = 1
     activation = "tanh"
     fitness_unit = "actions balanced"
+    interaction_unit = "evaluations"
     initial_bias = True
     optimise_outputs = False
     #: Every trial starts from s0 (the champion tests from their own starts): no seed.

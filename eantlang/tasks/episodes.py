@@ -1,0 +1,190 @@
+"""Episodes of a Gymnasium environment run side by side, for :class:`~.gym.GymTask`.
+
+Every episode of a batch (all its structures, weight rows and episodes) is one *slot* of a
+``gymnasium.vector`` environment: :class:`gymnasium.vector.SyncVectorEnv` in this process
+(``vector="sync"``) or :class:`gymnasium.vector.AsyncVectorEnv`, one process per slot
+(``vector="async"``).  Each environment step is one ``step`` of the vector environment and
+one call of the compiled kernel (:func:`eantlang.evaluation.kernel.run_pairs`) for the
+networks of every slot.
+
+The vector environment runs with ``autoreset_mode=DISABLED``: nothing is reset behind the
+task's back.  Each sub-environment is wrapped in :class:`_Held`, which reports the end of
+its episode in ``info["ended"]`` instead of ``terminated``/``truncated`` and then stands
+still (it is not stepped again, its reward is 0) until the task resets it with the seed of
+the next episode waiting for a slot (``reset(seed=..., options={"reset_mask": ...})``).  So
+every episode starts from exactly the seed it has one episode at a time, runs exactly its
+own steps, and its return is the same sum of the same rewards in the same order.
+
+The vector environments are kept per process (:data:`_KEPT`, a few, the oldest closed), so
+that a task shipped to a worker process with every generation does not make its
+environments again.
+"""
+
+from __future__ import annotations
+
+import atexit
+import functools
+import os
+from collections import OrderedDict
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv
+
+from ..evaluation import Network
+from ..model import Genome
+
+__all__ = ["ASYNC_SLOTS", "SYNC_SLOTS", "run_one_by_one", "run_vector"]
+
+#: Slots of an in-process vector environment, at most (more episodes wait for a slot).
+SYNC_SLOTS = 32
+#: Slots (processes) of an across-process vector environment, at most: the CPUs.
+ASYNC_SLOTS = max(1, os.cpu_count() or 1)
+#: Vector environments kept per process.
+_KEEP = 4
+_KEPT: OrderedDict[tuple, Any] = OrderedDict()
+
+
+class _Held(gym.Wrapper):
+    """A sub-environment whose episode's end is reported in ``info["ended"]``, after which
+    it is not stepped again (its reward 0, its observation the last) until it is reset."""
+
+    def __init__(self, env: Any) -> None:
+        super().__init__(env)
+        self._over = False
+        self._last: Any = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        self._over = False
+        obs, _ = self.env.reset(seed=seed, options=options)
+        return obs, {}
+
+    def step(self, action: Any):
+        if self._over:
+            return self._last, 0.0, False, False, {}
+        obs, reward, terminated, truncated, _ = self.env.step(action)
+        if terminated or truncated:
+            self._over = True
+            self._last = obs
+            return obs, reward, False, False, {"ended": True}
+        return obs, reward, False, False, {}
+
+
+def _held_env(make: Callable[[], Any]) -> _Held:
+    return _Held(make())
+
+
+def _vector(key: tuple, make: Callable[[], Any], mode: str, slots: int) -> Any:
+    """The kept vector environment of ``key`` (made with ``slots`` sub-environments)."""
+    env = _KEPT.get(key)
+    if env is not None:
+        _KEPT.move_to_end(key)
+        return env
+    fns = [functools.partial(_held_env, make)] * slots
+    if mode == "async":
+        env = AsyncVectorEnv(fns, copy=False, autoreset_mode=AutoresetMode.DISABLED)
+    else:
+        env = SyncVectorEnv(fns, copy=False, autoreset_mode=AutoresetMode.DISABLED)
+    _KEPT[key] = env
+    while len(_KEPT) > _KEEP:
+        _KEPT.popitem(last=False)[1].close()
+    return env
+
+
+@atexit.register
+def _close_kept() -> None:
+    while _KEPT:
+        _KEPT.popitem()[1].close()
+
+
+def run_vector(
+    key: tuple,
+    make: Callable[[], Any],
+    mode: str,
+    step: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    state_size: int,
+    seeds: np.ndarray,
+    pairs: np.ndarray,
+) -> np.ndarray:
+    """The return of every episode e, started with seed ``seeds[e]``, of the network of
+    pair ``pairs[e]``, in the vector environment of ``key`` (``mode`` "sync" or "async";
+    ``make()`` makes one environment).
+
+    ``step(x, slot_pairs, state)`` gives the actions (one row per slot) for the
+    observations ``x`` (slots, inputs, float64) of the slots' pairs from their recurrent
+    states ``state`` (slots, ``state_size``), updated in place."""
+    n = len(seeds)
+    returns = np.zeros(n)
+    if n == 0:
+        return returns
+    slots = min(n, SYNC_SLOTS if mode == "sync" else ASYNC_SLOTS)
+    env = _vector((*key, mode, slots), make, mode, slots)
+    episode = np.arange(slots)  # the episode each slot runs; -1: none left for it
+    state = np.zeros((slots, state_size))
+    obs, _ = env.reset(
+        seed=[int(s) for s in seeds[:slots]], options={"reset_mask": np.ones(slots, dtype=bool)}
+    )
+    waiting = slots
+    while True:
+        running = episode >= 0
+        if not running.any():
+            return returns
+        x = np.asarray(obs, dtype=np.float64).reshape(slots, -1)
+        actions = step(x, pairs[np.where(running, episode, 0)], state)
+        obs, reward, _, _, info = env.step(actions)
+        returns[episode[running]] += reward[running]
+        ended = info.get("_ended")
+        if ended is None or not (ended := ended & running).any():
+            continue
+        done = np.flatnonzero(ended)
+        fresh = done[: max(0, n - waiting)]
+        episode[done] = -1
+        if len(fresh):
+            episode[fresh] = np.arange(waiting, waiting + len(fresh))
+            state[fresh] = 0.0
+            seed: list[int | None] = [None] * slots
+            for s in fresh:
+                seed[s] = int(seeds[episode[s]])
+            mask = np.zeros(slots, dtype=bool)
+            mask[fresh] = True
+            obs, _ = env.reset(seed=seed, options={"reset_mask": mask})
+            waiting += len(fresh)
+
+
+def run_one_by_one(
+    make: Callable[[], Any],
+    action: Callable[[np.ndarray], Any],
+    genome: Genome,
+    inputs: Sequence[str],
+    w: np.ndarray,
+    seeds: np.ndarray,
+) -> np.ndarray:
+    """The return of one episode per row of ``w`` (genome ``genome``'s weights, fed the
+    observation components ``inputs`` by name), row p started from ``seeds[p]``: every
+    environment stepped in turn (``vector="none"``, the reference), the networks by the numpy
+    :class:`~eantlang.evaluation.Network`, ``action`` mapping one row of outputs."""
+    columns = np.array([inputs.index(n) for n in genome.inputs], dtype=np.intp)
+    p = w.shape[0]
+    envs = [make() for _ in range(p)]
+    try:
+        obs = np.zeros((p, len(inputs)))
+        for i, env in enumerate(envs):
+            o, _ = env.reset(seed=int(seeds[i]))
+            obs[i] = np.asarray(o, dtype=np.float64).reshape(-1)
+        returns = np.zeros(p)
+        alive = np.ones(p, dtype=bool)
+        network = Network(genome, weights=w)
+        while alive.any():
+            out = np.asarray(network.step(obs[:, columns]), dtype=np.float64).reshape(p, -1)
+            for i in np.flatnonzero(alive):
+                o, r, terminated, truncated, _ = envs[i].step(action(out[i]))
+                returns[i] += float(r)
+                obs[i] = np.asarray(o, dtype=np.float64).reshape(-1)
+                if terminated or truncated:
+                    alive[i] = False
+    finally:
+        for env in envs:
+            env.close()
+    return returns
