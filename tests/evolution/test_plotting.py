@@ -65,3 +65,36 @@ def test_a_run_writes_its_plots_without_pyplot(tmp_path):
     subprocess.run([sys.executable, "-c", code], check=True)
     for name in ("fitness.png", "waveforms.png"):
         assert (tmp_path / "run" / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_y_label_beside_wide_tick_labels_is_not_cut(tmp_path):
+    from eantlang.pictures.plotting import fit_left_margin
+
+    fig, ax = figure()
+    ax.plot([0, 1000], [0, 100_000])
+    ax.set_ylabel("best fitness (actions balanced)")
+    fit_left_margin(fig, ax)
+    assert fig.subplotpars.left > MARGINS["left"]
+    fig.canvas.draw()  # where the labels are: known after a drawing pass
+    renderer = fig.canvas.get_renderer()
+    label = ax.yaxis.label.get_window_extent(renderer)
+    ticks = [t.get_window_extent(renderer) for t in ax.get_yticklabels() if t.get_text()]
+    assert label.x0 >= 0 and label.x1 <= min(t.x0 for t in ticks)
+
+
+def test_fitness_png_names_the_strategy_and_what_it_counts(tmp_path, monkeypatch):
+    from eantlang.evolution import EvolutionConfig, evolve, results
+    from eantlang.pictures import plotting
+    from eantlang.tasks.gym import GymTask
+    from eantlang.tasks.xor import XorTask
+
+    drawn = []
+    monkeypatch.setattr(plotting, "fitness_figure", lambda *a, **k: drawn.append(k))
+    for task, strategy in ((XorTask(), "cmaes"), (GymTask("CartPole-v1", episodes=1), "es")):
+        r = evolve(task, EvolutionConfig(budget=20, strategy=strategy), seed=0)
+        (tmp_path / strategy).mkdir()
+        results.write_results(tmp_path / strategy, r, task)
+    assert drawn[0]["title"] == "EANT2 (CMA-ES) on xor"
+    assert drawn[0]["xlabel"] == "interactions (trials)"
+    assert drawn[1]["title"] == "EANT (self-adaptive ES) on gym:CartPole-v1"
+    assert drawn[1]["xlabel"] == "interactions (episodes)"

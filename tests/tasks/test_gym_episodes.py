@@ -14,7 +14,7 @@ from eantlang.cli import main
 from eantlang.evolution import EvolutionConfig, evolve
 from eantlang.language.parser import parse
 from eantlang.model import Genome
-from eantlang.tasks.gym import DEFAULT_EPISODES, TEST_EPISODES, GymTask
+from eantlang.tasks.gym import DEFAULT_EPISODES, TEST_ENTROPY, TEST_EPISODES, GymTask
 from eantlang.tasks.xor import XorTask
 
 # Push the cart toward the side the pole leans to (o2 angle, o3 angular velocity).
@@ -26,7 +26,7 @@ BALANCER = parse(
 def test_a_trial_is_the_mean_of_k_seeded_episodes():
     one = GymTask("CartPole-v1", episodes=1)
     five = GymTask("CartPole-v1")
-    assert five.episodes == DEFAULT_EPISODES == 5 and five.options == {"episodes": 5}
+    assert five.episodes == DEFAULT_EPISODES == 5 and five.options == {"episodes": 5, "vector": "sync"}
     w = np.asarray(BALANCER.weights)[None, :] * np.array([[1.0], [0.3]])
     ev = five.evaluate(BALANCER, w, seed=3)
     seeds = np.random.SeedSequence(3).generate_state(10, dtype=np.uint32) & ~np.uint32(1)
@@ -44,8 +44,10 @@ def test_the_test_uses_fresh_seeds_and_reports_mean_and_count():
     assert TEST_EPISODES == 100
     # Training seeds are even, test seeds odd: never the same start.
     train = np.random.SeedSequence(0).generate_state(50, dtype=np.uint32) & ~np.uint32(1)
-    test = np.random.SeedSequence([0, 7]).generate_state(100, dtype=np.uint32) | np.uint32(1)
+    test = np.random.SeedSequence(TEST_ENTROPY).generate_state(100, dtype=np.uint32) | 1
     assert not set(train.tolist()) & set(test.tolist())
+    # The test is a function of the network alone: the same for any run seed.
+    assert GymTask("CartPole-v1").test(BALANCER, seed=5, episodes=20) == report
 
 
 class _FailsTest(XorTask):
@@ -83,7 +85,7 @@ def test_eant_evolve_gym_records_the_test(tmp_path, capsys):
     assert summary["interactions"] % 2 == 0
     assert summary["solved"] == (summary["solved"] and summary["test_mean"] >= 475)
     settings = json.loads((out / "settings.json").read_text())
-    assert settings["task_options"] == {"episodes": 2}
+    assert settings["task_options"] == {"episodes": 2, "vector": "sync"}
     assert main(["evolve", "gym:CartPole-v1", "--budget", "3", "--dump-config"]) == 2
     assert "less than one trial of 5 episodes" in capsys.readouterr().err
 
