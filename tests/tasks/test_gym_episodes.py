@@ -26,7 +26,8 @@ BALANCER = parse(
 def test_a_trial_is_the_mean_of_k_seeded_episodes():
     one = GymTask("CartPole-v1", episodes=1)
     five = GymTask("CartPole-v1")
-    assert five.episodes == DEFAULT_EPISODES == 5 and five.options == {"episodes": 5, "vector": "sync"}
+    assert five.episodes == DEFAULT_EPISODES == 5
+    assert five.options == {"episodes": 5, "vector": "sync"}
     w = np.asarray(BALANCER.weights)[None, :] * np.array([[1.0], [0.3]])
     ev = five.evaluate(BALANCER, w, seed=3)
     seeds = np.random.SeedSequence(3).generate_state(10, dtype=np.uint32) & ~np.uint32(1)

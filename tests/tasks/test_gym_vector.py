@@ -10,7 +10,6 @@ from eantlang.language.parser import parse
 from eantlang.tasks import episodes
 from eantlang.tasks.gym import GymTask
 
-
 CHAMPION = """genome best {
   inputs o0 o1 o2 o3
   outputs 2
@@ -86,9 +85,7 @@ def test_async_and_sync_give_the_same_fitness():
 def test_structures_side_by_side_as_one_by_one():
     task = GymTask("Pendulum-v1", max_steps=40, episodes=2)
     one = _network(task)
-    two = parse(
-        "genome h {\n  inputs o0 o1 o2\n  outputs 1\n  N0/2=1 Io1=0.4 Io2=-0.7\n}\n"
-    )
+    two = parse("genome h {\n  inputs o0 o1 o2\n  outputs 1\n  N0/2=1 Io1=0.4 Io2=-0.7\n}\n")
     rng = np.random.default_rng(3)
     ws = [rng.normal(size=(3, len(one))), rng.normal(size=(2, len(two)))]
     together = task.evaluate_many([one, two], ws, [11, 12])
