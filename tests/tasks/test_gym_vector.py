@@ -121,3 +121,38 @@ def test_no_target_no_test():
     genome = _network(task)
     ev = task.evaluate(genome, np.zeros((2, len(genome))), seed=0)
     assert not ev.solved.any() and task.tests_run == 0
+
+
+def test_swimmer_runs_with_the_continuous_mapping(tmp_path):
+    pytest.importorskip("mujoco")
+    import json
+
+    from eantlang.cli import main
+
+    task = GymTask("Swimmer-v5", max_steps=30, episodes=1)
+    assert task.inputs == tuple(f"o{i}" for i in range(8)) and task.outputs == 2
+    a = task.actions(np.array([[0.0, 50.0], [-50.0, np.nan]]))
+    assert a.dtype == np.float32 and a.tolist() == [[0.0, 1.0], [-1.0, 0.0]]
+    out = tmp_path / "sw"
+    args = ["evolve", "gym:Swimmer-v5", "--steps", "30", "--episodes", "1", "--budget", "12"]
+    assert main([*args, "--quiet", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interactions"] == 12 and summary["test_episodes"] == 100
+
+
+def test_without_mujoco_the_command_names_the_extra():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "sys.modules['mujoco'] = None  # as if not installed\n"
+        "from eantlang.cli import main\n"
+        "sys.exit(main(['evolve', 'gym:Swimmer-v5', '--budget', '10', '--quiet']))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.strip().splitlines() == [
+        "eant evolve: error: gym: Swimmer-v5 needs MuJoCo, which is not installed; install "
+        "it with: pip install 'eantlang[mujoco]'"
+    ]
