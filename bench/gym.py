@@ -7,12 +7,14 @@
 The protocol, the same for both methods (:mod:`eantlang.tasks.gym`):
 
 - a trial is ``--episodes`` seeded episodes (default 5), its fitness their mean return;
-  every episode is one interaction; a run stops at the first trial whose mean reaches the
-  environment's ``reward_threshold`` (none for Pendulum-v1: the whole budget), or when
-  ``--budget`` interactions are spent;
-- the run's champion (the solving trial's controller, else the best trial's) is then
-  tested on 100 fresh episodes, with seeds that no training episode had (odd; training's
-  are even); the run counts as solved when the test mean reaches the threshold.
+  every episode is one interaction; a trial whose mean reaches the environment's
+  ``reward_threshold`` (none for Pendulum-v1: the whole budget) has its network tested on
+  100 fresh episodes (the same odd seeds for every network; training's are even), and the
+  run stops at the first trial whose test mean reaches the threshold too (solved), or when
+  ``--budget`` interactions are spent; the test episodes are not counted in the budget
+  (each run's ``tests`` says how many networks were tested, 100 episodes each);
+- the run's champion (the solving trial's controller, else the best trial's) is reported
+  with its test.
 
 EANT runs :func:`eantlang.evolve` with its defaults.  neat-python runs its own loop with a
 configuration built from ``bench/baselines/neat_crawler.cfg`` (pop_size 25, recurrent
@@ -41,7 +43,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 from bench.baselines.neat_crawler import load_config
 from eantlang.evolution import EvolutionConfig, evolve
-from eantlang.tasks.gym import TEST_EPISODES, GymTask
+from eantlang.tasks.gym import TEST_ENTROPY, TEST_EPISODES, GymTask
 
 ENVS = ("CartPole-v1", "Acrobot-v1", "MountainCarContinuous-v0", "Pendulum-v1")
 NEAT_TEMPLATE = Path(__file__).with_name("baselines") / "neat_crawler.cfg"
@@ -62,6 +64,7 @@ def eant_run(env_id: str, seed: int, budget: int, episodes: int) -> dict:
         "train_best": float(r.best_fitness),
         "test_mean": test.get("test_mean"),
         "test_min": test.get("test_min"),
+        "tests": task.tests_run,
         "size": len(r.best),
         "seconds": round(time.perf_counter() - began, 1),
     }
@@ -97,6 +100,13 @@ def _episode_return(task: GymTask, net, seed: int) -> float:
         env.close()
 
 
+def _test(task: GymTask, net) -> list[float]:
+    """The held-out test's returns of a neat-python network: the episodes of
+    :meth:`GymTask.test` (the same odd seeds for every network)."""
+    seeds = np.random.SeedSequence(TEST_ENTROPY).generate_state(TEST_EPISODES, dtype=np.uint32)
+    return [_episode_return(task, net, s | 1) for s in seeds]
+
+
 def neat_run(env_id: str, seed: int, budget: int, episodes: int) -> dict:
     """One neat-python run under the protocol (trials of ``episodes`` even-seeded episodes;
     the champion tested on 100 odd-seeded ones)."""
@@ -108,7 +118,7 @@ def neat_run(env_id: str, seed: int, budget: int, episodes: int) -> dict:
         config = _neat_config(task, Path(tmp) / "neat.cfg")
     random.seed(seed)
     population = neat.Population(config, seed=seed)
-    state = {"used": 0, "best": -np.inf, "champion": None, "solved": False, "trial": 0}
+    state = {"used": 0, "best": -np.inf, "champion": None, "solved": False, "tests": 0}
     streams = np.random.SeedSequence([seed, 3])
 
     def fitness(items, cfg) -> None:
@@ -123,15 +133,18 @@ def neat_run(env_id: str, seed: int, budget: int, episodes: int) -> dict:
             if mean > state["best"]:
                 state["best"], state["champion"] = mean, (g, cfg)
             if task.target is not None and mean >= task.target:
-                state["champion"], state["solved"] = (g, cfg), True
-                raise _Spent
+                # As EANT's trials: solving needs the test too, else the run goes on.
+                returns = _test(task, neat.nn.RecurrentNetwork.create(g, cfg))
+                state["tests"] += 1
+                if float(np.mean(returns)) >= task.target:
+                    state["champion"], state["solved"] = (g, cfg), True
+                    state["returns"] = returns
+                    raise _Spent
 
     with contextlib.suppress(_Spent):
         population.run(fitness, None)
     g, cfg = state["champion"]
-    net = neat.nn.RecurrentNetwork.create(g, cfg)
-    tseeds = np.random.SeedSequence([seed, 7]).generate_state(TEST_EPISODES, dtype=np.uint32)
-    returns = [_episode_return(task, net, s | 1) for s in tseeds]
+    returns = state.get("returns") or _test(task, neat.nn.RecurrentNetwork.create(g, cfg))
     mean = float(np.mean(returns))
     passed = task.target is not None and mean >= task.target
     return {
@@ -143,6 +156,7 @@ def neat_run(env_id: str, seed: int, budget: int, episodes: int) -> dict:
         "train_best": float(state["best"]),
         "test_mean": mean,
         "test_min": float(np.min(returns)),
+        "tests": state["tests"],
         "size": len(g.connections),
         "seconds": round(time.perf_counter() - began, 1),
     }
