@@ -69,8 +69,8 @@ from eantlang.tasks.gym import GymTask  # noqa: E402
 #: The sizes: per environment the budget of episodes of a run and the steps of an episode
 #: (None: the environment's own, 500 for CartPole-v1, 1,000 for Swimmer-v5).
 SIZES: dict[str, dict[str, tuple[int, int | None]]] = {
-    "small": {"CartPole-v1": (500, None), "Swimmer-v5": (250, 200)},
-    "full": {"CartPole-v1": (3000, None), "Swimmer-v5": (1000, None)},
+    "small": {"CartPole-v1": (500, None), "Swimmer-v5": (1000, 100)},
+    "full": {"CartPole-v1": (3000, None), "Swimmer-v5": (2000, None)},
 }
 #: A target no trial reaches: every run spends its whole budget.
 UNREACHED = 1e12

@@ -15,9 +15,9 @@ the next episode waiting for a slot (``reset(seed=..., options={"reset_mask": ..
 every episode starts from exactly the seed it has one episode at a time, runs exactly its
 own steps, and its return is the same sum of the same rewards in the same order.
 
-The vector environments are kept per process (:data:`_KEPT`, a few, the oldest closed), so
-that a task shipped to a worker process with every generation does not make its
-environments again.
+The environments are kept per process (:data:`_MADE` the in-process ones, :data:`_KEPT` a
+few across-process vector environments), so that a task shipped to a worker process with
+every generation does not make its environments again.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from __future__ import annotations
 import atexit
 import functools
 import os
+import threading
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -42,9 +43,12 @@ __all__ = ["ASYNC_SLOTS", "SYNC_SLOTS", "run_one_by_one", "run_vector"]
 SYNC_SLOTS = 32
 #: Slots (processes) of an across-process vector environment, at most: the CPUs.
 ASYNC_SLOTS = max(1, os.cpu_count() or 1)
-#: Vector environments kept per process.
+#: Across-process vector environments kept per process, at most.
 _KEEP = 4
 _KEPT: OrderedDict[tuple, Any] = OrderedDict()
+#: In-process environments kept per process, by environment id, step limit and thread (a
+#: thread pool's threads never share one).
+_MADE: dict[tuple, list[Any]] = {}
 
 
 class _Held(gym.Wrapper):
@@ -76,17 +80,28 @@ def _held_env(make: Callable[[], Any]) -> _Held:
     return _Held(make())
 
 
+def _given(env: Any) -> Any:
+    return env
+
+
 def _vector(key: tuple, make: Callable[[], Any], mode: str, slots: int) -> Any:
-    """The kept vector environment of ``key`` (made with ``slots`` sub-environments)."""
+    """A vector environment of ``slots`` sub-environments for ``key``: in process, a
+    ``SyncVectorEnv`` over environments kept per process (:data:`_MADE`, made once: making
+    a MuJoCo environment costs about 15 ms); across processes, a kept ``AsyncVectorEnv``
+    (:data:`_KEPT`, the oldest closed)."""
+    if mode == "sync":
+        made = _MADE.setdefault((*key, threading.get_ident()), [])
+        while len(made) < slots:
+            made.append(_held_env(make))
+        fns = [functools.partial(_given, env) for env in made[:slots]]
+        return SyncVectorEnv(fns, copy=False, autoreset_mode=AutoresetMode.DISABLED)
+    key = (*key, slots)
     env = _KEPT.get(key)
     if env is not None:
         _KEPT.move_to_end(key)
         return env
     fns = [functools.partial(_held_env, make)] * slots
-    if mode == "async":
-        env = AsyncVectorEnv(fns, copy=False, autoreset_mode=AutoresetMode.DISABLED)
-    else:
-        env = SyncVectorEnv(fns, copy=False, autoreset_mode=AutoresetMode.DISABLED)
+    env = AsyncVectorEnv(fns, copy=False, autoreset_mode=AutoresetMode.DISABLED)
     _KEPT[key] = env
     while len(_KEPT) > _KEEP:
         _KEPT.popitem(last=False)[1].close()
@@ -97,6 +112,9 @@ def _vector(key: tuple, make: Callable[[], Any], mode: str, slots: int) -> Any:
 def _close_kept() -> None:
     while _KEPT:
         _KEPT.popitem()[1].close()
+    while _MADE:
+        for env in _MADE.popitem()[1]:
+            env.close()
 
 
 def run_vector(
@@ -120,7 +138,7 @@ def run_vector(
     if n == 0:
         return returns
     slots = min(n, SYNC_SLOTS if mode == "sync" else ASYNC_SLOTS)
-    env = _vector((*key, mode, slots), make, mode, slots)
+    env = _vector((*key, mode), make, mode, slots)
     episode = np.arange(slots)  # the episode each slot runs; -1: none left for it
     state = np.zeros((slots, state_size))
     obs, _ = env.reset(
