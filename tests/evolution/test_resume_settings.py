@@ -50,7 +50,7 @@ def test_explicit_options_fill_in_the_defaults():
     ] == ("numpy")
     assert explicit_options("dpole-nv", {}) == {"backend": "compiled"}
     assert explicit_options("xor", {}) == {}
-    assert explicit_options("gym:CartPole-v1", {"episodes": 5}) == {"episodes": 5}
+    assert explicit_options("gym:CartPole-v1", {"episodes": 5}) == {"episodes": 5, "vector": "sync"}
 
 
 def test_the_crawler_records_its_backend_when_it_is_not_the_default():
