@@ -30,7 +30,8 @@ are longer, so its figure is lower for the same speed.  Runs:
 - neat-python 2.0.0 with the configuration of ``bench/gym.py`` (population 25, recurrent
   networks, the same action mapping, episodes of the same even seeds' kind), its
   generations evaluated serially at 1 worker and by ``neat.ParallelEvaluator(N)`` at N,
-  for as many generations as the budget holds (population × episodes per generation).
+  for as many generations as the budget holds (population × episodes per generation;
+  one at least).
 
 Reported per environment: each run's episodes/s, the speed-up over one worker and the
 efficiency (speed-up / workers) of EANT's process pool and of Dask, the vector mode's
@@ -71,6 +72,7 @@ from eantlang.tasks.gym import GymTask  # noqa: E402
 SIZES: dict[str, dict[str, tuple[int, int | None]]] = {
     "small": {"CartPole-v1": (500, None), "Swimmer-v5": (1000, 100)},
     "full": {"CartPole-v1": (3000, None), "Swimmer-v5": (2000, None)},
+    "tiny": {"CartPole-v1": (60, 40), "Swimmer-v5": (30, 20)},  # for the tests
 }
 #: A target no trial reaches: every run spends its whole budget.
 UNREACHED = 1e12
