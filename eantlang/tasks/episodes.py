@@ -23,8 +23,11 @@ every generation does not make its environments again.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import functools
+import multiprocessing
 import os
+import signal
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
@@ -36,6 +39,7 @@ from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv
 
 from ..evaluation import Network
 from ..model import Genome
+from .gymenv import GymTaskError
 
 __all__ = ["ASYNC_SLOTS", "SYNC_SLOTS", "run_one_by_one", "run_vector"]
 
@@ -80,6 +84,15 @@ def _held_env(make: Callable[[], Any]) -> _Held:
     return _Held(make())
 
 
+def _held_env_in_child(make: Callable[[], Any]) -> _Held:
+    """:func:`_held_env` in a process of an ``AsyncVectorEnv``: a forked child inherits its
+    parent's signal handlers (``eant evolve`` turns SIGTERM into a stop with a resume hint),
+    which are not its own: SIGTERM ends it, SIGINT is its parent's to handle."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return _held_env(make)
+
+
 def _given(env: Any) -> Any:
     return env
 
@@ -95,12 +108,17 @@ def _vector(key: tuple, make: Callable[[], Any], mode: str, slots: int) -> Any:
             made.append(_held_env(make))
         fns = [functools.partial(_given, env) for env in made[:slots]]
         return SyncVectorEnv(fns, copy=False, autoreset_mode=AutoresetMode.DISABLED)
+    if multiprocessing.current_process().daemon:
+        raise GymTaskError(
+            "gym: vector 'async' starts processes, which this daemonic process (a Dask "
+            "worker's, a multiprocessing pool's) cannot: use vector 'sync'"
+        )
     key = (*key, slots)
     env = _KEPT.get(key)
     if env is not None:
         _KEPT.move_to_end(key)
         return env
-    fns = [functools.partial(_held_env, make)] * slots
+    fns = [functools.partial(_held_env_in_child, make)] * slots
     env = AsyncVectorEnv(fns, copy=False, autoreset_mode=AutoresetMode.DISABLED)
     _KEPT[key] = env
     while len(_KEPT) > _KEEP:
@@ -111,7 +129,10 @@ def _vector(key: tuple, make: Callable[[], Any], mode: str, slots: int) -> Any:
 @atexit.register
 def _close_kept() -> None:
     while _KEPT:
-        _KEPT.popitem()[1].close()
+        env = _KEPT.popitem()[1]
+        # At exit its processes may be gone already (a worker pool ending): nothing to say.
+        with contextlib.suppress(OSError, EOFError):
+            env.close(terminate=True)
     while _MADE:
         for env in _MADE.popitem()[1]:
             env.close()

@@ -156,3 +156,15 @@ def test_without_mujoco_the_command_names_the_extra():
         "eant evolve: error: gym: Swimmer-v5 needs MuJoCo, which is not installed; install "
         "it with: pip install 'eantlang[mujoco]'"
     ]
+
+
+def test_async_in_a_daemonic_process_says_so(monkeypatch):
+    import multiprocessing
+
+    from eantlang.tasks.gym import GymTaskError
+
+    task = GymTask("CartPole-v1", episodes=1, vector="async")
+    genome = _network(task)
+    monkeypatch.setattr(multiprocessing.current_process(), "daemon", True, raising=False)
+    with pytest.raises(GymTaskError, match=r"daemonic process.*use vector 'sync'"):
+        task.evaluate(genome, np.zeros((1, len(genome))), seed=0)
