@@ -82,6 +82,8 @@ def test_eant_evolve_gym_records_the_test(tmp_path, capsys):
     args = ["evolve", "gym:CartPole-v1", "--episodes", "2", "--budget", "40", "--quiet"]
     assert main([*args, "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
+    line = capsys.readouterr().out
+    assert f"test mean {summary['test_mean']:.6g} over 100 fresh episodes" in line
     assert summary["test_episodes"] == 100 and isinstance(summary["test_mean"], float)
     assert summary["interactions"] % 2 == 0
     assert summary["solved"] == (summary["solved"] and summary["test_mean"] >= 475)

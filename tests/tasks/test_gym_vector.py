@@ -168,3 +168,47 @@ def test_async_in_a_daemonic_process_says_so(monkeypatch):
     monkeypatch.setattr(multiprocessing.current_process(), "daemon", True, raising=False)
     with pytest.raises(GymTaskError, match=r"daemonic process.*use vector 'sync'"):
         task.evaluate(genome, np.zeros((1, len(genome))), seed=0)
+
+
+class _NeverPasses(GymTask):
+    """CartPole whose networks all fail the held-out test."""
+
+    def test(self, genome, seed=0, episodes=100):
+        return {"test_mean": 0.0, "test_min": 0.0, "test_episodes": episodes, "passed": False}
+
+
+def test_a_run_whose_trials_fail_their_test_goes_on_to_its_budget():
+    from eantlang.evolution import EvolutionConfig, evolve
+
+    plain = evolve(GymTask("CartPole-v1", episodes=1), EvolutionConfig(budget=60), seed=0)
+    failing = evolve(_NeverPasses("CartPole-v1", episodes=1), EvolutionConfig(budget=60), seed=0)
+    assert plain.solved and plain.interactions < 60 and plain.test["test_mean"] >= 475
+    assert not failing.solved and failing.interactions == 60
+    assert failing.best_fitness == 500.0  # the threshold was reached, the test decided
+
+
+def test_eantlangs_environments_are_registered_to_be_solved_and_sample():
+    import gymnasium as gym
+
+    from eantlang.tasks.crawler import CrawlerParams, optimal_velocity
+    from eantlang.tasks.gym import register_own
+
+    register_own()
+    crawler, pole = gym.spec("eantlang/Crawler-v0"), gym.spec("eantlang/DoublePole-v0")
+    assert crawler.max_episode_steps == 50 and pole.max_episode_steps == 100_000
+    assert crawler.reward_threshold == 0.8 * optimal_velocity(CrawlerParams()) * 50
+    assert pole.reward_threshold == 100_000.0
+    assert GymTask("eantlang/DoublePole-v0").target == 100_000.0
+    for velocities in (True, False):
+        env = gym.make("eantlang/DoublePole-v0", velocities=velocities)
+        space = env.observation_space
+        space.seed(0)
+        assert all(np.isfinite(space.sample()).all() for _ in range(20))
+        obs, _ = env.reset(seed=0)
+        done = False
+        while not done:  # a constant push: every state of the episode lies in the space
+            obs, _, terminated, truncated, _ = env.step(np.array([0.3]))
+            assert space.contains(obs)
+            done = terminated or truncated
+    # A float64 action space gets float64 actions: the episode is the task's trial.
+    assert GymTask("eantlang/DoublePole-v0").actions(np.zeros((1, 1))).dtype == np.float64
