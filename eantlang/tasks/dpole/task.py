@@ -92,6 +92,7 @@ class DoublePoleTask(ChampionTests, Task):
     outputs = 1
     activation = "tanh"
     fitness_unit = "actions balanced"
+    interaction_unit = "evaluations"
     initial_bias = True
     optimise_outputs = False
     #: Every trial starts from s0 (the champion tests from their own starts): no seed.
