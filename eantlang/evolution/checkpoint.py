@@ -30,6 +30,8 @@ fields, a checkpoint of another task or seed — raises :class:`CheckpointError`
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import hashlib
 import json
 import math
@@ -44,7 +46,6 @@ from ..fileio import atomic_write, read_bytes
 from ..limits import MAX_JSON_BYTES, MAX_STEP_SIZE
 from ..model import Genome
 from .records import (
-    HISTORY_FIELDS,
     GenerationRecord,
     ProgressScan,
     Species,
@@ -226,12 +227,17 @@ def _changed_field(directory: Path, settings: dict[str, Any]) -> str | None:
 
 
 def write_checkpoint(
-    directory: str | os.PathLike[str], state: dict[str, Any], settings: dict[str, Any]
+    directory: str | os.PathLike[str],
+    state: dict[str, Any],
+    settings: dict[str, Any],
+    *,
+    fields: dict[str, str] | None = None,
 ) -> None:
     """Write ``checkpoint.json`` atomically (format and version added, the digests of the
-    ``settings`` it was written under, and its own digest last)."""
+    ``settings`` it was written under — ``fields``, when :func:`settings_fields` gave them
+    already — and its own digest last)."""
     data = {"format": _CHECKPOINT_FORMAT, "version": FORMAT_VERSION, **state}
-    data["settings"] = settings_fields(settings)
+    data["settings"] = settings_fields(settings) if fields is None else fields
     data["digest"] = digest(data)
     atomic_write(Path(directory) / CHECKPOINT, _dump(data))
 
@@ -307,11 +313,39 @@ class RunState:
         self.finished = False
         # restart_due's reading of the history (not checkpointed: rebuilt from it).
         self.progress = ProgressScan()
+        # A frozen copy's length of the history it shares (None: all of it).
+        self._rows: int | None = None
+
+    def frozen(self) -> RunState:
+        """This state as it is now, kept for a checkpoint written later at little cost: the
+        history shared (it only grows; the copy keeps its length), the generator, the step
+        sizes and the carried CMA-ES' logs copied (a phase run in this process extends a
+        log in place); the genomes and fitness are immutable."""
+        from .strategies.carried import CarriedCMAES
+
+        st = RunState(self.task, self.seed)
+        st.__dict__.update(self.__dict__)
+        st.rng = copy.deepcopy(self.rng)
+        st.history, st._rows = self.history, len(self.history)
+        st.population = [
+            dataclasses.replace(
+                sp,
+                sigmas=sp.sigmas.copy(),
+                carried=None
+                if sp.carried is None
+                else CarriedCMAES(
+                    sp.carried.x0, sp.carried.sigma0, sp.carried.popsize, list(sp.carried.phases)
+                ),
+            )
+            for sp in self.population
+        ]
+        return st
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``checkpoint.json`` (without format and version)."""
         from ..language.printer import dumps
 
+        history = self.history if self._rows is None else self.history[: self._rows]
         return {
             "task": self.task,
             "seed": self.seed,
@@ -336,7 +370,7 @@ class RunState:
             "best": None
             if self.best is None
             else {"fitness": nan_to_none(self.best_fitness), "genome": dumps([self.best])},
-            "history": [r.row() for r in self.history],
+            "history": [r.row() for r in history],
         }
 
     @classmethod
@@ -385,19 +419,10 @@ class RunState:
             if data.get("best") is not None:
                 st.best = genome(data["best"]["genome"])
                 st.best_fitness = none_to_nan(data["best"]["fitness"])
-            for row in data["history"]:
-                if not isinstance(row, list) or len(row) != len(HISTORY_FIELDS):
-                    raise ValueError("a history row has the wrong length")
-                st.history.append(
-                    GenerationRecord(
-                        int(row[0]),
-                        int(row[1]),
-                        none_to_nan(row[2]),
-                        int(row[3]),
-                        float(row[4]),
-                        int(row[5]),
-                    )
-                )
+            for row in data["history"]:  # an older run's rows have six columns
+                if not isinstance(row, list):
+                    raise ValueError("a history row is not a list")
+                st.history.append(GenerationRecord.from_row(row))
             st._check()
             st._check_fitness(fitness_bound)
         except ConfigurationError:

@@ -56,6 +56,7 @@ from .checkpoint import (
 from .config import EvolutionConfig
 from .exploitation import Job, Phase
 from .exploration import explore
+from .monitoring import TimingsWriter
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
 from .parallel import run_phases
 from .population import check_initial, initial_state
@@ -151,7 +152,12 @@ def _observers(
     writers: list[Observer] = []
     if files is not None:
         out, settings = files
-        writers = [CheckpointWriter(out, settings), HistoryWriter(out), ResultsWriter(out, task)]
+        writers = [
+            CheckpointWriter(out, settings),
+            HistoryWriter(out),
+            TimingsWriter(out),
+            ResultsWriter(out, task),
+        ]
     return writers + list(extra) + ([] if callback is None else [Callback(callback)])
 
 
@@ -183,10 +189,15 @@ def run_loop(
         # The run's initial structure (its generation-0 structure 0), replayed from its seed.
         return initial_state(task, config, state.seed, initial).population[0].genome
 
-    while not state.finished:
-        record = _generation(task, config, state, executor, root)
+    try:
+        while not state.finished:
+            record = _generation(task, config, state, executor, root)
+            for ob in observers:
+                ob.generation(state, record)
+    except BaseException:  # Ctrl-C, SIGTERM, an observer's: the checkpoint is written
         for ob in observers:
-            ob.generation(state, record)
+            ob.interrupted()
+        raise
     best = state.best
     if best is None:  # a budget too small for a single trial cannot happen (budget >= 1)
         raise RunError("evolve: the run ended without evaluating any controller")
@@ -337,13 +348,8 @@ def _generation(
     else:
         history_best = max(x for x in (counted_best, prev, solver_fitness) if not math.isnan(x))
 
-    record = GenerationRecord(
-        generation=gen,
-        interactions=st.interactions,
-        best_fitness=history_best,
-        structures=len(pop),
-        mean_size=round(float(np.mean([len(sp.genome) for sp in pop])), 6),
-        best_size=len(st.best),
+    record = GenerationRecord.of(
+        gen, st.interactions, history_best, pop, len(st.best), evaluations=trials.used
     )
     st.history.append(record)
     st.generation = gen + 1

@@ -4,24 +4,47 @@ number stays the loop's own).
 
 The engine (:func:`eantlang.evolution.engine.run_loop`) calls every observer's
 :meth:`Observer.started` once, :meth:`Observer.generation` after each exploration
-generation, and :meth:`Observer.finished` with the :class:`~.records.Result`.  A run with a
-directory is observed by a :class:`CheckpointWriter`, a :class:`HistoryWriter` and a
-:class:`ResultsWriter`, in that order; a user's ``callback(record)`` is a
-:class:`Callback`, and the CLI's progress display (:mod:`eantlang.evolution.progress`) is
-one.  An exception an observer raises stops the run, which can then be resumed.
+generation, :meth:`Observer.finished` with the :class:`~.records.Result` — or, when an
+exception stops the run (an observer's, Ctrl-C, SIGTERM, a worker that died),
+:meth:`Observer.interrupted` before the exception goes on.  A run with a directory is
+observed by a :class:`CheckpointWriter`, a :class:`HistoryWriter`, a
+:class:`~.monitoring.TimingsWriter` and a :class:`ResultsWriter`, in that order; a user's
+``callback(record)`` is a :class:`Callback`, and the CLI's progress display
+(:mod:`eantlang.evolution.progress`) is one.  An exception an observer raises stops the run,
+which can then be resumed.
+
+What each writer costs stays flat in the length of the run: ``history.csv`` grows by one
+appended line a generation, and ``checkpoint.json`` is written on a schedule
+(:class:`CheckpointWriter`), not after every generation.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from ..tasks.base import Task
-from .checkpoint import RunState, write_checkpoint
+from .checkpoint import RunState, settings_fields, write_checkpoint
 from .records import GenerationRecord, Result
 
-__all__ = ["Callback", "CheckpointWriter", "HistoryWriter", "Observer", "ResultsWriter"]
+__all__ = [
+    "CHECKPOINT_INTERVAL",
+    "CHECKPOINT_SHARE",
+    "Callback",
+    "CheckpointWriter",
+    "HistoryWriter",
+    "Observer",
+    "ResultsWriter",
+]
+
+#: Seconds of a run between two checkpoints at least (a crash loses at most about this
+#: much work, or :data:`CHECKPOINT_SHARE` times the last checkpoint's writing time).
+CHECKPOINT_INTERVAL = 2.0
+#: A checkpoint waits at least this many times as long as the last one took to write: the
+#: checkpoints cost at most 1/CHECKPOINT_SHARE of the run's time, however large they grow.
+CHECKPOINT_SHARE = 50
 
 
 class Observer:
@@ -37,6 +60,10 @@ class Observer:
     def finished(self, result: Result) -> None:
         """At the end of the run."""
 
+    def interrupted(self) -> None:
+        """The run was stopped by an exception (raised on after this call): save what must
+        survive, close what is open.  The state may be half-way through a generation."""
+
 
 class Callback(Observer):
     """``function(record)`` after every generation."""
@@ -49,26 +76,79 @@ class Callback(Observer):
 
 
 class CheckpointWriter(Observer):
-    """Replaces ``checkpoint.json`` in ``out`` after every generation (with the digests of
-    the run's ``settings``)."""
+    """Writes ``checkpoint.json`` in ``out`` (with the digests of the run's ``settings``):
+    after the last generation, when the run is interrupted (:meth:`interrupted`: the state
+    after the last complete generation), and otherwise once ``interval`` seconds (default
+    :data:`CHECKPOINT_INTERVAL`; 0: after every generation) and :data:`CHECKPOINT_SHARE`
+    times the last write's time have passed since the last write.  Between two writes the
+    state after each generation is kept as a :meth:`~.checkpoint.RunState.frozen` copy,
+    not encoded.  Which generations are written depends on the clock, what is written does
+    not: a run resumed from any of its checkpoints ends with the uninterrupted run's files."""
 
-    def __init__(self, out: str | Path, settings: dict[str, Any]) -> None:
+    def __init__(
+        self,
+        out: str | Path,
+        settings: dict[str, Any],
+        *,
+        interval: float | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.out, self.settings = Path(out), settings
+        self.fields = settings_fields(settings)
+        self.interval = CHECKPOINT_INTERVAL if interval is None else interval
+        self.clock = clock
+        self.pending: RunState | None = None
+        self.last = clock()
+        self.cost = 0.0
+
+    def started(self, state: RunState) -> None:
+        self.pending, self.last = None, self.clock()
 
     def generation(self, state: RunState, record: GenerationRecord) -> None:
-        write_checkpoint(self.out, state.to_json(), self.settings)
+        self.pending = state.frozen()
+        wait = max(self.interval, CHECKPOINT_SHARE * self.cost)
+        if state.finished or self.clock() - self.last >= wait:
+            self.write()
+
+    def interrupted(self) -> None:
+        self.write()
+
+    def write(self) -> None:
+        """Write the state kept since the last write, if any."""
+        if self.pending is None:
+            return
+        began = self.clock()
+        write_checkpoint(self.out, self.pending.to_json(), self.settings, fields=self.fields)
+        self.pending = None
+        self.last = self.clock()
+        self.cost = self.last - began
 
 
 class HistoryWriter(Observer):
-    """Replaces ``history.csv`` in ``out`` after every generation."""
+    """Appends each generation's row to ``history.csv`` in ``out`` (not synced: a resumed
+    run writes the file anew from its checkpoint, dropping rows written after it; the
+    results rewrite it whole, atomically, at the end)."""
 
     def __init__(self, out: str | Path) -> None:
-        self.out = Path(out)
+        self.path = Path(out) / "history.csv"
+        self.anew = True
 
-    def generation(self, state: RunState, record: GenerationRecord) -> None:
+    def started(self, state: RunState) -> None:
         from .results import write_history
 
-        write_history(self.out / "history.csv", state.history)
+        self.anew = not state.history
+        if state.history and not state.finished:  # resumed: the rows of the checkpoint
+            write_history(self.path, state.history)
+
+    def generation(self, state: RunState, record: GenerationRecord) -> None:
+        from .results import history_line, write_history
+
+        if self.anew:  # the first row: the header with it, over whatever was there
+            write_history(self.path, state.history)
+            self.anew = False
+        else:
+            with open(self.path, "a", encoding="utf-8", newline="") as fh:
+                fh.write(history_line(record))
 
 
 class ResultsWriter(Observer):

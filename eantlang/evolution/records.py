@@ -13,6 +13,8 @@ and back.
 from __future__ import annotations
 
 import math
+import statistics
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,6 +25,7 @@ from .config import EvolutionConfig
 
 __all__ = [
     "HISTORY_FIELDS",
+    "OLD_HISTORY_FIELDS",
     "GenerationRecord",
     "ProgressScan",
     "Result",
@@ -38,7 +41,16 @@ HISTORY_FIELDS = (
     "structures",
     "mean_size",
     "best_size",
+    "mean_fitness",
+    "median_fitness",
+    "std_fitness",
+    "evaluations",
+    "genes",
 )
+
+#: The columns of the history before the population's statistics were recorded: a
+#: checkpoint of an older run has rows of this length (read with the others unknown).
+OLD_HISTORY_FIELDS = HISTORY_FIELDS[:6]
 
 
 def nan_to_none(x: float) -> float | None:
@@ -74,7 +86,18 @@ class Species:
 
 @dataclass(frozen=True, slots=True)
 class GenerationRecord:
-    """One row of the history: after exploration generation ``generation``."""
+    """One row of the history: after exploration generation ``generation``.
+
+    ``interactions`` are the trials spent so far, ``best_fitness`` the run's best; the
+    population after the generation's exploitation (before exploration replaces part of
+    it) has ``structures`` structures of ``genes`` genes in all (``mean_size`` per
+    structure, ``best_size`` the best controller's) and the fitness statistics
+    ``mean_fitness``, ``median_fitness`` and ``std_fitness`` (population standard
+    deviation) over its structures' fitness (those with one: NaN when none has);
+    ``evaluations`` counts the trials the generation spent.  A record read from the
+    checkpoint of an older run, which recorded none of the last five, has them NaN and
+    None (empty fields in ``history.csv``).
+    """
 
     generation: int
     interactions: int
@@ -82,6 +105,44 @@ class GenerationRecord:
     structures: int
     mean_size: float
     best_size: int
+    mean_fitness: float = math.nan
+    median_fitness: float = math.nan
+    std_fitness: float = math.nan
+    evaluations: int | None = None
+    genes: int | None = None
+
+    @classmethod
+    def of(
+        cls,
+        generation: int,
+        interactions: int,
+        best_fitness: float,
+        population: Sequence[Species],
+        best_size: int,
+        evaluations: int,
+    ) -> GenerationRecord:
+        """The record of a generation whose exploited ``population`` is given (the
+        statistics computed exactly: the same bits on every machine)."""
+        sizes = [len(sp.genome) for sp in population]
+        fitness = [sp.fitness for sp in population if not math.isnan(sp.fitness)]
+        mean = median = std = math.nan
+        if fitness:
+            mean = math.fsum(fitness) / len(fitness)
+            median = float(statistics.median(fitness))
+            std = math.sqrt(math.fsum((f - mean) ** 2 for f in fitness) / len(fitness))
+        return cls(
+            generation=generation,
+            interactions=interactions,
+            best_fitness=best_fitness,
+            structures=len(population),
+            mean_size=round(math.fsum(sizes) / len(sizes), 6),
+            best_size=best_size,
+            mean_fitness=mean,
+            median_fitness=median,
+            std_fitness=std,
+            evaluations=evaluations,
+            genes=sum(sizes),
+        )
 
     def row(self) -> list[Any]:
         """The record as a list in :data:`HISTORY_FIELDS` order (NaN as None)."""
@@ -92,7 +153,31 @@ class GenerationRecord:
             self.structures,
             self.mean_size,
             self.best_size,
+            nan_to_none(self.mean_fitness),
+            nan_to_none(self.median_fitness),
+            nan_to_none(self.std_fitness),
+            self.evaluations,
+            self.genes,
         ]
+
+    @classmethod
+    def from_row(cls, row: Sequence[Any]) -> GenerationRecord:
+        """The record of a checkpoint's row (:meth:`row`'s list, or an older run's six
+        first columns); ValueError or TypeError when it is none."""
+        if len(row) not in (len(HISTORY_FIELDS), len(OLD_HISTORY_FIELDS)):
+            raise ValueError("a history row has the wrong length")
+        ints = [_int(row[k]) for k in (0, 1, 3, 5)]
+        new = ()
+        if len(row) == len(HISTORY_FIELDS):
+            counts = (None if x is None else _int(x) for x in row[9:11])
+            new = (*(none_to_nan(x) for x in row[6:9]), *counts)
+        return cls(ints[0], ints[1], none_to_nan(row[2]), ints[2], float(row[4]), ints[3], *new)
+
+
+def _int(x: Any) -> int:
+    if type(x) is not int:
+        raise TypeError(f"expected an int but got {x!r:.40}")
+    return x
 
 
 @dataclass(frozen=True, slots=True)

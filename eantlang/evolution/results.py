@@ -3,8 +3,11 @@
 - ``best.eant``: the best controller in eantlang text;
 - ``summary.json``: ``{"task", "seed", "solved", "interactions", "best_fitness", ...}``
   (``docs/cli.md``), written last: its presence marks a complete set of results;
-- ``history.csv``: one row per exploration generation — interactions so far, best fitness,
-  number of structures, their mean size (genes), the size of the best;
+- ``history.csv``: one row per exploration generation (:data:`~.records.HISTORY_FIELDS`) —
+  interactions so far, best fitness, number of structures, their mean size (genes), the
+  size of the best, the mean, median and standard deviation of the structures' fitness,
+  the trials of the generation and the genes of the population (appended during the run,
+  rewritten whole here);
 - ``fitness.png``: the best fitness (in the task's unit) against interactions, with the
   task's target as a dashed line (matplotlib, Agg);
 - ``best.svg``: the drawing of the best network (:func:`eantlang.pictures.draw.topology`); skipped
@@ -20,8 +23,6 @@ no file).
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 import os
@@ -36,19 +37,20 @@ if TYPE_CHECKING:
     from ..tasks.base import Task
     from .records import GenerationRecord, Result
 
-__all__ = ["fitness_unit", "plot_fitness", "write_history", "write_results"]
+__all__ = ["fitness_unit", "history_line", "plot_fitness", "write_history", "write_results"]
+
+
+def history_line(record: GenerationRecord) -> str:
+    """The line of ``history.csv`` of one record (NaN an empty field)."""
+    return ",".join("" if x is None else str(x) for x in record.row()) + "\n"
 
 
 def write_history(path: str | os.PathLike[str], history: Sequence[GenerationRecord]) -> None:
     """Write the history as CSV (header :data:`eantlang.evolution.records.HISTORY_FIELDS`)."""
     from .records import HISTORY_FIELDS
 
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(HISTORY_FIELDS)
-    for rec in history:
-        w.writerow(["" if x is None else x for x in rec.row()])
-    atomic_write(path, buf.getvalue())
+    lines = [",".join(HISTORY_FIELDS) + "\n", *(history_line(rec) for rec in history)]
+    atomic_write(path, "".join(lines))
 
 
 def fitness_unit(task: Task) -> str | None:

@@ -1,8 +1,9 @@
 """The run directory: where a run's files live, who owns it, and who may write there.
 
-``evolve(..., out=DIR)`` writes ``settings.json`` first, then ``checkpoint.json`` and
-``history.csv`` after every exploration generation and the result files at the end
-(:data:`RUN_FILES`).  The rules (``docs/reliability.md``):
+``evolve(..., out=DIR)`` writes ``settings.json`` first, then a line of ``history.csv``
+and of ``timings.csv`` after every exploration generation, ``checkpoint.json`` every few
+seconds and after the last generation (:class:`~.observers.CheckpointWriter`), and the
+result files at the end (:data:`RUN_FILES`).  The rules (``docs/reliability.md``):
 
 - **Ownership.** ``settings.json`` is the directory's marker (format name and version): it
   is created exclusively (a complete file hard-linked to its name — as exclusive as
@@ -56,6 +57,8 @@ RUN_FILES = (
     "best.eant",
     "fitness.png",
     "best.svg",
+    "timings.json",
+    "timings.csv",
     CHECKPOINT,
     SETTINGS,
 )

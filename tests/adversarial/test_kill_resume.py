@@ -56,4 +56,5 @@ def test_killed_anywhere_resumes_to_the_uninterrupted_files(case, whole, tmp_pat
     assert again.wait(timeout=600) == 0, again.stderr.read().decode()
     assert sorted(p.name for p in cut.iterdir()) == sorted(p.name for p in reference.iterdir())
     for path in reference.iterdir():
-        assert (cut / path.name).read_bytes() == path.read_bytes(), (path.name, delay)
+        if path.name not in ("timings.csv", "timings.json"):  # measurements
+            assert (cut / path.name).read_bytes() == path.read_bytes(), (path.name, delay)

@@ -15,6 +15,7 @@ import pytest
 from eantlang.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
+MEASURED = ("timings.csv", "timings.json")  # the files of measurements, not results
 
 
 def _summary(d: Path) -> dict:
@@ -175,7 +176,8 @@ def test_sigkilled_run_resumes_to_the_uninterrupted_result(tmp_path):
     assert main(["evolve", "--resume", str(cut), "--quiet", "--backend", "numpy"]) == 0
     assert sorted(p.name for p in cut.iterdir()) == sorted(p.name for p in whole.iterdir())
     for path in whole.iterdir():
-        assert (cut / path.name).read_bytes() == path.read_bytes(), path.name
+        if path.name not in MEASURED:
+            assert (cut / path.name).read_bytes() == path.read_bytes(), path.name
 
 
 def test_two_workers_match_one(tmp_path):
@@ -183,7 +185,8 @@ def test_two_workers_match_one(tmp_path):
     assert main([*base, "--out", str(tmp_path / "a")]) == 0
     assert main([*base, "--workers", "2", "--out", str(tmp_path / "b")]) == 0
     for path in (tmp_path / "a").iterdir():
-        assert (tmp_path / "b" / path.name).read_bytes() == path.read_bytes(), path.name
+        if path.name not in MEASURED:
+            assert (tmp_path / "b" / path.name).read_bytes() == path.read_bytes(), path.name
 
 
 def test_help_names_the_options(capsys):

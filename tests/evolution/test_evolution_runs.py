@@ -18,9 +18,13 @@ CFG = EvolutionConfig(budget=900)
 FILES = ("best.eant", "history.csv", "checkpoint.json", "settings.json")
 
 
+# The files of measurements: every other file is the same for one seed.
+MEASURED = ("timings.csv", "timings.json")
+
+
 def _files(d):
-    """Every file of a run directory, byte for byte (the wall time is in none of them)."""
-    return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+    """Every file of a run directory but its measurements, byte for byte."""
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.name not in MEASURED}
 
 
 class _Stop(Exception):
@@ -56,6 +60,9 @@ def test_same_seed_gives_identical_files_with_every_result(tmp_path):
     a = _files(tmp_path / "a")
     assert {"summary.json", "fitness.png", "best.svg", "waveforms.png"} <= set(a)
     assert a == _files(tmp_path / "b")
+    # Every file but the measurements: those are there, and differ only in their times.
+    for d in (tmp_path / "a", tmp_path / "b"):
+        assert {p.name for p in d.iterdir()} == {*a, *MEASURED}
 
 
 def test_force_replaces_a_finished_run_only(tmp_path):
