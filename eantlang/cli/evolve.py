@@ -101,7 +101,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="replace the run in DIR if it is finished (an unfinished run is never replaced)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    shown_progress = p.add_mutually_exclusive_group()
+    shown_progress.add_argument("--quiet", action="store_true", help="no progress bar")
+    shown_progress.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="one line per exploration generation on stderr (best, mean, median and std of "
+        "the fitness, structures, genes, trials, time) instead of the progress bar",
+    )
+    p.add_argument(
+        "--tensorboard",
+        metavar="DIR",
+        help="also log the history and timings as TensorBoard scalars into DIR (needs pip "
+        "install 'eantlang[tensorboard]')",
+    )
     add_backend_option(p)
     p.set_defaults(backend=None)  # not given: the run file's, the recorded one, or compiled
     p.add_argument(
@@ -222,6 +236,37 @@ def _terminate(signum, frame) -> None:
     raise _Terminated
 
 
+def _observers(args: argparse.Namespace, budget: int, label: str) -> list:
+    """The observers the flags ask for: ``-v``'s lines, ``--tensorboard``'s event files."""
+    observers: list = []
+    if args.verbose:
+        from ..evolution.progress import GenerationLines
+
+        observers.append(GenerationLines(budget, label=label))
+    if args.tensorboard is not None:
+        from ..evolution.monitoring import (
+            INSTALL_HINT,
+            TensorBoardWriter,
+            tensorboard_available,
+        )
+
+        if not tensorboard_available():
+            raise CliError(
+                "eant evolve: error: --tensorboard needs tensorboardX, which is not "
+                f"installed; install it with: {INSTALL_HINT}",
+                USAGE,
+            )
+        where = Path(args.tensorboard)
+        if args.tensorboard == "" or (where.exists() and not where.is_dir()):
+            raise CliError(
+                f"eant evolve: error: --tensorboard {shown(where)}: not a directory; give a "
+                "directory for the event files",
+                USAGE,
+            )
+        observers.append(TensorBoardWriter(where))
+    return observers
+
+
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
@@ -309,18 +354,20 @@ def run(args: argparse.Namespace) -> int:
         )
     from concurrent.futures.process import BrokenProcessPool
 
+    observers = _observers(args, budget, label)
     previous = signal.signal(signal.SIGTERM, _terminate)
     stopped = False
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
-            quiet = args.quiet or finished
+            quiet = args.quiet or args.verbose or finished
             with progress_bar(budget, label=label, quiet=quiet, start=start) as update:
                 if args.resume is not None:
                     result = resume(
                         out,
                         executor=executor,
                         callback=update,
+                        observers=observers,
                         allow_imports=args.gym_module,
                         budget=budget,
                         recorded=record,
@@ -333,6 +380,7 @@ def run(args: argparse.Namespace) -> int:
                         executor=executor,
                         out=out,
                         callback=update,
+                        observers=observers,
                         force=args.force,
                         initial=initial,
                     )

@@ -163,22 +163,27 @@ class TensorBoardWriter(Observer):
     tensorboardX."""
 
     def __init__(self, logdir: str | os.PathLike[str]) -> None:
-        try:
-            from tensorboardX import SummaryWriter
-        except ImportError:
+        if not tensorboard_available():
             raise ConfigurationError(
                 f"TensorBoard logging needs tensorboardX, which is not installed; install it "
                 f"with: {INSTALL_HINT}"
-            ) from None
-        self.writer = SummaryWriter(logdir=str(logdir))
+            )
+        self.logdir = Path(logdir)
+        self.writer: Any = None
         self.clock = Stopwatch()
 
     def started(self, state: RunState) -> None:
+        from tensorboardX import SummaryWriter
+
+        # Made here, when the run starts: a run refused before it leaves no event file.
+        self.writer = SummaryWriter(logdir=str(self.logdir))
         self.clock = Stopwatch()
 
     def generation(self, state: RunState, record: GenerationRecord) -> None:
         from .records import HISTORY_FIELDS
 
+        if self.writer is None:
+            return
         wall, cpu = self.clock.lap()
         step = record.interactions
         for name, value in zip(HISTORY_FIELDS, record.row(), strict=True):
@@ -191,7 +196,13 @@ class TensorBoardWriter(Observer):
         )
 
     def finished(self, result: Result) -> None:
-        self.writer.close()
+        self.close()
 
     def interrupted(self) -> None:
-        self.writer.close()
+        self.close()
+
+    def close(self) -> None:
+        """Flush and close the event file (idempotent)."""
+        if self.writer is not None:
+            self.writer.close()
+            self.writer = None

@@ -3,6 +3,8 @@
 Progress is counted in interactions (trials) towards the budget, as the paper counts it
 (seed paper section 3).  On a terminal it is a live rich bar; elsewhere (CI logs, ``nohup``,
 a pipe) one plain log line every few seconds; nothing when asked to be quiet.
+:class:`GenerationLines` (``eant evolve -v``) writes one line per exploration generation
+instead.
 """
 
 from __future__ import annotations
@@ -14,9 +16,12 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TextIO
 
+from .checkpoint import RunState
+from .monitoring import Stopwatch
+from .observers import Observer
 from .records import GenerationRecord
 
-__all__ = ["progress_bar", "progress_lines"]
+__all__ = ["GenerationLines", "progress_bar", "progress_lines"]
 
 #: Seconds between two plain log lines when stderr is not a terminal.
 LOG_INTERVAL = 5.0
@@ -111,3 +116,40 @@ def progress_lines(
         )
 
     return report
+
+
+def _number(x: float) -> str:
+    return "-" if math.isnan(x) else f"{x:.4g}"
+
+
+class GenerationLines(Observer):
+    """One plain line per exploration generation on ``stream`` (default stderr), flushed::
+
+        crawler: generation 12, 3,400/40,000 interactions, best 1.234, mean 0.8012, median
+        0.7933, std 0.2101, 10 structures, 230 genes, 240 trials in 0.081 s (2,963/s)
+
+    (on one line): the history's columns, then the generation's trials, wall time and
+    trials per second.
+    """
+
+    def __init__(self, budget: int, *, label: str = "evolving", stream: TextIO | None = None):
+        self.budget, self.label = budget, label
+        self.stream = sys.stderr if stream is None else stream
+        self.clock = Stopwatch()
+
+    def started(self, state: RunState) -> None:
+        self.clock = Stopwatch()
+
+    def generation(self, state: RunState, record: GenerationRecord) -> None:
+        wall, _ = self.clock.lap()
+        r, trials = record, record.evaluations or 0
+        rate = f"{trials / wall:,.0f}/s" if wall > 0 else "-/s"
+        print(
+            f"{self.label}: generation {r.generation}, {min(r.interactions, self.budget):,}/"
+            f"{self.budget:,} interactions, best {_number(r.best_fitness)}, mean "
+            f"{_number(r.mean_fitness)}, median {_number(r.median_fitness)}, std "
+            f"{_number(r.std_fitness)}, {r.structures} structures, {r.genes} genes, "
+            f"{trials:,} trials in {wall:.3f} s ({rate})",
+            file=self.stream,
+            flush=True,
+        )

@@ -19,7 +19,8 @@ def run(capsys, *argv):
 
 
 def files(d: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+    # Every file but the measurements (timings.*): the same bytes for one seed.
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.stem != "timings"}
 
 
 # -- --from ------------------------------------------------------------------------------------

@@ -31,7 +31,8 @@ def _stop_after(k):
 
 
 def _files(d: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+    # Every file but the measurements (timings.*): the same bytes for one seed.
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.stem != "timings"}
 
 
 def run(capsys, *argv):

@@ -24,7 +24,8 @@ def _stop_after(k):
 
 
 def _files(d):
-    return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+    # Every file but the measurements (timings.*): the same bytes for one seed.
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.stem != "timings"}
 
 
 def _cut(out, task, config, seed, after=1):
