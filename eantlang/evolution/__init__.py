@@ -15,6 +15,8 @@
   :class:`Result`;
 - :mod:`~eantlang.evolution.observers`: what observes the loop — the checkpoint, history and
   results writers, a user's callback, the progress display;
+  :mod:`~eantlang.evolution.monitoring`: the measurements (``timings.csv``,
+  ``timings.json``) and TensorBoard's event files;
 - :mod:`~eantlang.evolution.checkpoint`: the run's state and its versioned JSON format;
 - :mod:`~eantlang.evolution.rundir`: the run directory (creating, refusing, replacing,
   reopening);

@@ -5,9 +5,9 @@ A run directory holds, first of all, ``settings.json`` (written before any work 
     {"format": "eantlang-run", "version": 1, "task": "crawler",
      "task_options": {...}, "seed": 3, "config": {... EvolutionConfig ...}}
 
-and, after every exploration generation (thesis §5.3.6: the large time-scale),
-``checkpoint.json``, replaced atomically (:mod:`eantlang.fileio`: temporary file, fsync,
-rename):
+and, on a schedule of exploration generations (thesis §5.3.6: the large time-scale;
+:class:`~eantlang.evolution.observers.CheckpointWriter`), ``checkpoint.json``, replaced
+atomically (:mod:`eantlang.fileio`: temporary file, fsync, rename):
 
     {"format": "eantlang-checkpoint", "version": 1, "task": ..., "seed": ...,
      "generation": next generation to run, "interactions": trials spent,
@@ -17,7 +17,9 @@ rename):
      "genome": eantlang text[, "carried": a carried CMA-ES' start and log]}],
      "best": {"fitness", "genome"} or null,
      "history": [[generation, interactions, best_fitness, structures, mean_size,
-     best_size], ...]}
+     best_size, mean_fitness, median_fitness, std_fitness, evaluations, genes], ...]}
+
+(a checkpoint of an older eantlang has history rows of the six first columns).
 
 :class:`RunState` is what a run carries from one exploration generation to the next, and
 its :meth:`RunState.to_json`/:meth:`RunState.from_json` are the checkpoint's content.
@@ -30,9 +32,6 @@ fields, a checkpoint of another task or seed — raises :class:`CheckpointError`
 
 from __future__ import annotations
 
-import copy
-import dataclasses
-import hashlib
 import json
 import math
 import os
@@ -42,9 +41,18 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigurationError, EantError
-from ..fileio import atomic_write, read_bytes
-from ..limits import MAX_JSON_BYTES, MAX_STEP_SIZE
+from ..fileio import atomic_write
+from ..limits import MAX_STEP_SIZE
 from ..model import Genome
+from .documents import (
+    FORMAT_VERSION,
+    CheckpointError,
+    digest,
+    loads_json,
+    read_document,
+    read_json_text,
+    settings_fields,
+)
 from .records import (
     GenerationRecord,
     ProgressScan,
@@ -59,6 +67,7 @@ __all__ = [
     "SETTINGS",
     "CheckpointError",
     "RunState",
+    "digest",
     "read_checkpoint",
     "read_settings",
     "write_checkpoint",
@@ -67,40 +76,12 @@ __all__ = [
 
 SETTINGS = "settings.json"
 CHECKPOINT = "checkpoint.json"
-FORMAT_VERSION = 1
 _RUN_FORMAT = "eantlang-run"
 _CHECKPOINT_FORMAT = "eantlang-checkpoint"
 
 
-class CheckpointError(EantError, ValueError):
-    """A run directory's settings or checkpoint are missing, corrupt or foreign."""
-
-
 def _dump(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=1, allow_nan=False) + "\n"
-
-
-def digest(data: dict[str, Any]) -> str:
-    """The SHA-256 of a document's canonical JSON (sorted keys, no spaces), its own
-    ``digest`` field left out: what ``settings.json`` and ``checkpoint.json`` carry."""
-    body = {k: v for k, v in data.items() if k != "digest"}
-    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def settings_fields(settings: dict[str, Any]) -> dict[str, str]:
-    """A digest per field of the settings (``config.<name>`` per configuration field), so
-    that a checkpoint can name the field of ``settings.json`` changed since it was written."""
-    out: dict[str, str] = {}
-    for key, value in settings.items():
-        if key in ("format", "version", "digest"):
-            continue
-        if key == "config" and isinstance(value, dict):
-            for name, v in value.items():
-                out[f"config.{name}"] = digest({"v": v})
-        else:
-            out[key] = digest({"v": value})
-    return out
 
 
 def write_settings(
@@ -113,75 +94,6 @@ def write_settings(
     atomic_write(Path(directory) / SETTINGS, _dump(data), exclusive=exclusive)
 
 
-def _bounded_int(text: str) -> int:
-    # More digits than int() converts (4,300) would raise a bare ValueError; no file
-    # eantlang writes has an integer of more than 40 digits (an RNG state's 128 bits).
-    if len(text.lstrip("-")) > 100:
-        raise ValueError(f"an integer of {len(text.lstrip('-')):,} digits")
-    return int(text)
-
-
-def loads_json(text: str) -> Any:
-    """JSON as eantlang writes it, with no integer of more than 100 digits (ValueError;
-    RecursionError for nesting too deep).  NaN and infinities are read (and refused by
-    :func:`non_finite`, naming the field)."""
-    return json.loads(text, parse_int=_bounded_int)
-
-
-def non_finite(data: Any, where: str = "") -> str | None:
-    """The dotted name of the first number in ``data`` that is NaN or infinite (``NaN``,
-    ``Infinity``, ``1e400`` in a file), or None."""
-    if isinstance(data, float) and not math.isfinite(data):
-        return where or "(the document)"
-    if isinstance(data, dict):
-        items = data.items()
-    elif isinstance(data, list):
-        items = enumerate(data)
-    else:
-        return None
-    for key, value in items:
-        found = non_finite(value, f"{where}.{key}" if where else str(key))
-        if found:
-            return found
-    return None
-
-
-def read_json_text(path: Path) -> str:
-    """The text of a run directory's JSON file: a regular file of at most
-    :data:`~eantlang.limits.MAX_JSON_BYTES` (OSError, UnicodeDecodeError)."""
-    return read_bytes(path, limit=MAX_JSON_BYTES).decode("utf-8")
-
-
-def _read_json(path: Path, fmt: str) -> dict[str, Any]:
-    try:
-        text = read_json_text(path)
-    except FileNotFoundError:
-        raise CheckpointError(f"{path}: missing; is this an eantlang run directory?") from None
-    except OSError as exc:
-        raise CheckpointError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise CheckpointError(f"{path}: cannot read: {exc}") from None
-    try:
-        data = loads_json(text)
-    except json.JSONDecodeError as exc:
-        raise CheckpointError(f"{path}: corrupt (not JSON: {exc})") from None
-    except RecursionError:  # 10^5 nested brackets: no file eantlang writes nests that deep
-        raise CheckpointError(f"{path}: corrupt (JSON nested too deeply)") from None
-    except ValueError as exc:
-        raise CheckpointError(f"{path}: corrupt ({exc})") from None
-    bad = non_finite(data)
-    if bad is not None:
-        raise CheckpointError(f"{path}: corrupt (field {bad!r} is not a finite number)")
-    if not isinstance(data, dict) or data.get("format") != fmt:
-        raise CheckpointError(f"{path}: not an eantlang {fmt[9:]} file (format is not {fmt!r})")
-    if type(data.get("version")) is not int or data.get("version") != FORMAT_VERSION:
-        raise CheckpointError(
-            f"{path}: format version {data.get('version')!r} is not supported "
-            f"(this eantlang reads version {FORMAT_VERSION})"
-        )
-    return data
-
-
 def read_settings(directory: str | os.PathLike[str]) -> dict[str, Any]:
     """The settings of a run directory, checked for the fields a run needs and against
     their digest (an edited ``settings.json`` is refused, naming the field when the
@@ -189,7 +101,7 @@ def read_settings(directory: str | os.PathLike[str]) -> dict[str, Any]:
     path = Path(directory) / SETTINGS
     if not Path(directory).is_dir():
         raise CheckpointError(f"{directory}: no such run directory")
-    data = _read_json(path, _RUN_FORMAT)
+    data = read_document(path, _RUN_FORMAT)
     checks = {
         "task": str,
         "task_options": dict,
@@ -258,7 +170,7 @@ def read_checkpoint(
     path = Path(directory) / CHECKPOINT
     if not path.exists():
         return None
-    data = _read_json(path, _CHECKPOINT_FORMAT)
+    data = read_document(path, _CHECKPOINT_FORMAT)
     ints = ("generation", "interactions", "next_id", "next_species")
     for key in ints:
         if type(data.get(key)) is not int or data[key] < 0:
@@ -313,25 +225,30 @@ class RunState:
         self.finished = False
         # restart_due's reading of the history (not checkpointed: rebuilt from it).
         self.progress = ProgressScan()
-        # A frozen copy's length of the history it shares (None: all of it).
+        # A frozen copy's length of the history it shares (None: all of it), and the state
+        # of the generator it was made with (None: its own generator's).
         self._rows: int | None = None
+        self._rng_state: dict[str, Any] | None = None
 
     def frozen(self) -> RunState:
         """This state as it is now, kept for a checkpoint written later at little cost: the
-        history shared (it only grows; the copy keeps its length), the generator, the step
-        sizes and the carried CMA-ES' logs copied (a phase run in this process extends a
-        log in place); the genomes and fitness are immutable."""
+        history shared (it only grows; the copy keeps its length), the generator's state,
+        the step sizes and the carried CMA-ES' logs copied (a phase run in this process
+        extends a log in place); the genomes and fitness are immutable."""
         from .strategies.carried import CarriedCMAES
 
-        st = RunState(self.task, self.seed)
+        st = object.__new__(RunState)  # no generator of its own to make: it keeps a state
         st.__dict__.update(self.__dict__)
-        st.rng = copy.deepcopy(self.rng)
-        st.history, st._rows = self.history, len(self.history)
+        st._rng_state = self.rng.bit_generator.state  # a new dict, JSON-ready
+        st._rows = len(self.history)
         st.population = [
-            dataclasses.replace(
-                sp,
-                sigmas=sp.sigmas.copy(),
-                carried=None
+            Species(
+                sp.id,
+                sp.genome,
+                sp.sigmas.copy(),
+                sp.fitness,
+                sp.born,
+                None
                 if sp.carried is None
                 else CarriedCMAES(
                     sp.carried.x0, sp.carried.sigma0, sp.carried.popsize, list(sp.carried.phases)
@@ -355,7 +272,7 @@ class RunState:
             "solved": self.solved,
             "next_id": self.next_id,
             "next_species": self.next_species,
-            "rng": self.rng.bit_generator.state,
+            "rng": self.rng.bit_generator.state if self._rng_state is None else self._rng_state,
             "population": [
                 {
                     "id": sp.id,

@@ -31,7 +31,7 @@ from ..errors import ConfigurationError
 from ..fileio import atomic_write, read_bytes
 from ..limits import MAX_JSON_BYTES
 from .checkpoint import RunState
-from .observers import Observer
+from .observers import LineFile, Observer
 from .records import GenerationRecord, Result
 
 __all__ = [
@@ -79,6 +79,7 @@ class TimingsWriter(Observer):
     def __init__(self, out: str | Path) -> None:
         self.path, self.totals = Path(out) / "timings.csv", Path(out) / "timings.json"
         self.active, self.anew = False, True
+        self.lines = LineFile(self.path)
         self.rows: list[list[Any]] = []
         self.clock = Stopwatch()
 
@@ -122,10 +123,13 @@ class TimingsWriter(Observer):
             atomic_write(self.path, header + "".join(_line(r) for r in self.rows))
             self.anew = False
         else:
-            with open(self.path, "a", encoding="utf-8", newline="") as fh:
-                fh.write(_line(row))
+            self.lines.append(_line(row))
+
+    def interrupted(self) -> None:
+        self.lines.close()
 
     def finished(self, result: Result) -> None:
+        self.lines.close()
         if not self.active:
             return
         evals = sum(r[2] for r in self.rows)

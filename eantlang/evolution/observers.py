@@ -23,7 +23,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from ..tasks.base import Task
 from .checkpoint import RunState, settings_fields, write_checkpoint
@@ -35,6 +35,7 @@ __all__ = [
     "Callback",
     "CheckpointWriter",
     "HistoryWriter",
+    "LineFile",
     "Observer",
     "ResultsWriter",
 ]
@@ -124,13 +125,35 @@ class CheckpointWriter(Observer):
         self.cost = self.last - began
 
 
+class LineFile:
+    """A text file that lines are appended to: opened at the first, flushed after each
+    (not synced), closed by :meth:`close`."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.file: IO[str] | None = None
+
+    def append(self, line: str) -> None:
+        if self.file is None:
+            self.file = open(self.path, "a", encoding="utf-8", newline="")  # noqa: SIM115
+        self.file.write(line)
+        self.file.flush()
+
+    def close(self) -> None:
+        """Close the file (idempotent)."""
+        if self.file is not None:
+            self.file.close()
+            self.file = None
+
+
 class HistoryWriter(Observer):
-    """Appends each generation's row to ``history.csv`` in ``out`` (not synced: a resumed
-    run writes the file anew from its checkpoint, dropping rows written after it; the
-    results rewrite it whole, atomically, at the end)."""
+    """Appends each generation's row to ``history.csv`` in ``out`` (a :class:`LineFile`:
+    a resumed run writes the file anew from its checkpoint, dropping rows written after it;
+    the results rewrite it whole, atomically, at the end)."""
 
     def __init__(self, out: str | Path) -> None:
         self.path = Path(out) / "history.csv"
+        self.lines = LineFile(self.path)
         self.anew = True
 
     def started(self, state: RunState) -> None:
@@ -147,8 +170,13 @@ class HistoryWriter(Observer):
             write_history(self.path, state.history)
             self.anew = False
         else:
-            with open(self.path, "a", encoding="utf-8", newline="") as fh:
-                fh.write(history_line(record))
+            self.lines.append(history_line(record))
+
+    def finished(self, result: Result) -> None:
+        self.lines.close()
+
+    def interrupted(self) -> None:
+        self.lines.close()
 
 
 class ResultsWriter(Observer):
