@@ -6,7 +6,7 @@ runs ``eant evolve`` for seeds 0-9 of ``crawler`` and ``xor`` with ``--strategy 
 ``--strategy cmaes``, and seeds 0-4 of ``dpole`` and ``dpole-nv`` (the default strategy),
 each into its own directory under DIR (a temporary one by default), and writes OUT.json: the
 SHA-256 digest of every result file, by ``run/file``.  Files that hold measurements (wall
-times) would be left out by name (:data:`MEASUREMENTS`); today no result file holds one.
+times) are left out by name (:data:`MEASUREMENTS`): ``timings.csv`` and ``timings.json``.
 
     python bench/record.py after.json --compare before.json
 
@@ -26,7 +26,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 #: Result files that hold measurements, not results: left out of the record.
-MEASUREMENTS: frozenset[str] = frozenset({"timings.json"})
+MEASUREMENTS: frozenset[str] = frozenset({"timings.csv", "timings.json"})
 
 
 def runs() -> list[tuple[str, list[str]]]:

@@ -1,17 +1,20 @@
 """``eant evolve TASK``: evolve a controller by EANT (reference: ``docs/cli.md``).
 
 ``eant evolve TASK [--seed S] [--budget TRIALS] [--strategy es|cmaes] [--workers N]
-[--out DIR] [--force] [--resume DIR] [--quiet] [TASK OPTIONS]``.  TASK is ``crawler``, ``xor``,
-``dpole``, ``dpole-nv`` or ``gym:<id>``.  The run directory (default ``runs/<task>-<seed>``) gets
-``settings.json`` first, a checkpoint after every exploration generation, and at the end
-``best.eant``, ``summary.json``, ``history.csv``, ``fitness.png``, ``best.svg`` and, for the
-crawler, ``waveforms.png``.  ``--resume DIR`` continues an interrupted run with the
-settings recorded in DIR (a finished one is only reported: nothing is recomputed); a flag
-given with it that names a setting must say what the record says, but a larger ``--budget``
-extends the run.  A directory holding a run is refused; ``--force`` replaces a finished
-run, never an unfinished one.  The wall time goes into no file and not into the result
-line (the progress bar shows it).  Exit 0 when the run completes (solved or not), 2 for
-usage errors and bad run directories.  The engine is
+[--out DIR] [--force] [--resume DIR] [--quiet | -v] [--tensorboard DIR] [TASK OPTIONS]``.
+TASK is ``crawler``, ``xor``, ``dpole``, ``dpole-nv`` or ``gym:<id>``.  The run directory
+(default ``runs/<task>-<seed>``) gets ``settings.json`` first, a line of ``history.csv`` and
+``timings.csv`` after every exploration generation, a checkpoint every few seconds, after
+the last generation and when the run is stopped, and at the end ``timings.json``,
+``best.eant``, ``fitness.png``, ``best.svg``, for the crawler ``waveforms.png``, and
+``summary.json``.  ``-v`` prints a line per generation, ``--tensorboard DIR`` writes
+TensorBoard's event files.  ``--resume DIR`` continues an interrupted run with the settings
+recorded in DIR (a finished one is only reported: nothing is recomputed); a flag given with
+it that names a setting must say what the record says, but a larger ``--budget`` extends
+the run.  A directory holding a run is refused; ``--force`` replaces a finished run, never
+an unfinished one.  The wall time goes into no result file and not into the result line
+(the progress bar shows it; ``timings.csv`` records it).  Exit 0 when the run completes
+(solved or not), 2 for usage errors and bad run directories.  The engine is
 :mod:`eantlang.evolution` (thesis §5.3.5–5.3.6, seed paper section 2).
 """
 
@@ -52,9 +55,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "time-scale, their weights exploited by an evolution strategy on a small one. TASK "
         "is crawler, xor, dpole, dpole-nv or gym:<environment id>. Writes DIR/best.eant, "
         "DIR/summary.json, history.csv, fitness.png, best.svg (and the task's own plots: "
-        "waveforms.png for the crawler, dpole.png for the double pole); checkpoints "
-        "after every exploration generation so that --resume DIR continues an interrupted "
-        "run to the same result.",
+        "waveforms.png for the crawler, dpole.png for the double pole), timings.csv and "
+        "timings.json (the measurements); checkpoints every few seconds and when stopped "
+        "so that --resume DIR continues an interrupted run to the same result.",
     )
     p.add_argument(
         "task", nargs="?", metavar="TASK", help="crawler, xor, dpole, dpole-nv or gym:<id>"
