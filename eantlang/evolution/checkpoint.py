@@ -355,7 +355,8 @@ class RunState:
         """No recorded fitness above ``bound`` (ValueError naming the field)."""
         fields = [(f"population[{k}].fitness", sp.fitness) for k, sp in enumerate(self.population)]
         fields.append(("best.fitness", self.best_fitness))
-        fields += [(f"history[{k}][2]", r.best_fitness) for k, r in enumerate(self.history)]
+        for j, name in ((2, "best_fitness"), (6, "mean_fitness"), (7, "median_fitness")):
+            fields += [(f"history[{k}][{j}]", getattr(r, name)) for k, r in enumerate(self.history)]
         for field, value in fields:
             if value > bound:  # NaN compares False: the worst fitness, always possible
                 raise ValueError(
@@ -379,7 +380,14 @@ class RunState:
                 raise ValueError(f"history row {k} is out of order or out of range")
             if not math.isfinite(rec.mean_size) or rec.mean_size <= 0 or rec.best_size < 1:
                 raise ValueError(f"history row {k} has a bad size")
-            finite_or_nan(rec.best_fitness, f"history row {k}'s best_fitness")
+            for name in ("best_fitness", "mean_fitness", "median_fitness", "std_fitness"):
+                finite_or_nan(getattr(rec, name), f"history row {k}'s {name}")
+            spent, genes = rec.evaluations, rec.genes
+            # A trial of several episodes (gym) spends as many interactions.
+            if (spent is not None and not 0 <= spent <= rec.interactions - last) or (
+                genes is not None and genes < rec.structures
+            ):
+                raise ValueError(f"history row {k} has a bad count of evaluations or genes")
             last = rec.interactions
         if self.history and self.interactions != last:
             raise ValueError("interactions do not match the history")

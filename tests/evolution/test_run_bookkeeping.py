@@ -268,3 +268,34 @@ def test_tensorboard_without_its_extra_is_one_line_exit_2(tmp_path, capsys, monk
     assert err.count("\n") == 1 and "pip install 'eantlang[tensorboard]'" in err
     assert err.startswith("eant evolve: error: --tensorboard needs tensorboardX")
     assert not out.exists() and not (tmp_path / "tb").exists()
+
+
+@pytest.mark.parametrize(
+    ("column", "value", "words"),
+    [
+        (9, 10**6, "bad count of evaluations or genes"),
+        (10, 0, "bad count of evaluations or genes"),
+        (6, 1e9, r"'history\[0\]\[6\]' is 1000000000.0, above"),
+        (8, 1e400, "not a finite number"),
+    ],
+)
+def test_a_forged_history_statistic_is_refused(tmp_path, column, value, words):
+    from eantlang.evolution import CheckpointError
+    from eantlang.evolution.checkpoint import digest
+
+    task = make_task("crawler", **HARD)
+
+    def stop(record):
+        if record.generation == 1:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        evolve(task, CFG, seed=36, out=tmp_path / "r", callback=stop)
+    path = tmp_path / "r" / "checkpoint.json"
+    data = json.loads(path.read_text())
+    data["history"][0][column] = value
+    if math.isfinite(value):  # a consistent file, with a value no run writes
+        data["digest"] = digest(data)
+    path.write_text(json.dumps(data))
+    with pytest.raises(CheckpointError, match=words):
+        resume(tmp_path / "r")
