@@ -164,9 +164,13 @@ def test_sigkilled_run_resumes_to_the_uninterrupted_result(tmp_path):
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
-            ck = cut / "checkpoint.json"
+            # Killed once history.csv has lines past the checkpoint (checkpoints are some
+            # seconds apart, history lines one a generation): resume must drop them.
+            ck, history = cut / "checkpoint.json", cut / "history.csv"
             if ck.exists() and json.loads(ck.read_text())["generation"] >= 2:
-                break
+                done = json.loads(ck.read_text())["generation"]
+                if len(history.read_text().splitlines()) - 1 > done:
+                    break
             time.sleep(0.01)
         proc.send_signal(signal.SIGKILL)
     finally:
