@@ -67,7 +67,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from eantlang.evaluation import fpmath  # noqa: E402
+from eantlang.evaluation import fpmath_arrays  # noqa: E402
 from eantlang.model import Bias, Genome, Input, Neuron, RecurrentJumper  # noqa: E402
 from eantlang.tasks.crawler import INPUTS, CrawlerParams, run_batch, run_population  # noqa: E402
 
@@ -170,7 +170,7 @@ def numpy_rollout(w: np.ndarray, p: CrawlerParams = PARAMS) -> np.ndarray:
     t2 = np.full(b, p.theta0[1])
     x0 = np.zeros(b)
     rad = np.pi / 180
-    sin, cos = fpmath.sincos_array(np.stack((t1 * rad, t2 * rad)))
+    sin, cos = fpmath_arrays.sincos_array(np.stack((t1 * rad, t2 * rad)))
     dx = p.l1 * sin[0] + p.l2 * sin[1]
     dy = p.l1 * cos[0] - p.l2 * cos[1]
     obs = np.ones((b, 4))
@@ -185,7 +185,7 @@ def numpy_rollout(w: np.ndarray, p: CrawlerParams = PARAMS) -> np.ndarray:
         d = p.delta_max * np.clip(np.nan_to_num(o), -1, 1)
         t1 = np.clip(t1 + d[:, 0], lo1, hi1)
         t2 = np.clip(t2 + d[:, 1], lo2, hi2)
-        sin, cos = fpmath.sincos_array(np.stack((t1 * rad, t2 * rad)))
+        sin, cos = fpmath_arrays.sincos_array(np.stack((t1 * rad, t2 * rad)))
         ndx = p.l1 * sin[0] + p.l2 * sin[1]
         dy = p.l1 * cos[0] - p.l2 * cos[1]
         moved = np.where(touch, dx - ndx, 0.0)
