@@ -1,17 +1,20 @@
 """``eant evolve TASK``: evolve a controller by EANT (reference: ``docs/cli.md``).
 
 ``eant evolve TASK [--seed S] [--budget TRIALS] [--strategy es|cmaes] [--workers N]
-[--out DIR] [--force] [--resume DIR] [--quiet] [TASK OPTIONS]``.  TASK is ``crawler``, ``xor``,
-``dpole``, ``dpole-nv`` or ``gym:<id>``.  The run directory (default ``runs/<task>-<seed>``) gets
-``settings.json`` first, a checkpoint after every exploration generation, and at the end
-``best.eant``, ``summary.json``, ``history.csv``, ``fitness.png``, ``best.svg`` and, for the
-crawler, ``waveforms.png``.  ``--resume DIR`` continues an interrupted run with the
-settings recorded in DIR (a finished one is only reported: nothing is recomputed); a flag
-given with it that names a setting must say what the record says, but a larger ``--budget``
-extends the run.  A directory holding a run is refused; ``--force`` replaces a finished
-run, never an unfinished one.  The wall time goes into no file and not into the result
-line (the progress bar shows it).  Exit 0 when the run completes (solved or not), 2 for
-usage errors and bad run directories.  The engine is
+[--out DIR] [--force] [--resume DIR] [--quiet | -v] [--tensorboard DIR] [TASK OPTIONS]``.
+TASK is ``crawler``, ``xor``, ``dpole``, ``dpole-nv`` or ``gym:<id>``.  The run directory
+(default ``runs/<task>-<seed>``) gets ``settings.json`` first, a line of ``history.csv`` and
+``timings.csv`` after every exploration generation, a checkpoint every few seconds, after
+the last generation and when the run is stopped, and at the end ``timings.json``,
+``best.eant``, ``fitness.png``, ``best.svg``, for the crawler ``waveforms.png``, and
+``summary.json``.  ``-v`` prints a line per generation, ``--tensorboard DIR`` writes
+TensorBoard's event files.  ``--resume DIR`` continues an interrupted run with the settings
+recorded in DIR (a finished one is only reported: nothing is recomputed); a flag given with
+it that names a setting must say what the record says, but a larger ``--budget`` extends
+the run.  A directory holding a run is refused; ``--force`` replaces a finished run, never
+an unfinished one.  The wall time goes into no result file and not into the result line
+(the progress bar shows it; ``timings.csv`` records it).  Exit 0 when the run completes
+(solved or not), 2 for usage errors and bad run directories.  The engine is
 :mod:`eantlang.evolution` (thesis §5.3.5–5.3.6, seed paper section 2).
 """
 
@@ -53,9 +56,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "time-scale, their weights exploited by an evolution strategy on a small one. TASK "
         "is crawler, xor, dpole, dpole-nv or gym:<environment id>. Writes DIR/best.eant, "
         "DIR/summary.json, history.csv, fitness.png, best.svg (and the task's own plots: "
-        "waveforms.png for the crawler, dpole.png for the double pole); checkpoints "
-        "after every exploration generation so that --resume DIR continues an interrupted "
-        "run to the same result.",
+        "waveforms.png for the crawler, dpole.png for the double pole), timings.csv and "
+        "timings.json (the measurements); checkpoints every few seconds and when stopped "
+        "so that --resume DIR continues an interrupted run to the same result.",
     )
     p.add_argument(
         "task", nargs="?", metavar="TASK", help="crawler, xor, dpole, dpole-nv or gym:<id>"
@@ -103,7 +106,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="replace the run in DIR if it is finished (an unfinished run is never replaced)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    shown_progress = p.add_mutually_exclusive_group()
+    shown_progress.add_argument("--quiet", action="store_true", help="no progress bar")
+    shown_progress.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="one line per exploration generation on stderr (best, mean, median and std of "
+        "the fitness, structures, genes, trials, time) instead of the progress bar",
+    )
+    p.add_argument(
+        "--tensorboard",
+        metavar="DIR",
+        help="also log the history and timings as TensorBoard scalars into DIR (needs pip "
+        "install 'eantlang[tensorboard]')",
+    )
     add_backend_option(p)
     p.set_defaults(backend=None)  # not given: the run file's, the recorded one, or compiled
     p.add_argument(
@@ -224,6 +241,37 @@ def _terminate(signum, frame) -> None:
     raise _Terminated
 
 
+def _observers(args: argparse.Namespace, budget: int, label: str) -> list:
+    """The observers the flags ask for: ``-v``'s lines, ``--tensorboard``'s event files."""
+    observers: list = []
+    if args.verbose:
+        from ..evolution.progress import GenerationLines
+
+        observers.append(GenerationLines(budget, label=label))
+    if args.tensorboard is not None:
+        from ..evolution.monitoring import (
+            INSTALL_HINT,
+            TensorBoardWriter,
+            tensorboard_available,
+        )
+
+        if not tensorboard_available():
+            raise CliError(
+                "eant evolve: error: --tensorboard needs tensorboardX, which is not "
+                f"installed; install it with: {INSTALL_HINT}",
+                USAGE,
+            )
+        where = Path(args.tensorboard)
+        if args.tensorboard == "" or (where.exists() and not where.is_dir()):
+            raise CliError(
+                f"eant evolve: error: --tensorboard {shown(where)}: not a directory; give a "
+                "directory for the event files",
+                USAGE,
+            )
+        observers.append(TensorBoardWriter(where))
+    return observers
+
+
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
@@ -315,18 +363,20 @@ def run(args: argparse.Namespace) -> int:
         )
     from concurrent.futures.process import BrokenProcessPool
 
+    observers = _observers(args, budget, label)
     previous = signal.signal(signal.SIGTERM, _terminate)
     stopped = False
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
-            quiet = args.quiet or finished
+            quiet = args.quiet or args.verbose or finished
             with progress_bar(budget, label=label, quiet=quiet, start=start) as update:
                 if args.resume is not None:
                     result = resume(
                         out,
                         executor=executor,
                         callback=update,
+                        observers=observers,
                         allow_imports=args.gym_module,
                         budget=budget,
                         recorded=record,
@@ -339,6 +389,7 @@ def run(args: argparse.Namespace) -> int:
                         executor=executor,
                         out=out,
                         callback=update,
+                        observers=observers,
                         force=args.force,
                         initial=initial,
                     )
