@@ -4,6 +4,8 @@ run, and its run file (``--dump-config``)."""
 from __future__ import annotations
 
 import argparse
+import errno
+import os
 import sys
 from pathlib import Path
 
@@ -12,7 +14,25 @@ from ._common import OK, USAGE, CliError
 from ._genome import initial_genome
 from ._options import flag_options, shown, task_options
 
-__all__ = ["check_resume_flags", "dump_resume", "refuse_resume_flags"]
+__all__ = ["check_resume_flags", "dump_resume", "refuse_resume_flags", "stopped_by"]
+
+
+def stopped_by(exc: BaseException, out: Path) -> BaseException:
+    """The one line of a run that a worker's death or a failed write (a full disk, a
+    failing device) stopped, with the resume hint: its files are whole (each write is
+    atomic), its last checkpoint too.  A failed write before the run started: ``exc``."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    hint = f"continue with: eant evolve --resume {shown(out)}"
+    if isinstance(exc, BrokenProcessPool):
+        why = "a worker process died (killed, or out of memory)"
+        return CliError(f"eant evolve: error: {why}; {hint}", USAGE)
+    if not isinstance(exc, OSError) or not (Path(out) / "settings.json").is_file():
+        return exc  # the run never started: nothing to continue
+    where = f"{shown(os.fspath(exc.filename))}: " if exc.filename else ""
+    full = " once there is space" if exc.errno == errno.ENOSPC else ""
+    why = f"{where}cannot write: {exc.strerror or exc}"
+    return CliError(f"eant evolve: error: {why}; {hint}{full}", USAGE)
 
 
 def refuse_resume_flags(args: argparse.Namespace) -> None:

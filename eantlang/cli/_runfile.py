@@ -34,7 +34,6 @@ EvolutionConfig field explicit, as the run recorded it in settings.json).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import difflib
 import re
 import sys
@@ -129,7 +128,7 @@ class RunSpec:
 def read(path: str) -> RunSpec:
     """The :class:`RunSpec` of the run file at ``path``; a :class:`CliError` (exit 2) naming
     the file and line for an unreadable file, a TOML error, an unknown key or a bad value."""
-    from ..evolution.config import ConfigError, EvolutionConfig
+    from ..evolution.config import FIELDS, ConfigError, EvolutionConfig
     from ..fileio import read_bytes
     from ..limits import MAX_TEXT_BYTES
 
@@ -215,7 +214,7 @@ def read(path: str) -> RunSpec:
                 raise bad("task_options", key, str(exc)) from None
 
     evolution = data.get("evolution", {})
-    names = [f.name for f in dataclasses.fields(EvolutionConfig)]
+    names = list(FIELDS)
     for key, value in evolution.items():
         if key not in names:
             close = difflib.get_close_matches(key, names, n=1)
@@ -224,7 +223,8 @@ def read(path: str) -> RunSpec:
         try:
             EvolutionConfig(**_alone(key, value, evolution))  # the field's own validator
         except ConfigError as exc:
-            raise bad("evolution", key, str(exc).removeprefix("EvolutionConfig: ")) from None
+            reason = str(exc).removeprefix("EvolutionConfig: ").removeprefix(f"{key}: ")
+            raise bad("evolution", key, reason) from None
         spec.evolution[key] = value
     try:
         EvolutionConfig(**spec.evolution)  # the checks across fields (mu <= lam)

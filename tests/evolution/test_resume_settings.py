@@ -24,7 +24,8 @@ def _stop_after(k):
 
 
 def _files(d):
-    return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+    # Every file but the measurements (timings.*): the same bytes for one seed.
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.stem != "timings"}
 
 
 def _cut(out, task, config, seed, after=1):
@@ -50,7 +51,7 @@ def test_explicit_options_fill_in_the_defaults():
     ] == ("numpy")
     assert explicit_options("dpole-nv", {}) == {"backend": "compiled"}
     assert explicit_options("xor", {}) == {}
-    assert explicit_options("gym:CartPole-v1", {"episodes": 5}) == {"episodes": 5}
+    assert explicit_options("gym:CartPole-v1", {"episodes": 5}) == {"episodes": 5, "vector": "sync"}
 
 
 def test_the_crawler_records_its_backend_when_it_is_not_the_default():
