@@ -459,4 +459,5 @@ def test_a_full_disk_during_a_run_is_one_line_and_the_run_resumes(tmp_path, smal
     names = sorted(p.name for p in (tmp_path / "ref").iterdir())
     assert sorted(p.name for p in run.iterdir()) == names
     for name in names:
-        assert (run / name).read_bytes() == (tmp_path / "ref" / name).read_bytes(), name
+        if not name.startswith("timings."):  # measurements: the only bytes that differ
+            assert (run / name).read_bytes() == (tmp_path / "ref" / name).read_bytes(), name

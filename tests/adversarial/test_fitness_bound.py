@@ -29,12 +29,14 @@ class _Stop(Exception):
     pass
 
 
-def _cut(tmp_path: Path, task: str, **options) -> Path:
-    """A run of ``task`` stopped after its first generation's checkpoint."""
+def _cut(tmp_path: Path, task: str, generations: int = 1, **options) -> Path:
+    """A run of ``task`` stopped after its first ``generations`` generations (its
+    checkpoint holds their state)."""
     d = tmp_path / "cut"
 
     def stop(record):
-        raise _Stop
+        if record.generation + 1 >= generations:
+            raise _Stop
 
     with pytest.raises(_Stop):
         evolve(
@@ -169,6 +171,7 @@ def test_a_deterministic_tasks_fitness_is_evaluated_again(tmp_path, task, option
     # recorded genome's trial does.
     d = _cut(tmp_path, task, **options)
     _forge(d / "checkpoint.json", change)
+    before = {p.name: p.read_bytes() for p in d.iterdir()}
     pattern = re.escape(f"field '{field}'").replace(r"\*", r"\d+")
     with pytest.raises(CheckpointError, match=pattern + ".*gives"):
         resume(d)
@@ -178,8 +181,7 @@ def test_a_deterministic_tasks_fitness_is_evaluated_again(tmp_path, task, option
     assert len(err.splitlines()) == 1 and "Traceback" not in err, err
     assert err.startswith("eant evolve: error: ") and "checkpoint.json" in err
     assert re.search(pattern, err) and f"trial of task '{task}' gives" in err
-    files = sorted(p.name for p in d.iterdir())
-    assert files == ["checkpoint.json", "history.csv", "settings.json"]  # nothing rewritten
+    assert {p.name: p.read_bytes() for p in d.iterdir()} == before  # nothing rewritten
 
 
 @pytest.mark.parametrize(
@@ -205,13 +207,11 @@ def test_a_gym_champion_is_checked_against_the_record(tmp_path, change, field):
 
 
 def test_a_decreasing_history_is_refused(tmp_path):
-    d = _cut(tmp_path, "dpole-nv")
+    d = _cut(tmp_path, "dpole-nv", generations=2)
 
     def change(data):
-        data["history"].append(list(data["history"][-1]))
-        data["history"][-1][0] += 1
-        data["history"][-2][2] = 1e308  # and the generation's counters moved on with it
-        data["generation"] += 1
+        assert len(data["history"]) == 2
+        data["history"][0][2] = 1e308  # above the next generation's best
 
     _forge(d / "checkpoint.json", change)
     with pytest.raises(CheckpointError, match=r"field 'history\[1\]\[2\]'.*never decreases"):
