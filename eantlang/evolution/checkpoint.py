@@ -307,6 +307,10 @@ class RunState:
         self.finished = False
         # restart_due's reading of the history (not checkpointed: rebuilt from it).
         self.progress = ProgressScan()
+        #: A finished run's state that a run with a larger budget also passes through (the
+        #: start of the generation the budget cut short, or where a stop was asked), from
+        #: which ``resume(budget=...)`` continues it; None: none (a solved run).
+        self.before: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``checkpoint.json`` (without format and version)."""
@@ -337,7 +341,7 @@ class RunState:
             if self.best is None
             else {"fitness": nan_to_none(self.best_fitness), "genome": dumps([self.best])},
             "history": [r.row() for r in self.history],
-        }
+        } | ({} if self.before is None else {"before": self.before})
 
     @classmethod
     def from_json(
@@ -382,6 +386,10 @@ class RunState:
                     carried = CarriedCMAES.from_json(item["carried"])
                 fitness = none_to_nan(item["fitness"])
                 st.population.append(Species(item["id"], g, sigmas, fitness, item["born"], carried))
+            if "before" in data:
+                if not isinstance(data["before"], dict):
+                    raise TypeError("before is not an object")
+                st.before = data["before"]
             if data.get("best") is not None:
                 st.best = genome(data["best"]["genome"])
                 st.best_fitness = none_to_nan(data["best"]["fitness"])

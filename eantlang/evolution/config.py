@@ -153,6 +153,7 @@ class EvolutionConfig:
     - ``stagnation_growth``: each restart without progress since multiplies the window by
       this (windows K, gK, g²K, ...: a fresh start has longer to beat the run's best); None:
       the task's choice (the crawler 2), else 1 (every window ``stagnation_trials``).
+    - ``keep_going``: evolve past the target to the budget (in ``to_dict`` only when true).
     """
 
     budget: int = 10_000
@@ -183,6 +184,7 @@ class EvolutionConfig:
     cmaes_carry: bool = False
     stagnation_trials: int | None = None
     stagnation_growth: float | None = None
+    keep_going: bool = False
 
     def __post_init__(self) -> None:
         _int(self, "budget", 1)
@@ -205,20 +207,16 @@ class EvolutionConfig:
                 f"EvolutionConfig: expected recombination in {_RECOMBINATIONS} but got "
                 f"recombination={self.recombination!r}"
             )
-        if self.optimise_outputs is not None and type(self.optimise_outputs) is not bool:
-            raise ConfigError(
-                f"EvolutionConfig: expected bool but got optimise_outputs={self.optimise_outputs!r}"
-            )
+        for name in ("optimise_outputs", "initial_bias", "force_mutation", "keep_going"):
+            value = getattr(self, name)
+            if (value is not None or name == "keep_going") and type(value) is not bool:
+                raise ConfigError(f"EvolutionConfig: expected bool but got {name}={value!r}")
         _positive(self, "sigma0", none=True)
         _positive(self, "eps0")
         if self.cmaes_popsize is not None:
             _int(self, "cmaes_popsize", 2)
         _positive(self, "cmaes_sigma0", none=True)
         _int(self, "initial_structures", 1)
-        if self.initial_bias is not None and type(self.initial_bias) is not bool:
-            raise ConfigError(
-                f"EvolutionConfig: expected bool but got initial_bias={self.initial_bias!r}"
-            )
         _positive(self, "initial_weight_scale", none=True)
         _positive(self, "subnetwork_weight_scale", zero=True)
         if self.p_m is not None:
@@ -229,10 +227,6 @@ class EvolutionConfig:
             _int(self, "max_structures", 1)
         _int(self, "protection_age", 0)
         _operation_weights(self)
-        if self.force_mutation is not None and type(self.force_mutation) is not bool:
-            raise ConfigError(
-                f"EvolutionConfig: expected bool but got force_mutation={self.force_mutation!r}"
-            )
         _probability(self, "restart_fraction")
         if self.hidden_activation is not None:
             from ..model import ACTIVATIONS
@@ -323,6 +317,7 @@ class EvolutionConfig:
         """The parameters as a JSON-able dict (field order kept; ``operation_weights`` as a
         dict)."""
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        data.pop("keep_going") if not data["keep_going"] else None  # older runs: false
         if data["operation_weights"] is not None:
             data["operation_weights"] = dict(data["operation_weights"])
         return data

@@ -5,11 +5,11 @@ structures (species) evolves on two time-scales:
 
 1. *Exploitation* (small time-scale): the weights of every structure are optimised by an
    evolution strategy for ``exploitation_generations`` generations
-   (:mod:`eantlang.evolution.exploitation`).  The structures' phases are independent jobs
-   that run side by side, each ES generation of the structures in one
-   ``Task.evaluate_all`` call (one compiled call for the crawler): in this process, or
-   through any ``concurrent.futures.Executor`` in one chunk of structures per worker
-   (:mod:`.parallel`), with the same result.
+   (:mod:`eantlang.evolution.exploitation`).  The structures' phases are independent and
+   stepped together: each ES generation of all the structures is one batch of trials
+   (:meth:`.eant.EANT.ask`), one ``Task.evaluate_all`` call in this process (one compiled
+   call for the crawler), or split into one chunk per worker of any
+   ``concurrent.futures.Executor`` (:mod:`.parallel`), with the same result.
 2. *Structural selection*: the structures are ranked by fitness; the better half survives,
    and so does every structure younger than ``protection_age`` exploration generations —
    always: the worst non-protected survivors make room (:mod:`.exploration`).
@@ -19,8 +19,11 @@ structures (species) evolves on two time-scales:
    of its parent and another survivor.  Offspring start with their parent's weights (new
    genes have weight 0), or, with probability ``restart_fraction``, fresh ones.
 
-The run stops when a trial reaches the task's target (its ``solved`` flag) or when the
-budget of interactions is spent.
+The run stops when a trial reaches the task's target (its ``solved`` flag; with
+``keep_going`` it goes on), when the budget of interactions is spent, or when a callback or
+an observer returns :data:`~.eant.STOP`.  The loop itself is :class:`~.eant.EANT`'s
+ask/tell: :func:`evolve` is that class with the batches evaluated by the task and the
+observers told after every generation.
 
 Counting (seed paper section 3: interactions with the environment).  Every trial is one
 interaction.  Within one exploration generation the trials are ordered generation by
@@ -36,33 +39,22 @@ same seed gives the same run bit for bit, in process, in a process pool or on Da
 
 from __future__ import annotations
 
-import dataclasses
-import math
-import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from .._version import __version__
 from ..model import Genome
 from ..tasks.base import Task, as_task
 from . import rundir
-from .checkpoint import (
-    RunState,
-)
+from .checkpoint import RunState
 from .config import EvolutionConfig
-from .exploitation import Job, Phase
-from .exploration import explore
+from .eant import EANT, STOP, check_seed
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
-from .parallel import run_phases
+from .parallel import evaluate
 from .population import check_initial, initial_state
-from .records import GenerationRecord, Result, Species
-from .rundir import RunError
-from .strategies import batch_size
-from .trials import Trials
+from .records import GenerationRecord, Result
 
 __all__ = ["evolve", "run_loop"]
 
@@ -109,7 +101,7 @@ def evolve(
     config = EvolutionConfig() if config is None else config
     if not isinstance(config, EvolutionConfig):
         raise TypeError(f"evolve: expected an EvolutionConfig but got config={config!r:.60}")
-    _check_seed(seed)
+    check_seed(seed)
     task = as_task(task)
     if initial is not None:
         check_initial(initial, task)
@@ -155,11 +147,6 @@ def _observers(
     return writers + list(extra) + ([] if callback is None else [Callback(callback)])
 
 
-def _check_seed(seed: object) -> None:
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise RunError(f"evolve: expected an int >= 0 but got seed={seed!r}")
-
-
 # -- the loop ----------------------------------------------------------------------------------
 
 
@@ -174,182 +161,21 @@ def run_loop(
 ) -> Result:
     """Run exploration generations from ``state`` until the run is finished, telling every
     observer; the :class:`Result`.  ``initial``: the genome the run started from, if not
-    the task's initial structure (a restart, ``stagnation_trials``, starts from it again)."""
-    start = time.perf_counter()
+    the task's initial structure (a restart, ``stagnation_trials``, starts from it again).
+    The loop is :class:`~.eant.EANT`'s ask/tell, each batch evaluated by
+    :func:`.parallel.evaluate` (in this process, or one chunk per worker of ``executor``)."""
     for ob in observers:
         ob.started(state)
-
-    def root() -> Genome:
-        # The run's initial structure (its generation-0 structure 0), replayed from its seed.
-        return initial_state(task, config, state.seed, initial).population[0].genome
-
-    while not state.finished:
-        record = _generation(task, config, state, executor, root)
-        for ob in observers:
-            ob.generation(state, record)
-    best = state.best
-    if best is None:  # a budget too small for a single trial cannot happen (budget >= 1)
-        raise RunError("evolve: the run ended without evaluating any controller")
-    result = Result(
-        task=task.name,
-        seed=state.seed,
-        solved=state.solved,
-        interactions=state.interactions,
-        best=best.replace(name="best"),
-        best_fitness=state.best_fitness,
-        generations=state.generation,
-        history=tuple(state.history),
-        config=config,
-        wall_time=time.perf_counter() - start,
-    )
-    test = task.test(result.best, state.seed)
-    if test is not None:
-        # "Solved" by a task with a held-out test (gym: the mean return over fresh episodes,
-        # seeds disjoint from training) only when the champion also passes it.
-        test = dict(test)
-        passed = bool(test.pop("passed"))
-        result = dataclasses.replace(result, solved=result.solved and passed, test=test)
+    eant = EANT.from_state(task, config, state, initial)
+    while not eant.done:
+        batch = eant.ask_batch()
+        for record in eant.tell(*evaluate(task, batch, executor)):
+            answers = [ob.generation(eant.state, record) for ob in observers]
+            if any(a is STOP for a in answers) and not eant.done:
+                eant.request_stop()
+                for ob in observers:
+                    ob.stopped(eant.state)
+    result = eant.result
     for ob in observers:
         ob.finished(result)
     return result
-
-
-def _schedule(sizes: list[int], generations: int, budget_left: int) -> list[tuple[int, ...]]:
-    """Trials per ES generation of each structure, in the counting order, within budget."""
-    rows = [[0] * generations for _ in sizes]
-    left = budget_left
-    for g in range(generations):
-        for s, lam in enumerate(sizes):
-            r = min(lam, left)
-            rows[s][g] = r
-            left -= r
-    return [tuple(r for r in rs if r > 0) for rs in rows]
-
-
-def _key(sp: Species) -> tuple[float, int]:
-    return (-sp.fitness if not math.isnan(sp.fitness) else math.inf, sp.id)
-
-
-def _run_phases(
-    task: Task, config: EvolutionConfig, st: RunState, executor: Executor | None
-) -> list[Phase | None]:
-    """The exploitation phases of every structure of generation ``st.generation`` (None for
-    a structure the budget leaves no trial); ``config`` is the run's, resolved for
-    ``task``."""
-    pop = st.population
-    sizes = [batch_size(config, len(sp.genome)) for sp in pop]
-    # A trial of several episodes (gym: --episodes) counts one interaction per episode.
-    left = (config.budget - st.interactions) // task.episodes
-    rows = _schedule(sizes, config.exploitation_generations, left)
-    jobs = [
-        Job(task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r, sp.carried)
-        if r
-        else None
-        for sp, r in zip(pop, rows, strict=True)
-    ]
-    # Side by side (each ES generation of the structures one evaluate_all call), in this
-    # process or in one chunk of the structures per worker.
-    return run_phases(task, jobs, executor)
-
-
-def _count(phases: list[Phase | None], generations: int) -> tuple[Trials, tuple[int, int] | None]:
-    """The trials of a generation's phases in the counting order (ES generation, structure,
-    row), up to the first solving one; and that one as (structure, trial index in its
-    phase), or None.  The trials are counted as one batch, in that order (the same count,
-    best and first solver as batch by batch, for a fraction of the numpy calls)."""
-    parts_f: list[np.ndarray] = []
-    parts_s: list[np.ndarray] = []
-    # Where each part comes from: (its first position in the order, structure, its first
-    # trial's index in that structure's phase).
-    origin: list[tuple[int, int, int]] = []
-    at = 0
-    for g in range(generations):
-        for s, ph in enumerate(phases):
-            if ph is None or g >= len(ph.sizes):
-                continue
-            f, solved = ph.generation(g)
-            if not len(f):
-                continue
-            parts_f.append(f)
-            parts_s.append(solved)
-            origin.append((at, s, sum(ph.sizes[:g])))
-            at += len(f)
-    trials = Trials()
-    if not parts_f:
-        return trials, None
-    trials.add(np.concatenate(parts_f), np.concatenate(parts_s))
-    if trials.solved_at is None:
-        return trials, None
-    hit = trials.solved_at - 1
-    start, s, first = max(o for o in origin if o[0] <= hit)
-    return trials, (s, first + hit - start)
-
-
-def _generation(
-    task: Task,
-    config: EvolutionConfig,
-    st: RunState,
-    executor: Executor | None,
-    root: Callable[[], Genome],
-) -> GenerationRecord:
-    gen = st.generation
-    pop = st.population
-    phases = _run_phases(task, config, st, executor)
-    trials, solver = _count(phases, config.exploitation_generations)
-    st.interactions += task.episodes * trials.used
-    if solver is not None:
-        s1, t1 = solver
-        ph = phases[s1]
-        assert ph is not None and ph.solved_weights is not None
-        counted_best = -math.inf if math.isnan(trials.best_fitness) else trials.best_fitness
-        st.solved = True
-        st.best = pop[s1].genome.with_weights(ph.solved_weights)
-        solver_fitness = float(ph.trial_fitness[t1])
-        prev = st.best_fitness
-        st.best_fitness = solver_fitness
-
-    # Each structure keeps the best weights it has ever had (elitism across phases), and
-    # its carried CMA-ES as the phase left it (cmaes_carry).
-    new_pop = []
-    for sp, ph in zip(pop, phases, strict=True):
-        if ph is not None and ph.carried is not None:
-            sp = dataclasses.replace(sp, carried=ph.carried)
-        if (
-            ph is not None
-            and not math.isnan(ph.fitness)
-            and (math.isnan(sp.fitness) or ph.fitness > sp.fitness)
-        ):
-            sp = dataclasses.replace(
-                sp, genome=sp.genome.with_weights(ph.weights), sigmas=ph.sigmas, fitness=ph.fitness
-            )
-        new_pop.append(sp)
-    pop = new_pop
-    ranked = sorted(pop, key=_key)
-    if solver is None:
-        top = ranked[0]
-        if not math.isnan(top.fitness) and (
-            st.best is None or math.isnan(st.best_fitness) or top.fitness > st.best_fitness
-        ):
-            st.best, st.best_fitness = top.genome, top.fitness
-        elif st.best is None:
-            st.best = top.genome
-        history_best = st.best_fitness
-    else:
-        history_best = max(x for x in (counted_best, prev, solver_fitness) if not math.isnan(x))
-
-    record = GenerationRecord(
-        generation=gen,
-        interactions=st.interactions,
-        best_fitness=history_best,
-        structures=len(pop),
-        mean_size=round(float(np.mean([len(sp.genome) for sp in pop])), 6),
-        best_size=len(st.best),
-    )
-    st.history.append(record)
-    st.generation = gen + 1
-    if st.solved or config.budget - st.interactions < task.episodes:
-        st.population = pop
-        st.finished = True
-        return record
-    st.population = explore(ranked, config, st, gen, root)
-    return record

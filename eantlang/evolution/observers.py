@@ -8,7 +8,9 @@ generation, and :meth:`Observer.finished` with the :class:`~.records.Result`.  A
 directory is observed by a :class:`CheckpointWriter`, a :class:`HistoryWriter` and a
 :class:`ResultsWriter`, in that order; a user's ``callback(record)`` is a
 :class:`Callback`, and the CLI's progress display (:mod:`eantlang.evolution.progress`) is
-one.  An exception an observer raises stops the run, which can then be resumed.
+one.  An exception an observer raises stops the run, which can then be resumed; a callback
+or an observer's ``generation`` that returns :data:`eantlang.STOP` ends it finished (every
+observer's :meth:`Observer.stopped` is then called, and the checkpoint rewritten).
 """
 
 from __future__ import annotations
@@ -30,9 +32,14 @@ class Observer:
     def started(self, state: RunState) -> None:
         """Before the first generation this call runs (``state`` may be resumed)."""
 
-    def generation(self, state: RunState, record: GenerationRecord) -> None:
+    def generation(self, state: RunState, record: GenerationRecord) -> Any:
         """After exploration generation ``record.generation``; ``state`` is the state the
-        next generation starts from."""
+        next generation starts from.  Returning :data:`eantlang.STOP` ends the run after
+        this generation (finished, its result files written)."""
+
+    def stopped(self, state: RunState) -> None:
+        """The run was asked to stop after the last generation (:data:`eantlang.STOP`):
+        ``state`` is its final state, now finished."""
 
     def finished(self, result: Result) -> None:
         """At the end of the run."""
@@ -44,8 +51,8 @@ class Callback(Observer):
     def __init__(self, function: Callable[[GenerationRecord], Any]) -> None:
         self.function = function
 
-    def generation(self, state: RunState, record: GenerationRecord) -> None:
-        self.function(record)
+    def generation(self, state: RunState, record: GenerationRecord) -> Any:
+        return self.function(record)
 
 
 class CheckpointWriter(Observer):
@@ -56,6 +63,9 @@ class CheckpointWriter(Observer):
         self.out, self.settings = Path(out), settings
 
     def generation(self, state: RunState, record: GenerationRecord) -> None:
+        write_checkpoint(self.out, state.to_json(), self.settings)
+
+    def stopped(self, state: RunState) -> None:
         write_checkpoint(self.out, state.to_json(), self.settings)
 
 

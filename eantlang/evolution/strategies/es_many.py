@@ -21,7 +21,7 @@ from __future__ import annotations
 import itertools
 import math
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Generator, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -29,7 +29,7 @@ import numpy as np
 from ...evaluation import fpmath_arrays
 from ...operators import OperatorError, learning_rates
 
-__all__ = ["ManyES", "Outcome", "run_together"]
+__all__ = ["ManyES", "Outcome", "run_together", "run_together_steps"]
 
 _INT = np.int64
 
@@ -228,10 +228,27 @@ Evaluate = Callable[
 def run_together(
     es: ManyES, schedules: Sequence[Sequence[int]], evaluate: Evaluate
 ) -> list[Outcome]:
+    """:func:`run_together_steps` with each request answered by ``evaluate(active,
+    candidates, rows, g)``."""
+    steps = run_together_steps(es, schedules)
+    try:
+        request = next(steps)
+        while True:
+            request = steps.send(evaluate(*request))
+    except StopIteration as stop:
+        return stop.value
+
+
+Request = tuple[tuple[int, ...], list[np.ndarray], list[int], int]
+
+
+def run_together_steps(
+    es: ManyES, schedules: Sequence[Sequence[int]]
+) -> Generator[Request, tuple[np.ndarray, np.ndarray], list[Outcome]]:
     """Drive every structure of ``es`` through its ``schedule`` (trials per generation), as
     :func:`eantlang.evolution.exploitation.drive_steps` drives one with its own
-    :class:`~eantlang.evolution.trials.Trials`: each generation, ``evaluate(active,
-    candidates, rows, g)`` gives the (fitness, solved flags) of the first ``rows[j]``
+    :class:`~eantlang.evolution.trials.Trials`: each generation ``g`` yields ``(active,
+    candidates, rows, g)`` and is sent the (fitness, solved flags) of the first ``rows[j]``
     candidates of each structure ``active[j]``, concatenated (flat); a structure stops
     after its schedule, a short generation (not selected from) or a generation with a
     solving trial.  The best
@@ -250,7 +267,7 @@ def run_together(
         lay = es.layout(active)
         xs = [es.block(a, lay, w) for a in range(len(active))]
         rows = [int(schedules[j][g]) for j in active]
-        f_flat, ok_flat = evaluate(active, xs, rows, g)
+        f_flat, ok_flat = yield active, xs, rows, g
         if all(r == lam for r in rows):
             f_all = f_flat.reshape(-1, lam)
             ok_all = ok_flat.reshape(-1, lam)
