@@ -57,7 +57,7 @@ _install_hook("svg", _repr_svg)
 
 if TYPE_CHECKING:  # the lazy names, for type checkers and editors
     from .evaluation import Network, evaluate_reference
-    from .evolution import CheckpointError, EvolutionConfig, Result, evolve, resume
+    from .evolution import EANT, STOP, CheckpointError, EvolutionConfig, Result, evolve, resume
     from .export import ExportError, export_genome, to_c, to_onnx, to_python
     from .operators import (
         IdSource,
@@ -74,6 +74,8 @@ if TYPE_CHECKING:  # the lazy names, for type checkers and editors
 # the language commands (`eant check`, `eant fmt`) do not pay for numpy, networkx and
 # matplotlib.
 _LAZY = {
+    "EANT": "evolution",
+    "STOP": "evolution",
     "CheckpointError": "evolution",
     "EvolutionConfig": "evolution",
     "Result": "evolution",
@@ -119,6 +121,8 @@ from ._version import __version__  # noqa: E402  (the one source: pyproject.toml
 
 __all__ = [
     "ACTIVATIONS",
+    "EANT",
+    "STOP",
     "Bias",
     "CheckpointError",
     "EantError",

@@ -7,10 +7,12 @@
 - :mod:`~eantlang.evolution.exploitation`: the small time-scale — the free weights, the one
   evaluate-and-count loop (:func:`~eantlang.evolution.exploitation.drive`), one phase of one
   structure;
-- :mod:`~eantlang.evolution.parallel`: a generation's phases, in process or one chunk of
-  structures per worker; :mod:`~eantlang.evolution.seeding` (and, when numba is loaded,
-  :mod:`~eantlang.evolution.compiled`): the jobs' random streams;
-- :mod:`~eantlang.evolution.engine`: the meta-level loop, :func:`evolve` and :func:`resume`;
+- :mod:`~eantlang.evolution.parallel`: a generation's phases as generation-wide batches of
+  trials, evaluated in process or one chunk per worker; :mod:`~eantlang.evolution.seeding`
+  (and, when numba is loaded, :mod:`~eantlang.evolution.compiled`): the jobs' random streams;
+- :mod:`~eantlang.evolution.eant`: :class:`EANT`, the meta-level loop behind ask/tell;
+- :mod:`~eantlang.evolution.engine`: :func:`evolve`, that loop with a run directory and
+  observers (and :func:`resume`);
 - :mod:`~eantlang.evolution.records`: :class:`Species`, :class:`GenerationRecord`,
   :class:`Result`;
 - :mod:`~eantlang.evolution.observers`: what observes the loop — the checkpoint, history and
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 from .checkpoint import CheckpointError
 from .config import STRATEGIES, ConfigError, EvolutionConfig
+from .eant import EANT, STOP, Candidate
 from .engine import evolve
 from .observers import Observer
 from .records import GenerationRecord, Result, Species
@@ -33,7 +36,10 @@ from .resuming import resume
 from .rundir import RunError
 
 __all__ = [
+    "EANT",
+    "STOP",
     "STRATEGIES",
+    "Candidate",
     "CheckpointError",
     "ConfigError",
     "EvolutionConfig",

@@ -40,13 +40,12 @@ from ..model import Genome
 from ..tasks.base import Task, as_task
 from .checkpoint import RunState
 from .config import EvolutionConfig
-from .exploitation import Job, Phase
+from .exploitation import Phase
 from .exploration import explore
-from .parallel import Request, generation_steps
+from .parallel import Request, generation_jobs, generation_steps
 from .population import check_initial, initial_state
 from .records import GenerationRecord, Result, Species, nan_to_none, none_to_nan
 from .rundir import RunError
-from .strategies import batch_size
 from .trials import Trials
 
 __all__ = ["EANT", "STOP", "Candidate"]
@@ -238,22 +237,10 @@ class EANT:
         """Start the next exploration generation: its jobs and first batch."""
         while not self.state.finished and self._batch is None:
             st, task, config = self.state, self.task, self.config
-            pop = st.population
-            sizes = [batch_size(config, len(sp.genome)) for sp in pop]
-            # A trial of several episodes (gym: --episodes) counts one interaction each.
-            left = (config.budget - st.interactions) // task.episodes
-            rows = _schedule(sizes, config.exploitation_generations, left)
-            scheduled = sum(sum(r) for r in rows)
+            jobs, scheduled = generation_jobs(task, config, st)
             after = st.interactions + task.episodes * scheduled
             # The generation the budget ends: a longer run continues from its start.
             self._before = st.to_json() if config.budget - after < task.episodes else None
-            jobs = [
-                Job(task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r,
-                    sp.carried)
-                if r
-                else None
-                for sp, r in zip(pop, rows, strict=True)
-            ]
             self._told, self._batches = [], []
             self._steps = generation_steps(task, jobs)
             try:
@@ -453,18 +440,6 @@ def _floats(fitness: Any, rows: int) -> np.ndarray:
     if np.isinf(f).any():
         raise ValueError("EANT.tell: a fitness is infinite (NaN stands for the worst)")
     return f
-
-
-def _schedule(sizes: list[int], generations: int, budget_left: int) -> list[tuple[int, ...]]:
-    """Trials per ES generation of each structure, in the counting order, within budget."""
-    rows = [[0] * generations for _ in sizes]
-    left = budget_left
-    for g in range(generations):
-        for s, lam in enumerate(sizes):
-            r = min(lam, left)
-            rows[s][g] = r
-            left -= r
-    return [tuple(r for r in rs if r > 0) for rs in rows]
 
 
 def _key(sp: Species) -> tuple[float, int]:

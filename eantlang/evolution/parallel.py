@@ -35,15 +35,20 @@ import numpy as np
 from ..model import Genome
 from ..tasks.base import Task
 from . import seeding
+from .checkpoint import RunState
+from .config import EvolutionConfig
 from .exploitation import Job, Phase, _phase, _start, exploit_steps, flat
+from .strategies import batch_size
 
 __all__ = [
     "Request",
     "evaluate",
     "evaluate_chunk",
     "exploit_side_by_side",
+    "generation_jobs",
     "generation_steps",
     "run_phases",
+    "schedule",
     "split",
     "workers",
 ]
@@ -72,6 +77,37 @@ def workers(executor: Executor) -> int:
     if isinstance(n, int) and not isinstance(n, bool) and n >= 1:
         return n
     return os.cpu_count() or 1
+
+
+def schedule(sizes: list[int], generations: int, budget_left: int) -> list[tuple[int, ...]]:
+    """Trials per ES generation of each structure, in the counting order, within budget."""
+    rows = [[0] * generations for _ in sizes]
+    left = budget_left
+    for g in range(generations):
+        for s, lam in enumerate(sizes):
+            r = min(lam, left)
+            rows[s][g] = r
+            left -= r
+    return [tuple(r for r in rs if r > 0) for rs in rows]
+
+
+def generation_jobs(
+    task: Task, config: EvolutionConfig, st: RunState
+) -> tuple[list[Job | None], int]:
+    """The jobs of the exploitation phases of generation ``st.generation`` (None for a
+    structure the budget leaves no trial; ``config`` is the run's, resolved for ``task``)
+    and the number of trials they schedule."""
+    sizes = [batch_size(config, len(sp.genome)) for sp in st.population]
+    # A trial of several episodes (gym: --episodes) counts one interaction per episode.
+    left = (config.budget - st.interactions) // task.episodes
+    rows = schedule(sizes, config.exploitation_generations, left)
+    jobs = [
+        Job(task, sp.genome, sp.sigmas, config, (st.seed, 1, st.generation, sp.id), r, sp.carried)
+        if r
+        else None
+        for sp, r in zip(st.population, rows, strict=True)
+    ]
+    return jobs, sum(sum(r) for r in rows)
 
 
 def generation_steps(task: Task, jobs: Sequence[Job | None]) -> Steps:

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from eantlang.evolution import EvolutionConfig
-from eantlang.evolution.exploitation import Job, exploit, exploit_side_by_side
+from eantlang.evolution.exploitation import Job, exploit
+from eantlang.evolution.parallel import exploit_side_by_side
 from eantlang.evolution.population import initial_state
 from eantlang.evolution.strategies import SelfAdaptiveES
 from eantlang.evolution.strategies.es_many import ManyES

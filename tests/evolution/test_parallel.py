@@ -11,7 +11,7 @@ import pytest
 
 from eantlang.evolution import EvolutionConfig, evolve
 from eantlang.evolution.exploitation import Job, exploit
-from eantlang.evolution.parallel import chunks, run_phases, workers
+from eantlang.evolution.parallel import Request, run_phases, split, workers
 from eantlang.evolution.population import initial_state
 from eantlang.tasks.registry import make_task
 
@@ -28,17 +28,38 @@ class Counting(ThreadPoolExecutor):
         return super().submit(fn, *args, **kwargs)
 
 
-def test_chunks_split_in_order_with_a_live_job_in_each():
-    jobs = [None, "a", "b", None, "c", "d", "e", None]
-    for n in range(1, 9):
-        parts = chunks(jobs, n)
-        assert [j for p in parts for j in p] == jobs
-        assert len(parts) == min(n, 5)
-        assert all(any(j is not None for j in p) for p in parts)
-        sizes = [sum(j is not None for j in p) for p in parts]
-        assert max(sizes) - min(sizes) <= 1
-    assert chunks([None, None], 3) == []
-    assert chunks([], 2) == []
+def _batch(rows):
+    return [
+        Request(i, f"g{i}", np.arange(r * 2, dtype=np.float64).reshape(r, 2) + 100 * i, i)
+        for i, r in enumerate(rows)
+    ]
+
+
+class _Seeded:
+    ignores_seeds = False
+
+
+class _Deterministic:
+    ignores_seeds = True
+
+
+@pytest.mark.parametrize("task", [_Seeded, _Deterministic])
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 8, 40])
+def test_split_keeps_the_order_and_balances_the_rows(task, n):
+    batch = _batch([6, 6, 3, 6, 1])
+    parts = split(task, batch, n)
+    rows = np.concatenate([w for _, ws, _ in parts for w in ws])
+    assert rows.tobytes() == np.concatenate([r.weights for r in batch]).tobytes()
+    # every piece carries its structure's genome and seed
+    for genomes, ws, seeds in parts:
+        for g, w, sd in zip(genomes, ws, seeds, strict=True):
+            assert g == f"g{sd}" and (w // 100 == sd).all()
+    sizes = [sum(len(w) for w in ws) for _, ws, _ in parts]
+    if task.ignores_seeds:  # cut at any row: as many chunks as asked, nearly equal
+        assert len(parts) == min(n, 22) and max(sizes) - min(sizes) <= 1
+    else:  # a structure's rows stay together
+        assert sum(len(genomes) for genomes, _, _ in parts) == len(batch)
+        assert len(parts) <= min(n, len(batch))
 
 
 def test_workers_reads_the_pool_size():
@@ -66,8 +87,7 @@ def test_chunked_phases_are_the_in_process_ones(name, n):
     here = run_phases(task, jobs, None)
     with Counting(n) as pool:
         there = run_phases(task, jobs, pool)
-    assert len(pool.calls) == min(n, len(jobs) - 1)
-    assert all(fn == "exploit_side_by_side" for fn, _ in pool.calls)
+    assert {fn for fn, _ in pool.calls} == {"evaluate_chunk"}
     assert there[1] is None and here[1] is None
     alone = [None if job is None else exploit(job) for job in jobs]
     for a, b, c in zip(here, there, alone, strict=True):
@@ -80,12 +100,14 @@ def test_chunked_phases_are_the_in_process_ones(name, n):
         assert np.array_equal(a.fitness, b.fitness, equal_nan=True)
 
 
-def test_a_run_through_workers_sends_one_job_per_worker_and_generation():
+def test_a_run_through_workers_sends_one_chunk_per_worker_and_batch():
     task = make_task("crawler", target=1.2)
     config = EvolutionConfig(budget=600)
     here = evolve(task, config, seed=4)
-    with Counting(2) as pool:
+    with Counting(3) as pool:
         there = evolve(task, config, seed=4, executor=pool)
     assert there.history == here.history and there.best == here.best
-    assert len(pool.calls) <= 2 * here.generations
-    assert {fn for fn, _ in pool.calls} == {"exploit_side_by_side"}
+    batches = here.generations * config.for_task(task).exploitation_generations
+    assert len(pool.calls) <= 3 * batches
+    assert len(pool.calls) > 2 * here.generations  # the λ × structures rows are split
+    assert {fn for fn, _ in pool.calls} == {"evaluate_chunk"}
