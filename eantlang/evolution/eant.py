@@ -164,9 +164,7 @@ class EANT:
     def ask(self) -> list[Candidate]:
         """The trials of the current batch, in order (the same batch until :meth:`tell`);
         empty once the run is :attr:`done`."""
-        return [
-            Candidate(r.genome, row, r.seed) for r in self.ask_batch() for row in r.weights
-        ]
+        return [Candidate(r.genome, row, r.seed) for r in self.ask_batch() for row in r.weights]
 
     def tell(
         self, fitness: Sequence[float] | np.ndarray, solved: Sequence[bool] | None = None
@@ -255,8 +253,9 @@ class EANT:
         trials = Trials(stop_at_solved=not self.config.keep_going)
         if not self._told:
             return trials, None
-        trials.add(np.concatenate([f for f, _ in self._told]),
-                   np.concatenate([s for _, s in self._told]))
+        trials.add(
+            np.concatenate([f for f, _ in self._told]), np.concatenate([s for _, s in self._told])
+        )
         if trials.solved_at is None or self.state.solved:
             return trials, None
         hit, at = trials.solved_at - 1, 0
@@ -298,7 +297,9 @@ class EANT:
                 and (math.isnan(sp.fitness) or ph.fitness > sp.fitness)
             ):
                 sp = dataclasses.replace(
-                    sp, genome=sp.genome.with_weights(ph.weights), sigmas=ph.sigmas,
+                    sp,
+                    genome=sp.genome.with_weights(ph.weights),
+                    sigmas=ph.sigmas,
                     fitness=ph.fitness,
                 )
             new_pop.append(sp)
@@ -340,9 +341,11 @@ class EANT:
 
     def _root(self) -> Genome:
         # The run's initial structure (its generation-0 structure 0), replayed from its seed.
-        return initial_state(self.task, self.config, self.state.seed, self.initial).population[
-            0
-        ].genome
+        return (
+            initial_state(self.task, self.config, self.state.seed, self.initial)
+            .population[0]
+            .genome
+        )
 
     def _make_result(self) -> Result:
         st = self.state
@@ -397,8 +400,10 @@ class EANT:
         if not isinstance(data, dict) or data.get("format") != _FORMAT:
             raise CheckpointError(f"EANT.from_json: not an EANT state (format is not {_FORMAT!r})")
         if data.get("version") != _VERSION:
-            raise CheckpointError(f"EANT.from_json: version {data.get('version')!r} is not "
-                                  f"supported (this eantlang reads version {_VERSION})")
+            raise CheckpointError(
+                f"EANT.from_json: version {data.get('version')!r} is not "
+                f"supported (this eantlang reads version {_VERSION})"
+            )
         try:
             if task is None:
                 from ..tasks.registry import make_task
@@ -413,10 +418,13 @@ class EANT:
                 from ..language.parser import loads
 
                 (initial,) = loads(data["initial"])
-            state = RunState.from_json(data["state"], "EANT.from_json",
-                                       fitness_bound=task.fitness_bound)
-            told = [(np.array([none_to_nan(x) for x in f], dtype=np.float64),
-                     np.array(s, dtype=bool)) for f, s in data["told"]]
+            state = RunState.from_json(
+                data["state"], "EANT.from_json", fitness_bound=task.fitness_bound
+            )
+            told = [
+                (np.array([none_to_nan(x) for x in f], dtype=np.float64), np.array(s, dtype=bool))
+                for f, s in data["told"]
+            ]
             reason = dict(data["reason"])
         except CheckpointError:
             raise

@@ -116,8 +116,10 @@ def generation_steps(task: Task, jobs: Sequence[Job | None]) -> Steps:
     :class:`Request`, in structure order), is sent its (fitness, solved flags), flat in the
     batch's order, and returns every structure's :class:`Phase` (or None)."""
     live = [job for job in jobs if job is not None]
-    kinds = {(j.config.strategy, j.config.recombination, j.config.mu, j.config.lam,
-              j.config.eps0) for j in live}
+    kinds = {
+        (j.config.strategy, j.config.recombination, j.config.mu, j.config.lam, j.config.eps0)
+        for j in live
+    }
     together = all(job.task is task for job in live)
     if together and len(kinds) == 1 and next(iter(kinds))[:2] == ("es", "intermediate"):
         return (yield from _es_steps(jobs))
@@ -261,8 +263,9 @@ def evaluate(task: Task, batch: Sequence[Request], executor: Executor | None = N
         return evaluate_chunk(
             task, [r.genome for r in batch], [r.weights for r in batch], [r.seed for r in batch]
         )
-    futures = [executor.submit(evaluate_chunk, task, *c) for c in split(task, batch,
-                                                                        workers(executor))]
+    futures = [
+        executor.submit(evaluate_chunk, task, *c) for c in split(task, batch, workers(executor))
+    ]
     # Taken in submission order: completion order never matters.
     answers = [future.result() for future in futures]
     return np.concatenate([a[0] for a in answers]), np.concatenate([a[1] for a in answers])
