@@ -31,8 +31,8 @@ def check_resume_flags(args: argparse.Namespace, settings: dict, config, task) -
     """Every flag given beside ``--resume`` that names a setting must agree with the record
     (one line naming the flag and the recorded value, exit 2), except a larger
     ``--budget``, which extends the run; the budget to run to.  ``--workers``,
-    ``--quiet``, ``--gym-module`` and ``--dump-config`` only steer how the run is
-    carried out."""
+    ``--quiet``, ``--time-limit``, ``--gym-module`` and ``--dump-config`` only steer how
+    the run is carried out."""
     from ..evolution.config import PRESETS
     from ..tasks.registry import explicit_options, kind_of
 
@@ -52,6 +52,12 @@ def check_resume_flags(args: argparse.Namespace, settings: dict, config, task) -
         raise clash("--seed", args.seed, "seed", settings["seed"])
     if args.strategy is not None and args.strategy != config.strategy:
         raise clash("--strategy", args.strategy, "strategy", config.strategy)
+    if args.keep_going and not config.keep_going:
+        raise CliError(
+            f"eant evolve: error: --keep-going contradicts the recorded run in {where}, which "
+            "stops at the target (keep_going is not set)",
+            USAGE,
+        )
     if args.preset is not None:
         for key, value in PRESETS[args.preset].items():
             held = settings["config"].get(key)

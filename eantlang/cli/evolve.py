@@ -36,6 +36,7 @@ from ._common import (
     positive_int,
     shown,
 )
+from ._control import TimeLimit, TimeUp, seconds
 from ._genome import initial_genome
 from ._options import add_task_flags, flag_options, has_backend, task_options
 from ._resume import check_resume_flags, dump_resume, refuse_resume_flags
@@ -66,6 +67,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="TRIALS",
         help=f"interactions (trials) to spend at most (default {_DEFAULT_BUDGET:,})",
+    )
+    p.add_argument(
+        "--keep-going",
+        action="store_true",
+        default=None,
+        help="evolve past the target to the budget (recorded in settings.json)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=seconds,
+        default=None,
+        metavar="SECONDS",
+        help="stop at the first generation boundary after SECONDS, with a checkpoint "
+        "(continue with --resume DIR)",
     )
     p.add_argument(
         "--strategy",
@@ -167,6 +182,8 @@ def _spec(args: argparse.Namespace):
         spec.evolution["budget"] = args.budget
     if args.strategy is not None:
         spec.evolution["strategy"] = args.strategy
+    if args.keep_going:
+        spec.evolution["keep_going"] = True
     spec.evolution.setdefault("budget", _DEFAULT_BUDGET)
     from ..tasks.registry import explicit_options
 
@@ -244,20 +261,27 @@ def run(args: argparse.Namespace) -> int:
         done = record.checkpoint
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
-        if budget != recorded.budget and finished and done["solved"]:
+        extending = budget != recorded.budget and finished
+        if extending and done["solved"] and not recorded.keep_going:
             raise CliError(
                 f"eant evolve: error: --budget {budget} does not continue the run in {out}: it "
                 f"is solved (after {done['interactions']:,} interactions, whatever the budget)",
                 USAGE,
             )
-        if budget != recorded.budget and finished:
-            # Extended after its budget was spent: computed again from the start.
-            start, finished = 0, False
+        if extending:
+            before = done.get("before")
+            start, finished = (0, False) if before is None else (before["interactions"], False)
+            if before is None:  # an older run's checkpoint: computed again from the start
+                how = "it runs again from its start"
+            elif before["interactions"] == done["interactions"]:
+                how = f"it continues from generation {before['generation']}, where it was stopped"
+            else:
+                how = (f"it continues from the start of generation {before['generation']} "
+                       "(which the budget cut short)")
             if not args.quiet:
                 print(
-                    f"eant evolve: the run in {shown(out)} spent its budget of {recorded.budget:,} "
-                    f"interactions; it runs again from its start to {budget:,} (its last "
-                    "generation was cut short by the budget)",
+                    f"eant evolve: the run in {shown(out)} ended at {done['interactions']:,} of "
+                    f"{recorded.budget:,} interactions; {how}, to {budget:,}",
                     file=sys.stderr,
                 )
         workers = 1 if args.workers is None else args.workers
@@ -309,6 +333,7 @@ def run(args: argparse.Namespace) -> int:
         )
     from concurrent.futures.process import BrokenProcessPool
 
+    watch = [] if args.time_limit is None else [TimeLimit(args.time_limit)]
     previous = signal.signal(signal.SIGTERM, _terminate)
     stopped = False
     try:
@@ -324,6 +349,7 @@ def run(args: argparse.Namespace) -> int:
                         allow_imports=args.gym_module,
                         budget=budget,
                         recorded=record,
+                        observers=watch,
                     )
                 else:
                     result = evolve(
@@ -335,11 +361,20 @@ def run(args: argparse.Namespace) -> int:
                         callback=update,
                         force=args.force,
                         initial=initial,
+                        observers=watch,
                     )
         # Numerical warnings of evolved networks (overflow...) are expected and dropped.
         for w in caught:
             if str(w.message).startswith("best.svg"):
                 print(f"eant evolve: warning: {w.message}", file=sys.stderr)
+    except TimeUp as exc:
+        stopped = True
+        print(
+            f"eant evolve: time limit of {args.time_limit:g} s reached after generation "
+            f"{exc.args[0]}; continue with: eant evolve --resume {shown(out)}",
+            file=sys.stderr,
+        )
+        return OK
     except (KeyboardInterrupt, _Terminated) as exc:
         stopped = True
         what = "terminated" if isinstance(exc, _Terminated) else "interrupted"

@@ -345,7 +345,8 @@ class RunState:
 
     @classmethod
     def from_json(
-        cls, data: dict[str, Any], where: str, *, fitness_bound: float = math.inf
+        cls, data: dict[str, Any], where: str, *, fitness_bound: float = math.inf,
+        keep_going: bool = False,
     ) -> RunState:
         """The state of a checkpoint document (as :func:`read_checkpoint` returns it);
         anything ill-formed raises :class:`CheckpointError` naming ``where``, a fitness
@@ -406,7 +407,7 @@ class RunState:
                         int(row[5]),
                     )
                 )
-            st._check()
+            st._check(keep_going)
             st._check_fitness(fitness_bound)
         except ConfigurationError:
             raise  # a broken installation, not a corrupt checkpoint
@@ -429,7 +430,7 @@ class RunState:
                     f"trial of task {self.task!r} gives"
                 )
 
-    def _check(self) -> None:
+    def _check(self, keep_going: bool = False) -> None:
         """Every value in its range and consistent with the others (ValueError naming the
         field): what an uninterrupted run can have written."""
 
@@ -462,7 +463,7 @@ class RunState:
                 )
             finite_or_nan(sp.fitness, f"species {sp.id}'s fitness")
         finite_or_nan(self.best_fitness, "best fitness")
-        if self.solved and not self.finished:
+        if self.solved and not self.finished and not keep_going:  # keep_going: it goes on
             raise ValueError("solved but not finished")
         if self.generation and self.best is None:
             raise ValueError("no best controller after a generation")

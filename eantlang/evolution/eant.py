@@ -418,9 +418,9 @@ class EANT:
                 from ..language.parser import loads
 
                 (initial,) = loads(data["initial"])
-            state = RunState.from_json(
-                data["state"], "EANT.from_json", fitness_bound=task.fitness_bound
-            )
+            state = RunState.from_json(data["state"], "EANT.from_json",
+                                       fitness_bound=task.fitness_bound,
+                                       keep_going=config.keep_going)
             told = [
                 (np.array([none_to_nan(x) for x in f], dtype=np.float64), np.array(s, dtype=bool))
                 for f, s in data["told"]

@@ -163,8 +163,11 @@ def resume(
     ``budget``: a budget larger than the recorded one extends the run to it, to the files
     of a run started with that budget, and is recorded in ``settings.json`` (so that a
     later resume goes on to it).  An unfinished run continues from its checkpoint; a run
-    that spent its budget is computed again from its start (its last generation was cut
-    short by the budget, which the longer run's never is); a solved run, or a smaller
+    that spent its budget continues from the start of its last generation (which the
+    budget cut short, and the longer run's does not), one stopped by
+    :data:`~eantlang.evolution.STOP` from where it stopped — both states its checkpoint
+    keeps (``before``); a finished run of an older eantlang, whose checkpoint keeps none,
+    is computed again from its start.  A solved run (unless ``keep_going``), or a smaller
     budget, raises :class:`RunError`.  None or the recorded budget: the run as recorded.
 
     ``recorded``: the run as :func:`~.resuming.read_run` read it already (the command line
@@ -202,7 +205,8 @@ def _resume(
     if data is None:
         state = initial_state(task, config, seed, initial)
     else:
-        state = RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=task.fitness_bound)
+        state = RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=task.fitness_bound,
+                                   keep_going=config.keep_going)
         if state.interactions > config.budget:
             raise CheckpointError(
                 f"{out / CHECKPOINT}: corrupt checkpoint (interactions "
@@ -224,19 +228,27 @@ def _extend(out: Path, settings: dict[str, Any], recorded: int, budget: int, run
     extended = {k: v for k, v in settings.items() if k not in ("format", "version", "digest")}
     extended["config"] = {**settings["config"], "budget": budget}
     seed, task = settings["seed"], run_task.name
+    going = bool(settings["config"].get("keep_going"))
     try:  # an extension interrupted between its two writes below: the checkpoint is new
         data = read_checkpoint(out, task=task, seed=seed, settings=extended)
     except CheckpointError:
         data = read_checkpoint(out, task=task, seed=seed, settings=settings)
     if data is not None:  # every value checked before anything is written
-        RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=run_task.fitness_bound)
-    if data is not None and data["solved"]:
+        RunState.from_json(data, str(out / CHECKPOINT), fitness_bound=run_task.fitness_bound,
+                           keep_going=going)
+    if data is not None and data["solved"] and not going:
         raise RunError(
             f"{out}: the run is solved (after {data['interactions']:,} interactions); a larger "
             "budget does not continue it"
         )
-    if data is not None and data["finished"]:
-        # Its last generation was cut short by the budget: start again from the settings.
+    if data is not None and data["finished"] and "before" in data:
+        # The state a run of the larger budget passes through too (the start of the
+        # generation the budget cut short, or where a stop was asked): continued from there.
+        RunState.from_json(data["before"], str(out / CHECKPOINT),
+                           fitness_bound=run_task.fitness_bound, keep_going=going)
+        write_checkpoint(out, data["before"], extended)
+    elif data is not None and data["finished"]:
+        # A run of an older eantlang, whose checkpoint keeps no such state: start again.
         rundir.remove_run_files(out, settings["task"])
     elif data is not None:
         # The same state under the new settings first, then the settings: interrupted
