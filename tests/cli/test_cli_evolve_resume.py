@@ -212,7 +212,8 @@ def test_a_larger_budget_extends_a_finished_run(tmp_path, capsys, longer):
     assert run(capsys, *HARD, "--budget", "300", "--out", short)[0] == 0
     status, out, err = run(capsys, "evolve", "--resume", short, "--budget", "800")
     assert status == 0
-    assert "spent its budget of 300 interactions; it runs again from its start to 800" in err
+    assert "ended at 300 of 300 interactions; it continues from the start of generation" in err
+    assert "(which the budget cut short), to 800" in err
     assert "finished earlier" not in out
     assert _files(short) == _files(longer)
     # The dumped run file of the extension is the longer run's.

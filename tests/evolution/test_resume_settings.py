@@ -104,16 +104,51 @@ def test_a_stopped_run_extended_gives_the_files_of_the_longer_run(tmp_path):
     assert json.loads((d / "settings.json").read_text())["config"]["budget"] == 700
 
 
-def test_a_run_that_spent_its_budget_is_extended_from_its_start(tmp_path):
+def test_a_run_that_spent_its_budget_is_extended_from_its_last_generation(tmp_path):
     task = make_task("crawler", **HARD)
     longer = tmp_path / "longer"
     evolve(task, EvolutionConfig(budget=700), seed=4, out=longer)
     d = tmp_path / "r"
-    evolve(task, EvolutionConfig(budget=300), seed=4, out=d)
-    resume(d, budget=700)
+    short = evolve(task, EvolutionConfig(budget=300), seed=4, out=d)
+    seen = []
+    resume(d, budget=700, callback=lambda record: seen.append(record.generation))
+    # Continued from the start of the generation the budget cut short, not from the start.
+    assert seen[0] == short.generations - 1
     assert _files(d) == _files(longer)
     # Recorded: a later resume goes to 700 (here: the finished run, read back).
     assert resume(d).interactions == 700
+
+
+def test_a_run_stopped_by_a_callback_is_extended_from_where_it_stopped(tmp_path):
+    from eantlang.evolution import STOP
+
+    task = make_task("crawler", **HARD)
+    longer = tmp_path / "longer"
+    evolve(task, EvolutionConfig(budget=700), seed=4, out=longer)
+    d = tmp_path / "r"
+    r = evolve(task, EvolutionConfig(budget=700), seed=4, out=d,
+               callback=lambda record: STOP if record.generation == 1 else None)
+    assert r.generations == 2 and (d / "summary.json").exists()
+    assert json.loads((d / "checkpoint.json").read_text())["finished"] is True
+    seen = []
+    resume(d, budget=701, callback=lambda record: seen.append(record.generation))
+    assert seen[0] == 2
+    again = tmp_path / "again"
+    evolve(task, EvolutionConfig(budget=701), seed=4, out=again)
+    assert _files(d) == _files(again)
+
+
+def test_a_run_that_keeps_going_is_extended_past_its_target(tmp_path):
+    task = make_task("xor")
+    config = EvolutionConfig(budget=900, keep_going=True)
+    d = tmp_path / "r"
+    first = evolve(task, config, seed=0, out=d)
+    assert first.solved and first.interactions == 900  # solved at 771, went on to 900
+    assert json.loads((d / "settings.json").read_text())["config"]["keep_going"] is True
+    resume(d, budget=1200)
+    whole = tmp_path / "whole"
+    evolve(task, config.replace(budget=1200), seed=0, out=whole)
+    assert _files(d) == _files(whole)
 
 
 def test_an_extension_interrupted_between_its_writes_is_taken_up_again(tmp_path, monkeypatch):
