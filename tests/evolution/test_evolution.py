@@ -10,7 +10,7 @@ import pytest
 
 import eantlang
 from eantlang.evolution import ConfigError, EvolutionConfig, RunError, evolve
-from eantlang.evolution.engine import _schedule
+from eantlang.evolution.parallel import schedule as _schedule
 from eantlang.evolution.exploitation import Job, exploit, rank
 from eantlang.evolution.strategies import batch_size
 from eantlang.tasks.base import Evaluation, Task

@@ -1,5 +1,5 @@
 """Exploitation side by side: every ES generation of all structures in one
-``Task.evaluate_many`` call gives the very phases that the structures run one by one give."""
+``Task.evaluate_all`` call gives the very phases that the structures run one by one give."""
 
 from __future__ import annotations
 
@@ -7,13 +7,14 @@ import numpy as np
 import pytest
 
 from eantlang.evolution import EvolutionConfig
-from eantlang.evolution.exploitation import Job, exploit, exploit_side_by_side
+from eantlang.evolution.exploitation import Job, exploit
+from eantlang.evolution.parallel import exploit_side_by_side
 from eantlang.evolution.population import initial_state
 from eantlang.tasks.registry import make_task
 
 
 class _Counting:
-    """A task wrapper that counts evaluate_many calls and the batches in each."""
+    """A task wrapper that counts evaluate_all calls and the structures in each."""
 
     def __init__(self, task):
         self.task, self.calls = task, []
@@ -21,9 +22,9 @@ class _Counting:
     def __getattr__(self, name):
         return getattr(self.task, name)
 
-    def evaluate_many(self, genomes, weights, seeds):
+    def evaluate_all(self, genomes, weights, seeds):
         self.calls.append(len(genomes))
-        return self.task.evaluate_many(genomes, weights, seeds)
+        return self.task.evaluate_all(genomes, weights, seeds)
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,5 @@
 """The self-adaptive ES of many structures at once: the exploitation phases of a whole
-generation stepped together (:func:`eantlang.evolution.exploitation.exploit_side_by_side`).
+generation stepped together (:func:`eantlang.evolution.parallel.generation_steps`).
 
 Each structure keeps its own generator and draws exactly what its own
 :class:`~eantlang.evolution.strategies.es.SelfAdaptiveES` draws, in one call instead of
