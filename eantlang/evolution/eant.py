@@ -42,11 +42,10 @@ from .checkpoint import RunState
 from .config import EvolutionConfig
 from .exploitation import Phase
 from .exploration import explore
-from .parallel import Request, generation_jobs, generation_steps
+from .parallel import Request, count, generation_jobs, generation_steps
 from .population import check_initial, initial_state
 from .records import GenerationRecord, Result, Species, nan_to_none, none_to_nan
 from .rundir import RunError
-from .trials import Trials
 
 __all__ = ["EANT", "STOP", "Candidate"]
 
@@ -152,6 +151,13 @@ class EANT:
         self._result: Result | None = None
         self._reason: dict[str, Any] = {}
         self._before: dict[str, Any] | None = None
+        if state.finished:  # a finished run read back: why it ended
+            stopped = state.before is not None and state.before["generation"] == state.generation
+            self._reason = (
+                {"requested": state.generation} if stopped
+                else {"solved": state.interactions} if state.solved and not config.keep_going
+                else {"budget": config.budget}
+            )
         self._begin()
 
     # -- ask/tell ------------------------------------------------------------------------------
@@ -246,34 +252,13 @@ class EANT:
             except StopIteration as stop:
                 self._finish(stop.value)
 
-    def _count(self) -> tuple[Trials, tuple[int, int] | None]:
-        """The generation's trials in the counting order, up to the first solving one
-        (every one with ``keep_going``); that one as (structure, trial index in its phase),
-        or None (also when a run that keeps going was solved before)."""
-        trials = Trials(stop_at_solved=not self.config.keep_going)
-        if not self._told:
-            return trials, None
-        trials.add(
-            np.concatenate([f for f, _ in self._told]), np.concatenate([s for _, s in self._told])
-        )
-        if trials.solved_at is None or self.state.solved:
-            return trials, None
-        hit, at = trials.solved_at - 1, 0
-        seen: dict[int, int] = {}
-        for batch in self._batches:
-            for s, n in batch:
-                if at <= hit < at + n:
-                    return trials, (s, seen.get(s, 0) + hit - at)
-                seen[s] = seen.get(s, 0) + n
-                at += n
-        raise AssertionError("the solving trial lies in no batch")
-
     def _finish(self, phases: list[Phase | None]) -> None:
         """End the exploration generation whose phases are ``phases``: count, keep each
         structure's best, rank, and explore (or finish)."""
         task, config, st = self.task, self.config, self.state
         gen, pop = st.generation, st.population
-        trials, solver = self._count()
+        trials, solver = count(self._told, self._batches, stop_at_solved=not config.keep_going,
+                               solved_before=st.solved)
         st.interactions += task.episodes * trials.used
         if solver is not None:
             s1, t1 = solver

@@ -39,9 +39,11 @@ from .checkpoint import RunState
 from .config import EvolutionConfig
 from .exploitation import Job, Phase, _phase, _start, exploit_steps, flat
 from .strategies import batch_size
+from .trials import Trials
 
 __all__ = [
     "Request",
+    "count",
     "evaluate",
     "evaluate_chunk",
     "exploit_side_by_side",
@@ -209,6 +211,36 @@ def _es_steps(jobs: Sequence[Job | None]) -> Steps:
             out.solved,
         )
     return phases
+
+
+def count(
+    told: Sequence[Answer],
+    batches: Sequence[Sequence[tuple[int, int]]],
+    *,
+    stop_at_solved: bool = True,
+    solved_before: bool = False,
+) -> tuple[Trials, tuple[int, int] | None]:
+    """A generation's trials in the counting order — ``told[k]`` the (fitness, solved
+    flags) of batch ``k``, whose structures and rows ``batches[k]`` lists — up to the first
+    solving one (every one without ``stop_at_solved``); that one as (structure, trial index
+    in its phase), or None (also when the run was solved before: ``solved_before``).  The
+    trials are counted as one batch: the same count, best and first solver as batch by
+    batch, for a fraction of the numpy calls."""
+    trials = Trials(stop_at_solved=stop_at_solved)
+    if not told:
+        return trials, None
+    trials.add(np.concatenate([f for f, _ in told]), np.concatenate([s for _, s in told]))
+    if trials.solved_at is None or solved_before:
+        return trials, None
+    hit, at = trials.solved_at - 1, 0
+    seen: dict[int, int] = {}
+    for batch in batches:
+        for s, n in batch:
+            if at <= hit < at + n:
+                return trials, (s, seen.get(s, 0) + hit - at)
+            seen[s] = seen.get(s, 0) + n
+            at += n
+    raise AssertionError("the solving trial lies in no batch")
 
 
 # -- evaluating a batch ------------------------------------------------------------------------
