@@ -158,13 +158,16 @@ class EANT:
                 else {"solved": state.interactions} if state.solved and not config.keep_going
                 else {"budget": config.budget}
             )
-        self._begin()
 
     # -- ask/tell ------------------------------------------------------------------------------
 
     def ask_batch(self) -> list[Request]:
         """The current batch, one :class:`~.parallel.Request` per structure (its genome,
         weight rows and task seed): what :meth:`ask` gives row by row.  Empty when done."""
+        if self._batch is None:
+            # The next generation starts here, not in tell: its phases may carry on state
+            # (cmaes_carry) that observers checkpoint after the generation before.
+            self._begin()
         return [] if self._batch is None else list(self._batch)
 
     def ask(self) -> list[Candidate]:
@@ -179,6 +182,8 @@ class EANT:
         NaN the worst) and, optionally, whether each solved the task (default: its fitness
         reaches the task's ``target``, where it has one; else none solves).  Returns the
         records of the exploration generations this completed (usually none, or one)."""
+        if self._batch is None:
+            self._begin()
         if self._batch is None:
             raise RunError("EANT.tell: the run is done; there is nothing to tell")
         rows = sum(len(r.weights) for r in self._batch)
@@ -197,7 +202,6 @@ class EANT:
         except StopIteration as stop:
             self._batch = None
             self._finish(stop.value)
-            self._begin()
         records, self._records = self._records, []
         return records
 

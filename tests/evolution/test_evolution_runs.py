@@ -170,7 +170,7 @@ def test_resuming_a_finished_run_recomputes_and_rewrites_nothing(tmp_path, monke
     def boom(*args, **kwargs):
         raise AssertionError("recomputed")
 
-    monkeypatch.setattr(engine, "_generation", boom)
+    monkeypatch.setattr(engine, "evaluate", boom)  # no batch is evaluated
     monkeypatch.setattr(results, "write_results", boom)
     again = resume(tmp_path / "r")
     assert again.interactions == r.interactions and again.best == r.best
