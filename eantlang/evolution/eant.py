@@ -90,9 +90,21 @@ class Candidate:
         return self.structure.with_weights(self.weights)
 
 
-def check_seed(seed: object) -> None:
+def prepare(
+    task: Any, config: EvolutionConfig | None, seed: object, initial: Genome | None
+) -> tuple[Task, EvolutionConfig]:
+    """A run's arguments checked: the task adapted (:func:`~eantlang.tasks.base.as_task`)
+    and the configuration (default :class:`EvolutionConfig()`) resolved for it — the task's
+    step sizes and initial weight scale, recorded in ``settings.json`` as used."""
+    config = EvolutionConfig() if config is None else config
+    if not isinstance(config, EvolutionConfig):
+        raise TypeError(f"evolve: expected an EvolutionConfig but got config={config!r:.60}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise RunError(f"evolve: expected an int >= 0 but got seed={seed!r}")
+    task = as_task(task)
+    if initial is not None:
+        check_initial(initial, task)
+    return task, config.for_task(task)
 
 
 class EANT:
@@ -118,14 +130,7 @@ class EANT:
         seed: int = 0,
         initial: Genome | None = None,
     ) -> None:
-        config = EvolutionConfig() if config is None else config
-        if not isinstance(config, EvolutionConfig):
-            raise TypeError(f"evolve: expected an EvolutionConfig but got config={config!r:.60}")
-        check_seed(seed)
-        task = as_task(task)
-        if initial is not None:
-            check_initial(initial, task)
-        config = config.for_task(task)
+        task, config = prepare(task, config, seed, initial)
         self._setup(task, config, initial_state(task, config, seed, initial), initial)
 
     @classmethod

@@ -46,14 +46,14 @@ from typing import Any
 
 from .._version import __version__
 from ..model import Genome
-from ..tasks.base import Task, as_task
+from ..tasks.base import Task
 from . import rundir
 from .checkpoint import RunState
 from .config import EvolutionConfig
-from .eant import EANT, STOP, check_seed
+from .eant import EANT, STOP, prepare
 from .observers import Callback, CheckpointWriter, HistoryWriter, Observer, ResultsWriter
 from .parallel import evaluate
-from .population import check_initial, initial_state
+from .population import initial_state
 from .records import GenerationRecord, Result
 
 __all__ = ["evolve", "run_loop"]
@@ -98,15 +98,7 @@ def evolve(
     inputs must be the task's (in the task's order) and its outputs as many.  Recorded in
     ``settings.json`` (as text, key ``initial``) so that :func:`resume` starts from it too.
     """
-    config = EvolutionConfig() if config is None else config
-    if not isinstance(config, EvolutionConfig):
-        raise TypeError(f"evolve: expected an EvolutionConfig but got config={config!r:.60}")
-    check_seed(seed)
-    task = as_task(task)
-    if initial is not None:
-        check_initial(initial, task)
-    # The task's step sizes and initial weight scale, recorded in settings.json as used.
-    config = config.for_task(task)
+    task, config = prepare(task, config, seed, initial)
     rd = None
     settings: dict[str, Any] = {}
     if out is not None:

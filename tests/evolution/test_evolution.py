@@ -10,8 +10,8 @@ import pytest
 
 import eantlang
 from eantlang.evolution import ConfigError, EvolutionConfig, RunError, evolve
-from eantlang.evolution.parallel import schedule as _schedule
 from eantlang.evolution.exploitation import Job, exploit, rank
+from eantlang.evolution.parallel import schedule as _schedule
 from eantlang.evolution.strategies import batch_size
 from eantlang.tasks.base import Evaluation, Task
 from eantlang.tasks.registry import make_task

@@ -21,7 +21,7 @@ from __future__ import annotations
 import itertools
 import math
 import sys
-from collections.abc import Callable, Generator, Sequence
+from collections.abc import Generator, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -29,7 +29,7 @@ import numpy as np
 from ...evaluation import fpmath_arrays
 from ...operators import OperatorError, learning_rates
 
-__all__ = ["ManyES", "Outcome", "run_together", "run_together_steps"]
+__all__ = ["ManyES", "Outcome", "run_together_steps"]
 
 _INT = np.int64
 
@@ -209,7 +209,7 @@ class ManyES:
 
 
 class Outcome(NamedTuple):
-    """What :func:`run_together` found for one structure: its best candidate (None if no
+    """What :func:`run_together_steps` found for one structure: its best candidate (None if no
     candidate had a fitness), that candidate's step sizes and fitness (NaN: none), every
     generation's (fitness, solved flags) and the first solving candidate (or None)."""
 
@@ -218,25 +218,6 @@ class Outcome(NamedTuple):
     best_fitness: float
     batches: list[tuple[np.ndarray, np.ndarray]]
     solved: np.ndarray | None
-
-
-Evaluate = Callable[
-    [tuple[int, ...], list[np.ndarray], list[int], int], tuple[np.ndarray, np.ndarray]
-]
-
-
-def run_together(
-    es: ManyES, schedules: Sequence[Sequence[int]], evaluate: Evaluate
-) -> list[Outcome]:
-    """:func:`run_together_steps` with each request answered by ``evaluate(active,
-    candidates, rows, g)``."""
-    steps = run_together_steps(es, schedules)
-    try:
-        request = next(steps)
-        while True:
-            request = steps.send(evaluate(*request))
-    except StopIteration as stop:
-        return stop.value
 
 
 Request = tuple[tuple[int, ...], list[np.ndarray], list[int], int]
