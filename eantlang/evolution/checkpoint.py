@@ -257,6 +257,10 @@ class RunState:
             for sp in self.population
         ]
         return st
+        #: A finished run's state that a run with a larger budget also passes through (the
+        #: start of the generation the budget cut short, or where a stop was asked), from
+        #: which ``resume(budget=...)`` continues it; None: none (a solved run).
+        self.before: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``checkpoint.json`` (without format and version)."""
@@ -288,11 +292,12 @@ class RunState:
             if self.best is None
             else {"fitness": nan_to_none(self.best_fitness), "genome": dumps([self.best])},
             "history": [r.row() for r in history],
-        }
+        } | ({} if self.before is None else {"before": self.before})
 
     @classmethod
     def from_json(
-        cls, data: dict[str, Any], where: str, *, fitness_bound: float = math.inf
+        cls, data: dict[str, Any], where: str, *, fitness_bound: float = math.inf,
+        keep_going: bool = False,
     ) -> RunState:
         """The state of a checkpoint document (as :func:`read_checkpoint` returns it);
         anything ill-formed raises :class:`CheckpointError` naming ``where``, a fitness
@@ -333,6 +338,10 @@ class RunState:
                     carried = CarriedCMAES.from_json(item["carried"])
                 fitness = none_to_nan(item["fitness"])
                 st.population.append(Species(item["id"], g, sigmas, fitness, item["born"], carried))
+            if "before" in data:
+                if not isinstance(data["before"], dict):
+                    raise TypeError("before is not an object")
+                st.before = data["before"]
             if data.get("best") is not None:
                 st.best = genome(data["best"]["genome"])
                 st.best_fitness = none_to_nan(data["best"]["fitness"])
@@ -340,7 +349,7 @@ class RunState:
                 if not isinstance(row, list):
                     raise ValueError("a history row is not a list")
                 st.history.append(GenerationRecord.from_row(row))
-            st._check()
+            st._check(keep_going)
             st._check_fitness(fitness_bound)
         except ConfigurationError:
             raise  # a broken installation, not a corrupt checkpoint
@@ -364,7 +373,7 @@ class RunState:
                     f"trial of task {self.task!r} gives"
                 )
 
-    def _check(self) -> None:
+    def _check(self, keep_going: bool = False) -> None:
         """Every value in its range and consistent with the others (ValueError naming the
         field): what an uninterrupted run can have written."""
 
@@ -404,7 +413,7 @@ class RunState:
                 )
             finite_or_nan(sp.fitness, f"species {sp.id}'s fitness")
         finite_or_nan(self.best_fitness, "best fitness")
-        if self.solved and not self.finished:
+        if self.solved and not self.finished and not keep_going:  # keep_going: it goes on
             raise ValueError("solved but not finished")
         if self.generation and self.best is None:
             raise ValueError("no best controller after a generation")

@@ -198,6 +198,7 @@ class Restarts:
     - ``stagnation_growth``: each restart without progress since multiplies the window by
       this (windows K, gK, g²K, ...: a fresh start has longer to beat the run's best); None:
       the task's choice (the crawler 2), else 1 (every window ``stagnation_trials``).
+    - ``keep_going``: evolve past the target to the budget (in ``to_dict`` only when true).
     """
 
     stagnation_trials: int | None = param(None, Int(0), task=0)

@@ -11,7 +11,9 @@ observed by a :class:`CheckpointWriter`, a :class:`HistoryWriter`, a
 :class:`~.monitoring.TimingsWriter` and a :class:`ResultsWriter`, in that order; a user's
 ``callback(record)`` is a :class:`Callback`, and the CLI's progress display
 (:mod:`eantlang.evolution.progress`) is one.  An exception an observer raises stops the run,
-which can then be resumed.
+which can then be resumed; a callback or an observer's ``generation`` that returns
+:data:`eantlang.STOP` ends it finished (every observer's :meth:`Observer.stopped` is then
+called, and the checkpoint rewritten).
 
 What each writer costs stays flat in the length of the run: ``history.csv`` grows by one
 appended line a generation, and ``checkpoint.json`` is written on a schedule
@@ -54,9 +56,14 @@ class Observer:
     def started(self, state: RunState) -> None:
         """Before the first generation this call runs (``state`` may be resumed)."""
 
-    def generation(self, state: RunState, record: GenerationRecord) -> None:
+    def generation(self, state: RunState, record: GenerationRecord) -> Any:
         """After exploration generation ``record.generation``; ``state`` is the state the
-        next generation starts from."""
+        next generation starts from.  Returning :data:`eantlang.STOP` ends the run after
+        this generation (finished, its result files written)."""
+
+    def stopped(self, state: RunState) -> None:
+        """The run was asked to stop after the last generation (:data:`eantlang.STOP`):
+        ``state`` is its final state, now finished."""
 
     def finished(self, result: Result) -> None:
         """At the end of the run."""
@@ -72,8 +79,8 @@ class Callback(Observer):
     def __init__(self, function: Callable[[GenerationRecord], Any]) -> None:
         self.function = function
 
-    def generation(self, state: RunState, record: GenerationRecord) -> None:
-        self.function(record)
+    def generation(self, state: RunState, record: GenerationRecord) -> Any:
+        return self.function(record)
 
 
 class CheckpointWriter(Observer):
@@ -112,6 +119,10 @@ class CheckpointWriter(Observer):
             self.write()
 
     def interrupted(self) -> None:
+        self.write()
+
+    def stopped(self, state: RunState) -> None:
+        self.pending = state.frozen()
         self.write()
 
     def write(self) -> None:
