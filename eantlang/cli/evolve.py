@@ -40,7 +40,7 @@ from ._common import (
     positive_int,
     shown,
 )
-from ._control import TimeLimit, TimeUp, seconds
+from ._control import Terminated, TimeLimit, TimeUp, flag_observers, seconds, terminate
 from ._genome import initial_genome
 from ._options import add_task_flags, flag_options, has_backend, task_options
 from ._resume import check_resume_flags, dump_resume, refuse_resume_flags, stopped_by
@@ -250,45 +250,6 @@ def _task_maker(args: argparse.Namespace):
     return make_task_importing if args.gym_module else make_task
 
 
-class _Terminated(Exception):
-    """SIGTERM during a run: stopped as Ctrl-C stops it (workers ended, a resume hint)."""
-
-
-def _terminate(signum, frame) -> None:
-    raise _Terminated
-
-
-def _observers(args: argparse.Namespace, budget: int, label: str) -> list:
-    """The observers the flags ask for: ``-v``'s lines, ``--tensorboard``'s event files."""
-    observers: list = []
-    if args.verbose:
-        from ..evolution.progress import GenerationLines
-
-        observers.append(GenerationLines(budget, label=label))
-    if args.tensorboard is not None:
-        from ..evolution.monitoring import (
-            INSTALL_HINT,
-            TensorBoardWriter,
-            tensorboard_available,
-        )
-
-        if not tensorboard_available():
-            raise CliError(
-                "eant evolve: error: --tensorboard needs tensorboardX, which is not "
-                f"installed; install it with: {INSTALL_HINT}",
-                USAGE,
-            )
-        where = Path(args.tensorboard)
-        if args.tensorboard == "" or (where.exists() and not where.is_dir()):
-            raise CliError(
-                f"eant evolve: error: --tensorboard {shown(where)}: not a directory; give a "
-                "directory for the event files",
-                USAGE,
-            )
-        observers.append(TensorBoardWriter(where))
-    return observers
-
-
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
@@ -387,10 +348,10 @@ def run(args: argparse.Namespace) -> int:
         )
     from concurrent.futures.process import BrokenProcessPool
 
-    observers = _observers(args, budget, label)
+    observers = flag_observers(args, budget, label)
     if args.time_limit is not None:
         observers.append(TimeLimit(args.time_limit))
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = signal.signal(signal.SIGTERM, terminate)
     stopped = False
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -431,15 +392,15 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return OK
-    except (KeyboardInterrupt, _Terminated) as exc:
+    except (KeyboardInterrupt, Terminated) as exc:
         stopped = True
-        what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
+        what = "terminated" if isinstance(exc, Terminated) else "interrupted"
         print(
             f"eant evolve: {what}; continue with: eant evolve --resume {shown(out)}",
             file=sys.stderr,
         )
         # One line: the status of the signal, without main's "interrupted" after it.
-        return 128 + (signal.SIGTERM if isinstance(exc, _Terminated) else signal.SIGINT)
+        return 128 + (signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT)
     except _cluster.lost_errors(executor) as exc:
         stopped = True
         raise CliError(

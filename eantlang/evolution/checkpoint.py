@@ -229,6 +229,10 @@ class RunState:
         # of the generator it was made with (None: its own generator's).
         self._rows: int | None = None
         self._rng_state: dict[str, Any] | None = None
+        #: A finished run's state that a run with a larger budget also passes through (the
+        #: start of the generation the budget cut short, or where a stop was asked), from
+        #: which ``resume(budget=...)`` continues it; None: none (a solved run).
+        self.before: dict[str, Any] | None = None
 
     def frozen(self) -> RunState:
         """This state as it is now, kept for a checkpoint written later at little cost: the
@@ -257,10 +261,6 @@ class RunState:
             for sp in self.population
         ]
         return st
-        #: A finished run's state that a run with a larger budget also passes through (the
-        #: start of the generation the budget cut short, or where a stop was asked), from
-        #: which ``resume(budget=...)`` continues it; None: none (a solved run).
-        self.before: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``checkpoint.json`` (without format and version)."""

@@ -33,7 +33,7 @@ ENV = dict(
 # A crawler asking for all of v* spends its whole budget here: many generations.
 CRAWLER = ["crawler", "--seed", "5", "--target", "1", "--quiet"]
 DPOLE = ["dpole", "--seed", "1", "--budget", "2000", "--quiet"]
-TIMING = frozenset({"timing.json"})  # a file of wall times, if a run writes one
+TIMING = frozenset({"timings.csv", "timings.json"})  # the measurements: wall and CPU times
 
 
 def _files(d: Path) -> dict[str, bytes]:

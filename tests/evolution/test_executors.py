@@ -30,7 +30,9 @@ class SeededSphere(Task):
 
 
 def _files(out):
-    return {p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.is_file()}
+    # Every file but the measurements (timings.*).
+    files = sorted(out.iterdir())
+    return {p.name: p.read_bytes() for p in files if p.is_file() and p.stem != "timings"}
 
 
 def _run(task, config, out, executor=None):
