@@ -5,10 +5,12 @@ double pole balancing with and without velocities; the task is specified in
 ``docs/dpole.md`` (evaluations counted up to the solving network, the tests
 not).  This benchmark measures, on the one simulator of :mod:`eantlang.tasks.dpole`:
 
-- EANT (self-adaptive ES) and EANT2 (CMA-ES) as built here (``eant evolve dpole``: the
-  engine's default settings, the task's minimal network with a bias and a tanh output);
-  and EANT2 whose CMA-ES carries on from phase to phase (``eant2c``:
-  :data:`eantlang.tasks.dpole.EANT2_CARRIED`, ``examples/dpole*_eant2.toml``);
+- EANT as ``eant evolve dpole`` runs it (``eant``: the task's own choices,
+  ``Task.evolution_defaults``: EANT2 whose CMA-ES carries on from phase to phase, on the
+  task's minimal network with a tanh output), the thesis' EANT (``thesis``: its
+  self-adaptive ES, ``--preset thesis``), and the task's choices with a CMA-ES that starts
+  afresh in every phase (``eant2``: ``--strategy cmaes`` with ``cmaes_carry`` false, EANT2
+  as Siebel and Sommer run it);
 - CMA-ES on Igel's fixed networks and neat-python (:mod:`bench.baselines.dpole`);
 
 each over ``--runs`` seeded runs (seeds 0..N-1; tuning used seeds ≥ 1000 only): mean,
@@ -48,9 +50,9 @@ PUBLISHED = {
     "EANT (Kassahun)": (1_580, 15_762),
 }
 METHODS = {
-    "eant": "EANT (ES)",
-    "eant2": "EANT2 (CMA-ES)",
-    "eant2c": "EANT2, CMA-ES carried",
+    "eant": "EANT, the task's default",
+    "thesis": "EANT, the thesis' ES",
+    "eant2": "EANT2, CMA-ES not carried",
     "cmaes": "CMA-ES, Igel's fixed net",
     "neat": "neat-python",
 }
@@ -60,17 +62,18 @@ def run_one(method: str, task: str, seed: int, budget: int) -> dict[str, Any]:
     """One seeded run of ``method`` on ``task``; the facts of the run as a dict."""
     start = time.perf_counter()
     cpu = time.process_time()
-    if method in ("eant", "eant2", "eant2c"):
+    if method in ("eant", "thesis", "eant2"):
         from eantlang.evolution import EvolutionConfig, evolve
         from eantlang.model import Neuron
-        from eantlang.tasks.dpole import EANT2_CARRIED
         from eantlang.tasks.registry import make_task
 
         t = make_task(task)
-        if method == "eant2c":  # EANT2 whose CMA-ES carries on (cmaes_carry)
-            config = EvolutionConfig(budget=budget, **EANT2_CARRIED[task])
-        else:
-            config = EvolutionConfig(budget=budget, strategy="es" if method == "eant" else "cmaes")
+        if method == "thesis":  # the thesis' EANT, its self-adaptive ES
+            config = EvolutionConfig.preset("thesis", budget=budget)
+        elif method == "eant2":  # the task's choices, a fresh CMA-ES in every phase
+            config = EvolutionConfig(budget=budget, strategy="cmaes", cmaes_carry=False)
+        else:  # the task's own choices (eant evolve dpole)
+            config = EvolutionConfig(budget=budget)
         r = evolve(t, config, seed=seed)
         test = r.test or {}
         row = {

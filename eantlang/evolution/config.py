@@ -46,13 +46,10 @@ _RECOMBINATIONS = ("intermediate", "discrete", "none")
 #: (its mapping ``evolution_defaults``, :class:`eantlang.tasks.base.Task`) or else the
 #: engine's default given here (:meth:`EvolutionConfig.for_task`).
 TASK_FIELDS: dict[str, Any] = {
-    "exploitation_generations": 2,
-    "p_m": 0.05,
-    "force_mutation": True,
-    "max_structures": 6,
-    "operation_weights": None,
-    "stagnation_trials": 0,
-    "stagnation_growth": 1.0,
+    **{"strategy": "es", "cmaes_carry": False, "cmaes_popsize": None, "cmaes_sigma0": None},
+    **{"initial_structures": 3},
+    **{"exploitation_generations": 2, "p_m": 0.05, "force_mutation": True, "max_structures": 6},
+    **{"operation_weights": None, "stagnation_trials": 0, "stagnation_growth": 1.0},
 }
 
 
@@ -67,7 +64,8 @@ class EvolutionConfig:
     Budget and time-scales:
 
     - ``budget``: interactions (trials, episodes) the run may spend; 10,000 as GA-IS needed.
-    - ``strategy``: ``"es"`` (self-adaptive (µ,λ)-ES, EANT) or ``"cmaes"`` (CMA-ES, EANT2).
+    - ``strategy``: ``"es"`` (self-adaptive (µ,λ)-ES, EANT) or ``"cmaes"`` (CMA-ES, EANT2);
+      None: the task's choice (the double pole's CMA-ES), else ``"es"``.
     - ``exploitation_generations``: ES generations per structure and exploration step (N;
       None: the task's choice, else 2 — :data:`TASK_FIELDS`).
 
@@ -85,14 +83,16 @@ class EvolutionConfig:
 
     CMA-ES (EANT2, Siebel & Sommer §5.2):
 
-    - ``cmaes_popsize``: offspring per generation; None for CMA-ES' default ``4 + 3 ln n``.
+    - ``cmaes_popsize``: offspring per generation; None: the task's choice, else CMA-ES'
+      default ``4 + 3 ln n``.
     - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: the task's
-      weight scale; the grid on seeds 1000-1199 is in ``docs/evolution.md``).
+      choice, else its weight scale; the grids are in ``docs/evolution.md``).
 
     Structures (thesis §5.3.3, §5.3.5):
 
     - ``initial_structures``: copies of the initial structure (figure 9(a): one neuron per
-      output reading every input) with independent random weights.
+      output reading every input) with independent random weights (None: the task's
+      choice, else 3).
     - ``initial_bias``: give each output neuron of the initial structure a bias gene; None
       leaves it to the task (its field ``initial_bias``, default False; XOR: True, the
       bias gene of EANT2).
@@ -141,6 +141,7 @@ class EvolutionConfig:
     - ``cmaes_carry``: a structure's CMA-ES carries on from phase to phase (and a child that
       copies its parent's structure continues a copy of it) instead of starting afresh from
       its weights (:mod:`eantlang.evolution.strategies.carried`); needs ``cmaes_runs`` 1.
+      None: the task's choice, else False.
 
     Restarts:
 
@@ -156,7 +157,7 @@ class EvolutionConfig:
     """
 
     budget: int = 10_000
-    strategy: str = "es"
+    strategy: str | None = None
     exploitation_generations: int | None = None
     mu: int = 2
     lam: int = 6
@@ -166,7 +167,7 @@ class EvolutionConfig:
     eps0: float = 1e-3
     cmaes_popsize: int | None = None
     cmaes_sigma0: float | None = None
-    initial_structures: int = 3
+    initial_structures: int | None = None
     initial_bias: bool | None = None
     initial_weight_scale: float | None = None
     subnetwork_weight_scale: float = 8.0
@@ -180,13 +181,13 @@ class EvolutionConfig:
     restart_fraction: float = 0.0
     hidden_activation: str | None = None
     cmaes_runs: int = 1
-    cmaes_carry: bool = False
+    cmaes_carry: bool | None = None
     stagnation_trials: int | None = None
     stagnation_growth: float | None = None
 
     def __post_init__(self) -> None:
         _int(self, "budget", 1)
-        if self.strategy not in STRATEGIES:
+        if self.strategy is not None and self.strategy not in STRATEGIES:
             raise ConfigError(
                 f"EvolutionConfig: expected strategy in {STRATEGIES} but got "
                 f"strategy={self.strategy!r}"
@@ -214,7 +215,8 @@ class EvolutionConfig:
         if self.cmaes_popsize is not None:
             _int(self, "cmaes_popsize", 2)
         _positive(self, "cmaes_sigma0", none=True)
-        _int(self, "initial_structures", 1)
+        if self.initial_structures is not None:
+            _int(self, "initial_structures", 1)
         if self.initial_bias is not None and type(self.initial_bias) is not bool:
             raise ConfigError(
                 f"EvolutionConfig: expected bool but got initial_bias={self.initial_bias!r}"
@@ -260,7 +262,8 @@ class EvolutionConfig:
                     f"interactions, or {SMALL_POPULATION} when that is less; and never more "
                     f"than {MAX_POPULATION:,}: each is a weight vector in memory)"
                 )
-        if type(self.cmaes_carry) is not bool or (self.cmaes_carry and self.cmaes_runs > 1):
+        carry = self.cmaes_carry
+        if carry is not None and (type(carry) is not bool or (carry and self.cmaes_runs > 1)):
             raise ConfigError(
                 "EvolutionConfig: cmaes_carry is true or false, and true needs cmaes_runs 1 "
                 f"(got cmaes_carry={self.cmaes_carry!r}, cmaes_runs={self.cmaes_runs!r})"
@@ -311,7 +314,7 @@ class EvolutionConfig:
                 ("cmaes_sigma0", scale),
                 ("initial_weight_scale", scale / 2),
             ):
-                if getattr(self, name) is None:
+                if getattr(self, name) is None and name not in changes:  # (not the task's)
                     changes[name] = value
         return self.replace(**changes) if changes else self
 
@@ -416,14 +419,13 @@ def _operation_weights(cfg: EvolutionConfig) -> None:
 
 #: Named configurations (:meth:`EvolutionConfig.preset`, ``eant evolve --preset``,
 #: ``bench/evolve.py --preset``): each a dict of fields over the defaults.
-#:
 #: ``"thesis"`` is Kassahun's algorithm as written (thesis §5.3.3–5.3.6; EANT2 for
 #: CMA-ES): the three structural operations at 1/3 each, ``p_m = 0.1`` (the thesis:
 #: "usually 0.05–0.1"; its upper end), no forced mutation, everything new starting at
-#: weight 0 (new jumpers already do; a new sub-network's input weights too), three CMA-ES
-#: runs per structure (EANT2's several runs; only used with ``strategy="cmaes"``), CMA-ES'
-#: own population ``4 + ⌊3 ln n⌋`` (the default).  The thesis gives no µ, λ, N or M: those,
-#: and every other field, keep the defaults.
+#: weight 0 (new jumpers already do; a new sub-network's input weights too), the ES (with
+#: ``strategy="cmaes"``: a fresh CMA-ES each phase, three runs per structure, EANT2's
+#: several).  The thesis gives no µ, λ, N or M: those, and every other field, keep the
+#: defaults (a task's choices where it makes them, the CMA-ES population too).
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "thesis": {
@@ -433,8 +435,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "subnetwork_weight_scale": 0.0,
         "restart_fraction": 0.0,
         "hidden_activation": None,
-        "cmaes_popsize": None,
-        "cmaes_runs": 3,
+        **{"strategy": "es", "cmaes_carry": False, "cmaes_popsize": None, "cmaes_runs": 3},
         "stagnation_trials": 0,
     },
 }

@@ -30,7 +30,8 @@ def test_engine_defaults_fill_the_fields_a_task_leaves():
     assert all(getattr(cfg, name) is None for name in TASK_FIELDS)
     plain = _Plain()  # a task that chooses none of them
     filled = cfg.for_task(plain)
-    assert {name: getattr(filled, name) for name in TASK_FIELDS} == TASK_FIELDS
+    engine = {**TASK_FIELDS, "cmaes_sigma0": 1.0}  # (None: the task's weight scale, XOR's 1)
+    assert {name: getattr(filled, name) for name in TASK_FIELDS} == engine
     assert filled.for_task(plain) is filled  # nothing left to fill in
     crawler = cfg.for_task(make_task("crawler"))  # the crawler chooses three
     assert crawler.stagnation_trials == 500 and crawler.operation_weights is not None

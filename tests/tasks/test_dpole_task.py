@@ -334,14 +334,15 @@ def test_evolution_with_worker_processes_is_the_same_run(name):
 @pytest.mark.parametrize(
     ("name", "file"), [("dpole", "dpole_eant2"), ("dpole-nv", "dpole_nv_eant2")]
 )
-def test_the_eant2_run_files_hold_the_benchmarks_settings(name, file):
+def test_the_eant2_run_files_write_out_the_tasks_choices(name, file):
     import tomllib
-
-    from eantlang.tasks.dpole import EANT2_CARRIED
 
     run = tomllib.loads((EXAMPLES / f"{file}.toml").read_text())
     assert run["task"] == name
     settings = dict(run["evolution"])
-    assert settings.pop("budget") == (40_000 if name == "dpole" else 100_000)
-    assert settings == EANT2_CARRIED[name]
-    EvolutionConfig(**settings)  # a valid configuration
+    budget = settings.pop("budget")
+    assert budget == (40_000 if name == "dpole" else 100_000)
+    assert settings == dict(make_task(name).evolution_defaults)
+    task = make_task(name)
+    given = EvolutionConfig(budget=budget, **settings).for_task(task)
+    assert given == EvolutionConfig(budget=budget).for_task(task)  # eant evolve's run

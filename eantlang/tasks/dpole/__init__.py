@@ -14,12 +14,11 @@ NEAT; the thesis compares EANT with CE, ESP, NEAT and CMA-ES on it (Table 5.1). 
 """
 
 from .spec import INPUTS, INPUTS_NV, DoublePoleError, damping_fitness, generalization_starts
-from .task import BACKENDS, EANT2_CARRIED, DoublePoleTask
+from .task import BACKENDS, DoublePoleTask
 from .trial import Trial, run_population, run_trial
 
 __all__ = [
     "BACKENDS",
-    "EANT2_CARRIED",
     "INPUTS",
     "INPUTS_NV",
     "DoublePoleError",

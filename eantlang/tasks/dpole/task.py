@@ -48,7 +48,7 @@ from .spec import (
 )
 from .trial import run_population, run_trial
 
-__all__ = ["BACKENDS", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "EANT2_CARRIED", "DoublePoleTask"]
+__all__ = ["BACKENDS", "DPOLE_EVOLUTION", "DPOLE_NV_EVOLUTION", "DoublePoleTask"]
 
 #: Solving Markov trials a task keeps for their champion tests (the oldest dropped).
 _KNOWN = 4096
@@ -62,32 +62,13 @@ _CAP = 5_000
 #: The engine's parameters of ``dpole`` and of ``dpole-nv`` (``Task.evolution_defaults``;
 #: the values, their grids and the tuning seeds are in docs/dpole.md, "Tuning").
 DPOLE_EVOLUTION: dict[str, Any] = {
-    "exploitation_generations": 10,
-    "p_m": 0.05,
-    "force_mutation": False,
-    "max_structures": 3,
-    "stagnation_trials": 500,
+    **{"strategy": "cmaes", "cmaes_carry": True, "cmaes_popsize": 28, "initial_structures": 1},
+    **{"exploitation_generations": 20, "p_m": 0.05, "force_mutation": False},
+    **{"max_structures": 2, "stagnation_trials": 500},
 }
-DPOLE_NV_EVOLUTION: dict[str, Any] = {"stagnation_trials": 2000}
-#: EANT2 whose CMA-ES carries on from phase to phase (``cmaes_carry``), as bench/dpole.py
-#: runs it (the rows "EANT2, CMA-ES carried"; ``examples/dpole_eant2.toml``,
-#: ``examples/dpole_nv_eant2.toml``), by task; tuned on seeds >= 1000 (docs/dpole.md,
-#: "Larger populations").  With velocities: population 28, 20 generations per phase, at
-#: most two structures from one initial structure; without: σ0 1 and the task's choices.
-#: Not the task's own choices (``evolution_defaults``): those serve both strategies, and
-#: these fields are not a task's to choose.
-EANT2_CARRIED: dict[str, dict[str, Any]] = {
-    "dpole": {
-        "strategy": "cmaes",
-        "cmaes_carry": True,
-        "cmaes_popsize": 28,
-        "exploitation_generations": 20,
-        "max_structures": 2,
-        "initial_structures": 1,
-    },
-    "dpole-nv": {"strategy": "cmaes", "cmaes_carry": True, "cmaes_sigma0": 1.0},
+DPOLE_NV_EVOLUTION: dict[str, Any] = {
+    **{"strategy": "cmaes", "cmaes_carry": True, "cmaes_sigma0": 1.0, "stagnation_trials": 2000}
 }
-
 #: The ways to run trials: whole trials compiled (numba), or the numpy network.
 BACKENDS: tuple[str, ...] = ("compiled", "numpy")
 
@@ -108,7 +89,7 @@ def _key(genome: Genome) -> tuple:
 class DoublePoleTask(Task):
     """Double pole balancing with velocities (``dpole``) or without (``dpole-nv``).
 
-    The initial structure is the minimal one: the output neuron reads every input and a
+    The initial structure is the minimal one: the output neuron reads every input, no
     bias.  The output is a ``tanh`` neuron whose own weight stays 1, so that the force
     ``10·tanh(s)`` is smooth and inside ±10 N (Igel's and Shark's networks).
     """
@@ -116,7 +97,9 @@ class DoublePoleTask(Task):
     outputs = 1
     activation = "tanh"
     fitness_unit = "actions balanced"
-    initial_bias = True
+    #: No bias gene (tuned on seeds >= 1000, docs/dpole.md "Tuning": a controller that
+    #: balances is odd in the state, and a bias is one more weight to search).
+    initial_bias = False
     optimise_outputs = False
     #: Every trial starts from s0 (the champion tests from their own starts): no seed.
     ignores_seeds = True
@@ -144,14 +127,6 @@ class DoublePoleTask(Task):
         if not velocities:
             self.fitness_unit = "Gruau's damping fitness"
         self.weight_scale = 2.0
-        #: The engine's parameters this task chooses (tuned on seeds >= 1000, docs/dpole.md
-        #: "Tuning"): with velocities, ten ES generations per exploration step (the weights
-        #: of the linear controller that solves need a long search), the thesis' mutation
-        #: (no forced mutation, so most children are second searches of their parent's
-        #: structure), at most three structures (a short median) and a restart after 500
-        #: evaluations without progress (which cuts the tail a small population makes);
-        #: without velocities, a restart after 2,000 evaluations without progress (a run
-        #: whose damping fitness is stuck on a plateau starts over).
         self.evolution_defaults = MappingProxyType(
             DPOLE_EVOLUTION if velocities else DPOLE_NV_EVOLUTION
         )
