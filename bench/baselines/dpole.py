@@ -51,10 +51,10 @@ NEAT_CONFIGS = {
 #: ``4 + ⌊3 ln n⌋``) and the restart window (a fresh CMA-ES from a new random start after
 #: this many evaluations in which the current one's best has not risen by more than the
 #: engine's ``PROGRESS``, 0.1 %; 0: restart only when the CMA-ES' own stop criteria end it).
-#: Tuned on seeds >= 1000, the grids in docs/dpole.md ("Larger populations, and a CMA-ES
-#: that carries on").
+#: Tuned on seeds >= 1000 with the same grid size as EANT's, the grids in docs/dpole.md
+#: ("Tuning").
 CMAES_SETTINGS: dict[str, dict[str, Any]] = {
-    "dpole": {"sigma0": 2.0, "popsize": 28, "stagnation": 500},
+    "dpole": {"sigma0": 2.0, "popsize": 20, "stagnation": 500},
     "dpole-nv": {"sigma0": 1.0, "popsize": 28, "stagnation": 1000},
 }
 
