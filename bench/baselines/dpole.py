@@ -55,7 +55,7 @@ NEAT_CONFIGS = {
 #: ("Tuning").
 CMAES_SETTINGS: dict[str, dict[str, Any]] = {
     "dpole": {"sigma0": 2.0, "popsize": 20, "stagnation": 500},
-    "dpole-nv": {"sigma0": 1.0, "popsize": 28, "stagnation": 1000},
+    "dpole-nv": {"sigma0": 0.5, "popsize": 28, "stagnation": 1000},
 }
 
 

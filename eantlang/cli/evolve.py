@@ -71,7 +71,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--strategy",
         choices=tuple(REGISTRY),
         default=None,
-        help="exploitation: self-adaptive (µ,λ)-ES (default) or CMA-ES (EANT2)",
+        help="exploitation: self-adaptive (µ,λ)-ES or CMA-ES (EANT2); default the task's "
+        "choice (the ES; CMA-ES for dpole and dpole-nv)",
     )
     p.add_argument(
         "--preset",

@@ -25,10 +25,11 @@ XOR = make_task("xor")
 
 def test_config_defaults_are_complete_and_round_trip():
     cfg = EvolutionConfig()
-    assert cfg.budget == 10_000 and cfg.strategy == "es"
+    assert cfg.budget == 10_000 and cfg.strategy is None  # the task's choice, else "es"
+    assert cfg.for_task(XOR).strategy == "es"
     assert EvolutionConfig.from_dict(cfg.to_dict()) == cfg
     assert cfg.replace(lam=20).lam == 20
-    assert batch_size(cfg, 8) == cfg.lam
+    assert batch_size(cfg.replace(strategy="es"), 8) == cfg.lam
     # CMA-ES' default population, 4 + ⌊3 ln n⌋.
     assert batch_size(EvolutionConfig(strategy="cmaes"), 8) == 4 + int(3 * math.log(8))
 

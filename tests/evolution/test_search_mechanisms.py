@@ -256,7 +256,7 @@ def test_a_stagnating_run_restarts_from_the_initial_structure():
     class Restarts(Observer):
         def generation(self, state, record):
             fresh = [sp for sp in state.population if sp.born == state.generation]
-            if len(fresh) == len(state.population) == config.initial_structures:
+            if len(fresh) == len(state.population) == config.for_task(task).initial_structures:
                 seen.append([sp.genome for sp in fresh])
 
     a = evolve(task, config, seed=3, observers=[Restarts()])

@@ -323,7 +323,8 @@ def test_evolution_with_worker_processes_is_the_same_run(name):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    cfg = EvolutionConfig(budget=400)
+    # (short phases: dpole's own 20 generations of 28 solve seed 1 in its first phase)
+    cfg = EvolutionConfig(budget=400, exploitation_generations=2)
     here = evolve(make_task(name), cfg, seed=1)
     with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
         there = evolve(make_task(name), cfg, seed=1, executor=pool)

@@ -39,7 +39,7 @@ def test_xor_starts_from_the_minimal_network_with_a_bias():
 
     task = XorTask()
     st = _initial(task, EvolutionConfig().for_task(task), 7)
-    assert len(st.population) == EvolutionConfig().initial_structures
+    assert len(st.population) == EvolutionConfig().for_task(task).initial_structures == 3
     for sp in st.population:
         g = sp.genome
         assert [eantlang.language.printer.gene_text(x).split("=")[0] for x in g.genes] == [
