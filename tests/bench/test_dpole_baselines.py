@@ -34,7 +34,7 @@ def saved(name: str, method: str, seed: int) -> dict:
         (baselines.run_cmaes, "dpole-nv.report-0-cmaes.rows.jsonl", "cmaes", 2),
         (baselines.run_cmaes, "dpole.report-0-cmaes.rows.jsonl", "cmaes", 7),  # restarts once
         # A run that restarts from a random start after 1,000 evaluations without progress.
-        (baselines.run_cmaes, "dpole-nv.report-500-cmaes.rows.jsonl", "cmaes", 503),
+        (baselines.run_cmaes, "dpole-nv.report-500-cmaes.rows.jsonl", "cmaes", 542),
     ],
 )
 def test_a_run_gives_its_saved_row(run, name, method, seed):
