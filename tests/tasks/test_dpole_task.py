@@ -216,7 +216,7 @@ def test_every_solving_champion_generalises(tmp_path, seed):
     100,000 actions from s0 and at least 200 of the 625 starts."""
     out = tmp_path / "run"
     result = evolve(make_task("dpole-nv"), EvolutionConfig(budget=40_000), seed=seed, out=out)
-    if not result.solved:  # seed 1 does not within 40,000 evaluations (docs/dpole.md)
+    if not result.solved:  # (every seed of 0-49 solves within 9,363: docs/dpole.md)
         pytest.skip(f"seed {seed}: no solving champion within 40,000 evaluations")
     best = eantlang.load(out / "best.eant")[0]
     assert run_trial(best, velocities=False, steps=100_000).balanced == 100_000
