@@ -157,6 +157,15 @@ def option_help(kind: TaskKind, option: Option) -> str:
     text = ", ".join(parts)
     if option.default is not None:
         text += f" (default {_shown(option.default)})"
+    if kind.name == "crawler" and option.name == "delta_max":
+        from ..tasks.crawler import CrawlerParams
+        from ..tasks.crawler.optimum import max_useful_move
+
+        width = max_useful_move(CrawlerParams())
+        text += (
+            f"; any size: a change beyond {width} (the wider joint range) lands on the "
+            f"joint's limit, so v* takes the memory and gives the value of {width}"
+        )
     if kind.name == "crawler" and option.name == "steps":
         from ..tasks.crawler import CrawlerParams
 
@@ -287,10 +296,13 @@ def task_flags() -> dict[str, str]:
     }
 
 
-def task_options(name: str, given: dict[str, object], flags: dict[str, object]) -> dict:
+def task_options(
+    name: str, given: dict[str, object], flags: dict[str, object], *, command: str = "evolve"
+) -> dict:
     """The task's options: the run file's (``given``, already checked) with the flags'
     (flag -> value) over them, each checked by the task's schema; the names are
-    make_task's."""
+    make_task's.  ``command`` (``evolve``, ``trial``) words the errors; the crawler's v*
+    memory is checked for ``evolve`` only (a trial computes no v*)."""
     from ..tasks.registry import kind_of
 
     kind = kind_of(name)
@@ -300,7 +312,7 @@ def task_options(name: str, given: dict[str, object], flags: dict[str, object]) 
             continue
         option = kind.by_flag(flag)
         if option is None:
-            raise CliError(f"eant evolve: error: task {name} does not take {flag}", USAGE)
+            raise CliError(f"eant {command}: error: task {name} does not take {flag}", USAGE)
         try:
             options[option.name] = option.check(value)
         except ValueError as exc:
@@ -310,13 +322,13 @@ def task_options(name: str, given: dict[str, object], flags: dict[str, object]) 
             except argparse.ArgumentTypeError as words:
                 reason = str(words)
             raise CliError(
-                f"eant evolve: error: argument {flag}: {reason} for task {name} "
-                "(see 'eant evolve --help')",
+                f"eant {command}: error: argument {flag}: {reason} for task {name} "
+                f"(see 'eant {command} --help')",
                 USAGE,
             ) from None
     if kind.name == "crawler":
         # The options' checks and v*'s memory, as eant crawl's.
-        crawler_params(options, "evolve")
+        crawler_params(options, command, optimum=command == "evolve")
     return options
 
 

@@ -34,14 +34,15 @@ EvolutionConfig field explicit, as the run recorded it in settings.json).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import difflib
 import re
+import sys
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..limits import MAX_COUNT
 from ._common import USAGE, CliError, integer
 from ._options import MAX_SEED
 
@@ -127,7 +128,7 @@ class RunSpec:
 def read(path: str) -> RunSpec:
     """The :class:`RunSpec` of the run file at ``path``; a :class:`CliError` (exit 2) naming
     the file and line for an unreadable file, a TOML error, an unknown key or a bad value."""
-    from ..evolution.config import ConfigError, EvolutionConfig
+    from ..evolution.config import FIELDS, ConfigError, EvolutionConfig
     from ..fileio import read_bytes
     from ..limits import MAX_TEXT_BYTES
 
@@ -150,12 +151,29 @@ def read(path: str) -> RunSpec:
         where = f"{path}:{m[1]}:{m[2]}" if m else path
         reason = re.sub(r"\s*\(at line \d+, column \d+\)", "", message) or "invalid TOML"
         raise CliError(f"{where}: not a TOML run file: {reason}", USAGE) from None
+    except ValueError:  # an integer of more digits than Python converts
+        long = max(re.finditer(r"[0-9][0-9_]*", text), key=lambda m: len(m[0]))
+        line = text.count("\n", 0, long.start()) + 1
+        digits = len(long[0].replace("_", ""))
+        raise CliError(
+            f"{path}:{line}: an integer of {digits:,} digits; a run file's numbers have at "
+            f"most {sys.get_int_max_str_digits():,}",
+            USAGE,
+        ) from None
 
     def bad(table: str | None, key: str | None, reason: str) -> CliError:
         line = _line_of(text, table, key)
         where = f"{path}:{line}" if line else path
         name = key if table is None else (f"[{table}]" if key is None else f"{table}.{key}")
         return CliError(f"{where}: {name}: {reason}", USAGE)
+
+    # A count of more digits than an option takes (30, :func:`._common.integer`) is of no
+    # use, and one of more than 100 would start a run whose settings.json no resume reads.
+    evolution = data.get("evolution")
+    for key, value in evolution.items() if type(evolution) is dict else ():
+        if type(value) is int and abs(value) >= MAX_COUNT:
+            digits = len(str(abs(value)))
+            raise bad("evolution", key, f"expected at most 30 digits but got {digits:,}")
 
     spec = RunSpec()
     top = {k.name: k for k in TOP}
@@ -196,7 +214,7 @@ def read(path: str) -> RunSpec:
                 raise bad("task_options", key, str(exc)) from None
 
     evolution = data.get("evolution", {})
-    names = [f.name for f in dataclasses.fields(EvolutionConfig)]
+    names = list(FIELDS)
     for key, value in evolution.items():
         if key not in names:
             close = difflib.get_close_matches(key, names, n=1)
@@ -205,7 +223,8 @@ def read(path: str) -> RunSpec:
         try:
             EvolutionConfig(**_alone(key, value, evolution))  # the field's own validator
         except ConfigError as exc:
-            raise bad("evolution", key, str(exc).removeprefix("EvolutionConfig: ")) from None
+            reason = str(exc).removeprefix("EvolutionConfig: ").removeprefix(f"{key}: ")
+            raise bad("evolution", key, reason) from None
         spec.evolution[key] = value
     try:
         EvolutionConfig(**spec.evolution)  # the checks across fields (mu <= lam)

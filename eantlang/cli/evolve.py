@@ -1,17 +1,20 @@
 """``eant evolve TASK``: evolve a controller by EANT (reference: ``docs/cli.md``).
 
 ``eant evolve TASK [--seed S] [--budget TRIALS] [--strategy es|cmaes] [--workers N]
-[--out DIR] [--force] [--resume DIR] [--quiet] [TASK OPTIONS]``.  TASK is ``crawler``, ``xor``,
-``dpole``, ``dpole-nv`` or ``gym:<id>``.  The run directory (default ``runs/<task>-<seed>``) gets
-``settings.json`` first, a checkpoint after every exploration generation, and at the end
-``best.eant``, ``summary.json``, ``history.csv``, ``fitness.png``, ``best.svg`` and, for the
-crawler, ``waveforms.png``.  ``--resume DIR`` continues an interrupted run with the
-settings recorded in DIR (a finished one is only reported: nothing is recomputed); a flag
-given with it that names a setting must say what the record says, but a larger ``--budget``
-extends the run.  A directory holding a run is refused; ``--force`` replaces a finished
-run, never an unfinished one.  The wall time goes into no file and not into the result
-line (the progress bar shows it).  Exit 0 when the run completes (solved or not), 2 for
-usage errors and bad run directories.  The engine is
+[--out DIR] [--force] [--resume DIR] [--quiet | -v] [--tensorboard DIR] [TASK OPTIONS]``.
+TASK is ``crawler``, ``xor``, ``dpole``, ``dpole-nv`` or ``gym:<id>``.  The run directory
+(default ``runs/<task>-<seed>``) gets ``settings.json`` first, a line of ``history.csv`` and
+``timings.csv`` after every exploration generation, a checkpoint every few seconds, after
+the last generation and when the run is stopped, and at the end ``timings.json``,
+``best.eant``, ``fitness.png``, ``best.svg``, for the crawler ``waveforms.png``, and
+``summary.json``.  ``-v`` prints a line per generation, ``--tensorboard DIR`` writes
+TensorBoard's event files.  ``--resume DIR`` continues an interrupted run with the settings
+recorded in DIR (a finished one is only reported: nothing is recomputed); a flag given with
+it that names a setting must say what the record says, but a larger ``--budget`` extends
+the run.  A directory holding a run is refused; ``--force`` replaces a finished run, never
+an unfinished one.  The wall time goes into no result file and not into the result line
+(the progress bar shows it; ``timings.csv`` records it).  Exit 0 when the run completes
+(solved or not), 2 for usage errors and bad run directories.  The engine is
 :mod:`eantlang.evolution` (thesis §5.3.5–5.3.6, seed paper section 2).
 """
 
@@ -26,6 +29,7 @@ import warnings
 from pathlib import Path
 
 from ..language.printer import dumps
+from . import _cluster
 from ._common import (
     OK,
     USAGE,
@@ -36,9 +40,10 @@ from ._common import (
     positive_int,
     shown,
 )
+from ._control import TimeLimit, TimeUp, seconds
 from ._genome import initial_genome
 from ._options import add_task_flags, flag_options, has_backend, task_options
-from ._resume import check_resume_flags, dump_resume, refuse_resume_flags
+from ._resume import check_resume_flags, dump_resume, refuse_resume_flags, stopped_by
 
 _DEFAULT_BUDGET = 10_000
 
@@ -52,9 +57,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "time-scale, their weights exploited by an evolution strategy on a small one. TASK "
         "is crawler, xor, dpole, dpole-nv or gym:<environment id>. Writes DIR/best.eant, "
         "DIR/summary.json, history.csv, fitness.png, best.svg (and the task's own plots: "
-        "waveforms.png for the crawler, dpole.png for the double pole); checkpoints "
-        "after every exploration generation so that --resume DIR continues an interrupted "
-        "run to the same result.",
+        "waveforms.png for the crawler, dpole.png for the double pole), timings.csv and "
+        "timings.json (the measurements); checkpoints every few seconds and when stopped "
+        "so that --resume DIR continues an interrupted run to the same result.",
     )
     p.add_argument(
         "task", nargs="?", metavar="TASK", help="crawler, xor, dpole, dpole-nv or gym:<id>"
@@ -66,6 +71,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="TRIALS",
         help=f"interactions (trials) to spend at most (default {_DEFAULT_BUDGET:,})",
+    )
+    p.add_argument(
+        "--keep-going",
+        action="store_true",
+        default=None,
+        help="evolve past the target to the budget (recorded in settings.json)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=seconds,
+        default=None,
+        metavar="SECONDS",
+        help="stop at the first generation boundary after SECONDS, with a checkpoint "
+        "(continue with --resume DIR)",
     )
     p.add_argument(
         "--strategy",
@@ -89,6 +108,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="N",
         help="evaluate in N worker processes (default 1: in this process)",
     )
+    _cluster.add_scheduler_option(p)
     p.add_argument("--out", metavar="DIR", help="run directory (default runs/<task>-<seed>)")
     p.add_argument(
         "--resume",
@@ -102,7 +122,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="replace the run in DIR if it is finished (an unfinished run is never replaced)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    shown_progress = p.add_mutually_exclusive_group()
+    shown_progress.add_argument("--quiet", action="store_true", help="no progress bar")
+    shown_progress.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="one line per exploration generation on stderr (best, mean, median and std of "
+        "the fitness, structures, genes, trials, time) instead of the progress bar",
+    )
+    p.add_argument(
+        "--tensorboard",
+        metavar="DIR",
+        help="also log the history and timings as TensorBoard scalars into DIR (needs pip "
+        "install 'eantlang[tensorboard]')",
+    )
     add_backend_option(p)
     p.set_defaults(backend=None)  # not given: the run file's, the recorded one, or compiled
     p.add_argument(
@@ -168,6 +202,8 @@ def _spec(args: argparse.Namespace):
         spec.evolution["budget"] = args.budget
     if args.strategy is not None:
         spec.evolution["strategy"] = args.strategy
+    if args.keep_going:
+        spec.evolution["keep_going"] = True
     spec.evolution.setdefault("budget", _DEFAULT_BUDGET)
     from ..tasks.registry import explicit_options
 
@@ -223,12 +259,45 @@ def _terminate(signum, frame) -> None:
     raise _Terminated
 
 
+def _observers(args: argparse.Namespace, budget: int, label: str) -> list:
+    """The observers the flags ask for: ``-v``'s lines, ``--tensorboard``'s event files."""
+    observers: list = []
+    if args.verbose:
+        from ..evolution.progress import GenerationLines
+
+        observers.append(GenerationLines(budget, label=label))
+    if args.tensorboard is not None:
+        from ..evolution.monitoring import (
+            INSTALL_HINT,
+            TensorBoardWriter,
+            tensorboard_available,
+        )
+
+        if not tensorboard_available():
+            raise CliError(
+                "eant evolve: error: --tensorboard needs tensorboardX, which is not "
+                f"installed; install it with: {INSTALL_HINT}",
+                USAGE,
+            )
+        where = Path(args.tensorboard)
+        if args.tensorboard == "" or (where.exists() and not where.is_dir()):
+            raise CliError(
+                f"eant evolve: error: --tensorboard {shown(where)}: not a directory; give a "
+                "directory for the event files",
+                USAGE,
+            )
+        observers.append(TensorBoardWriter(where))
+    return observers
+
+
 def run(args: argparse.Namespace) -> int:
     from ..evolution import EvolutionConfig, evolve, resume
     from ..evolution.config import ConfigError
     from ..evolution.progress import progress_bar
 
     initial = None
+    if args.scheduler is not None and args.workers is not None:
+        raise CliError("eant evolve: error: give --workers N or --scheduler ADDRESS, not both")
     if args.resume is not None:
         refuse_resume_flags(args)
         out = Path(args.resume)
@@ -245,20 +314,27 @@ def run(args: argparse.Namespace) -> int:
         done = record.checkpoint
         start = 0 if done is None else done["interactions"]
         finished = done is not None and done["finished"]
-        if budget != recorded.budget and finished and done["solved"]:
+        extending = budget != recorded.budget and finished
+        if extending and done["solved"] and not recorded.keep_going:
             raise CliError(
                 f"eant evolve: error: --budget {budget} does not continue the run in {out}: it "
                 f"is solved (after {done['interactions']:,} interactions, whatever the budget)",
                 USAGE,
             )
-        if budget != recorded.budget and finished:
-            # Extended after its budget was spent: computed again from the start.
-            start, finished = 0, False
+        if extending:
+            before = done.get("before")
+            start, finished = (0, False) if before is None else (before["interactions"], False)
+            if before is None:  # an older run's checkpoint: computed again from the start
+                how = "it runs again from its start"
+            elif before["interactions"] == done["interactions"]:
+                how = f"it continues from generation {before['generation']}, where it was stopped"
+            else:
+                how = (f"it continues from the start of generation {before['generation']} "
+                       "(which the budget cut short)")
             if not args.quiet:
                 print(
-                    f"eant evolve: the run in {shown(out)} spent its budget of {recorded.budget:,} "
-                    f"interactions; it runs again from its start to {budget:,} (its last "
-                    "generation was cut short by the budget)",
+                    f"eant evolve: the run in {shown(out)} ended at {done['interactions']:,} of "
+                    f"{recorded.budget:,} interactions; {how}, to {budget:,}",
                     file=sys.stderr,
                 )
         workers = 1 if args.workers is None else args.workers
@@ -295,7 +371,9 @@ def run(args: argparse.Namespace) -> int:
             out = _default_out(spec.task, seed, replace=args.force)
         label, budget, start, finished = task.name, config.budget, 0, False
     executor = None
-    if workers > 1:
+    if args.scheduler is not None and not finished:  # the run file's workers give way
+        executor = _cluster.connect(args.scheduler)
+    elif workers > 1:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
@@ -310,18 +388,22 @@ def run(args: argparse.Namespace) -> int:
         )
     from concurrent.futures.process import BrokenProcessPool
 
+    observers = _observers(args, budget, label)
+    if args.time_limit is not None:
+        observers.append(TimeLimit(args.time_limit))
     previous = signal.signal(signal.SIGTERM, _terminate)
     stopped = False
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
-            quiet = args.quiet or finished
+            quiet = args.quiet or args.verbose or finished
             with progress_bar(budget, label=label, quiet=quiet, start=start) as update:
                 if args.resume is not None:
                     result = resume(
                         out,
                         executor=executor,
                         callback=update,
+                        observers=observers,
                         allow_imports=args.gym_module,
                         budget=budget,
                         recorded=record,
@@ -334,6 +416,7 @@ def run(args: argparse.Namespace) -> int:
                         executor=executor,
                         out=out,
                         callback=update,
+                        observers=observers,
                         force=args.force,
                         initial=initial,
                     )
@@ -341,6 +424,14 @@ def run(args: argparse.Namespace) -> int:
         for w in caught:
             if str(w.message).startswith("best.svg"):
                 print(f"eant evolve: warning: {w.message}", file=sys.stderr)
+    except TimeUp as exc:
+        stopped = True
+        print(
+            f"eant evolve: time limit of {args.time_limit:g} s reached after generation "
+            f"{exc.args[0]}; continue with: eant evolve --resume {shown(out)}",
+            file=sys.stderr,
+        )
+        return OK
     except (KeyboardInterrupt, _Terminated) as exc:
         stopped = True
         what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
@@ -350,13 +441,17 @@ def run(args: argparse.Namespace) -> int:
         )
         # One line: the status of the signal, without main's "interrupted" after it.
         return 128 + (signal.SIGTERM if isinstance(exc, _Terminated) else signal.SIGINT)
-    except BrokenProcessPool:
+    except _cluster.lost_errors(executor) as exc:
         stopped = True
         raise CliError(
-            f"eant evolve: error: a worker process died (killed, or out of memory); "
-            f"continue with: eant evolve --resume {out}",
+            f"eant evolve: error: the Dask cluster at {shown(args.scheduler)} could not finish "
+            f"the work ({type(exc).__name__}); continue with: eant evolve --resume {shown(out)} "
+            f"--scheduler {shown(args.scheduler)}",
             USAGE,
         ) from None
+    except (BrokenProcessPool, OSError) as exc:  # a worker died, a write failed (a full disk)
+        stopped = True
+        raise stopped_by(exc, out) from None
     finally:
         signal.signal(signal.SIGTERM, previous)
         if executor is not None:
@@ -371,8 +466,14 @@ def run(args: argparse.Namespace) -> int:
     )
     # No wall time here: the same seed prints the same line (the progress bar shows it).
     when = "; finished earlier" if finished else ""
+    test = result.test or {}
+    tested = (
+        f", test mean {test['test_mean']:.6g} over {test['test_episodes']:,} fresh episodes"
+        if "test_mean" in test and "test_episodes" in test
+        else ""
+    )
     print(
         f"{result.task} seed {result.seed}: {outcome}, best fitness {result.best_fitness:.6g} "
-        f"({len(result.best)} genes){when}; results in {shown(out)}"
+        f"({len(result.best)} genes){tested}{when}; results in {shown(out)}"
     )
     return OK

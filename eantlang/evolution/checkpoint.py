@@ -5,9 +5,9 @@ A run directory holds, first of all, ``settings.json`` (written before any work 
     {"format": "eantlang-run", "version": 1, "task": "crawler",
      "task_options": {...}, "seed": 3, "config": {... EvolutionConfig ...}}
 
-and, after every exploration generation (thesis §5.3.6: the large time-scale),
-``checkpoint.json``, replaced atomically (:mod:`eantlang.fileio`: temporary file, fsync,
-rename):
+and, on a schedule of exploration generations (thesis §5.3.6: the large time-scale;
+:class:`~eantlang.evolution.observers.CheckpointWriter`), ``checkpoint.json``, replaced
+atomically (:mod:`eantlang.fileio`: temporary file, fsync, rename):
 
     {"format": "eantlang-checkpoint", "version": 1, "task": ..., "seed": ...,
      "generation": next generation to run, "interactions": trials spent,
@@ -17,7 +17,9 @@ rename):
      "genome": eantlang text[, "carried": a carried CMA-ES' start and log]}],
      "best": {"fitness", "genome"} or null,
      "history": [[generation, interactions, best_fitness, structures, mean_size,
-     best_size], ...]}
+     best_size, mean_fitness, median_fitness, std_fitness, evaluations, genes], ...]}
+
+(a checkpoint of an older eantlang has history rows of the six first columns).
 
 :class:`RunState` is what a run carries from one exploration generation to the next, and
 its :meth:`RunState.to_json`/:meth:`RunState.from_json` are the checkpoint's content.
@@ -30,7 +32,6 @@ fields, a checkpoint of another task or seed — raises :class:`CheckpointError`
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -40,11 +41,19 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigurationError, EantError
-from ..fileio import atomic_write, read_bytes
-from ..limits import MAX_JSON_BYTES, MAX_STEP_SIZE
+from ..fileio import atomic_write
+from ..limits import MAX_STEP_SIZE
 from ..model import Genome
+from .documents import (
+    FORMAT_VERSION,
+    CheckpointError,
+    digest,
+    loads_json,
+    read_document,
+    read_json_text,
+    settings_fields,
+)
 from .records import (
-    HISTORY_FIELDS,
     GenerationRecord,
     ProgressScan,
     Species,
@@ -58,6 +67,7 @@ __all__ = [
     "SETTINGS",
     "CheckpointError",
     "RunState",
+    "digest",
     "read_checkpoint",
     "read_settings",
     "write_checkpoint",
@@ -66,40 +76,12 @@ __all__ = [
 
 SETTINGS = "settings.json"
 CHECKPOINT = "checkpoint.json"
-FORMAT_VERSION = 1
 _RUN_FORMAT = "eantlang-run"
 _CHECKPOINT_FORMAT = "eantlang-checkpoint"
 
 
-class CheckpointError(EantError, ValueError):
-    """A run directory's settings or checkpoint are missing, corrupt or foreign."""
-
-
 def _dump(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=1, allow_nan=False) + "\n"
-
-
-def digest(data: dict[str, Any]) -> str:
-    """The SHA-256 of a document's canonical JSON (sorted keys, no spaces), its own
-    ``digest`` field left out: what ``settings.json`` and ``checkpoint.json`` carry."""
-    body = {k: v for k, v in data.items() if k != "digest"}
-    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def settings_fields(settings: dict[str, Any]) -> dict[str, str]:
-    """A digest per field of the settings (``config.<name>`` per configuration field), so
-    that a checkpoint can name the field of ``settings.json`` changed since it was written."""
-    out: dict[str, str] = {}
-    for key, value in settings.items():
-        if key in ("format", "version", "digest"):
-            continue
-        if key == "config" and isinstance(value, dict):
-            for name, v in value.items():
-                out[f"config.{name}"] = digest({"v": v})
-        else:
-            out[key] = digest({"v": value})
-    return out
 
 
 def write_settings(
@@ -112,75 +94,6 @@ def write_settings(
     atomic_write(Path(directory) / SETTINGS, _dump(data), exclusive=exclusive)
 
 
-def _bounded_int(text: str) -> int:
-    # More digits than int() converts (4,300) would raise a bare ValueError; no file
-    # eantlang writes has an integer of more than 40 digits (an RNG state's 128 bits).
-    if len(text.lstrip("-")) > 100:
-        raise ValueError(f"an integer of {len(text.lstrip('-')):,} digits")
-    return int(text)
-
-
-def loads_json(text: str) -> Any:
-    """JSON as eantlang writes it, with no integer of more than 100 digits (ValueError;
-    RecursionError for nesting too deep).  NaN and infinities are read (and refused by
-    :func:`non_finite`, naming the field)."""
-    return json.loads(text, parse_int=_bounded_int)
-
-
-def non_finite(data: Any, where: str = "") -> str | None:
-    """The dotted name of the first number in ``data`` that is NaN or infinite (``NaN``,
-    ``Infinity``, ``1e400`` in a file), or None."""
-    if isinstance(data, float) and not math.isfinite(data):
-        return where or "(the document)"
-    if isinstance(data, dict):
-        items = data.items()
-    elif isinstance(data, list):
-        items = enumerate(data)
-    else:
-        return None
-    for key, value in items:
-        found = non_finite(value, f"{where}.{key}" if where else str(key))
-        if found:
-            return found
-    return None
-
-
-def read_json_text(path: Path) -> str:
-    """The text of a run directory's JSON file: a regular file of at most
-    :data:`~eantlang.limits.MAX_JSON_BYTES` (OSError, UnicodeDecodeError)."""
-    return read_bytes(path, limit=MAX_JSON_BYTES).decode("utf-8")
-
-
-def _read_json(path: Path, fmt: str) -> dict[str, Any]:
-    try:
-        text = read_json_text(path)
-    except FileNotFoundError:
-        raise CheckpointError(f"{path}: missing; is this an eantlang run directory?") from None
-    except OSError as exc:
-        raise CheckpointError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise CheckpointError(f"{path}: cannot read: {exc}") from None
-    try:
-        data = loads_json(text)
-    except json.JSONDecodeError as exc:
-        raise CheckpointError(f"{path}: corrupt (not JSON: {exc})") from None
-    except RecursionError:  # 10^5 nested brackets: no file eantlang writes nests that deep
-        raise CheckpointError(f"{path}: corrupt (JSON nested too deeply)") from None
-    except ValueError as exc:
-        raise CheckpointError(f"{path}: corrupt ({exc})") from None
-    bad = non_finite(data)
-    if bad is not None:
-        raise CheckpointError(f"{path}: corrupt (field {bad!r} is not a finite number)")
-    if not isinstance(data, dict) or data.get("format") != fmt:
-        raise CheckpointError(f"{path}: not an eantlang {fmt[9:]} file (format is not {fmt!r})")
-    if type(data.get("version")) is not int or data.get("version") != FORMAT_VERSION:
-        raise CheckpointError(
-            f"{path}: format version {data.get('version')!r} is not supported "
-            f"(this eantlang reads version {FORMAT_VERSION})"
-        )
-    return data
-
-
 def read_settings(directory: str | os.PathLike[str]) -> dict[str, Any]:
     """The settings of a run directory, checked for the fields a run needs and against
     their digest (an edited ``settings.json`` is refused, naming the field when the
@@ -188,7 +101,7 @@ def read_settings(directory: str | os.PathLike[str]) -> dict[str, Any]:
     path = Path(directory) / SETTINGS
     if not Path(directory).is_dir():
         raise CheckpointError(f"{directory}: no such run directory")
-    data = _read_json(path, _RUN_FORMAT)
+    data = read_document(path, _RUN_FORMAT)
     checks = {
         "task": str,
         "task_options": dict,
@@ -226,12 +139,17 @@ def _changed_field(directory: Path, settings: dict[str, Any]) -> str | None:
 
 
 def write_checkpoint(
-    directory: str | os.PathLike[str], state: dict[str, Any], settings: dict[str, Any]
+    directory: str | os.PathLike[str],
+    state: dict[str, Any],
+    settings: dict[str, Any],
+    *,
+    fields: dict[str, str] | None = None,
 ) -> None:
     """Write ``checkpoint.json`` atomically (format and version added, the digests of the
-    ``settings`` it was written under, and its own digest last)."""
+    ``settings`` it was written under — ``fields``, when :func:`settings_fields` gave them
+    already — and its own digest last)."""
     data = {"format": _CHECKPOINT_FORMAT, "version": FORMAT_VERSION, **state}
-    data["settings"] = settings_fields(settings)
+    data["settings"] = settings_fields(settings) if fields is None else fields
     data["digest"] = digest(data)
     atomic_write(Path(directory) / CHECKPOINT, _dump(data))
 
@@ -252,7 +170,7 @@ def read_checkpoint(
     path = Path(directory) / CHECKPOINT
     if not path.exists():
         return None
-    data = _read_json(path, _CHECKPOINT_FORMAT)
+    data = read_document(path, _CHECKPOINT_FORMAT)
     ints = ("generation", "interactions", "next_id", "next_species")
     for key in ints:
         if type(data.get(key)) is not int or data[key] < 0:
@@ -307,11 +225,48 @@ class RunState:
         self.finished = False
         # restart_due's reading of the history (not checkpointed: rebuilt from it).
         self.progress = ProgressScan()
+        # A frozen copy's length of the history it shares (None: all of it), and the state
+        # of the generator it was made with (None: its own generator's).
+        self._rows: int | None = None
+        self._rng_state: dict[str, Any] | None = None
+        #: A finished run's state that a run with a larger budget also passes through (the
+        #: start of the generation the budget cut short, or where a stop was asked), from
+        #: which ``resume(budget=...)`` continues it; None: none (a solved run).
+        self.before: dict[str, Any] | None = None
+
+    def frozen(self) -> RunState:
+        """This state as it is now, kept for a checkpoint written later at little cost: the
+        history shared (it only grows; the copy keeps its length), the generator's state,
+        the step sizes and the carried CMA-ES' logs copied (a phase run in this process
+        extends a log in place); the genomes and fitness are immutable."""
+        from .strategies.carried import CarriedCMAES
+
+        st = object.__new__(RunState)  # no generator of its own to make: it keeps a state
+        st.__dict__.update(self.__dict__)
+        st._rng_state = self.rng.bit_generator.state  # a new dict, JSON-ready
+        st._rows = len(self.history)
+        st.population = [
+            Species(
+                sp.id,
+                sp.genome,
+                sp.sigmas.copy(),
+                sp.fitness,
+                sp.born,
+                None
+                if sp.carried is None
+                else CarriedCMAES(
+                    sp.carried.x0, sp.carried.sigma0, sp.carried.popsize, list(sp.carried.phases)
+                ),
+            )
+            for sp in self.population
+        ]
+        return st
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``checkpoint.json`` (without format and version)."""
         from ..language.printer import dumps
 
+        history = self.history if self._rows is None else self.history[: self._rows]
         return {
             "task": self.task,
             "seed": self.seed,
@@ -321,7 +276,7 @@ class RunState:
             "solved": self.solved,
             "next_id": self.next_id,
             "next_species": self.next_species,
-            "rng": self.rng.bit_generator.state,
+            "rng": self.rng.bit_generator.state if self._rng_state is None else self._rng_state,
             "population": [
                 {
                     "id": sp.id,
@@ -336,12 +291,13 @@ class RunState:
             "best": None
             if self.best is None
             else {"fitness": nan_to_none(self.best_fitness), "genome": dumps([self.best])},
-            "history": [r.row() for r in self.history],
-        }
+            "history": [r.row() for r in history],
+        } | ({} if self.before is None else {"before": self.before})
 
     @classmethod
     def from_json(
-        cls, data: dict[str, Any], where: str, *, fitness_bound: float = math.inf
+        cls, data: dict[str, Any], where: str, *, fitness_bound: float = math.inf,
+        keep_going: bool = False,
     ) -> RunState:
         """The state of a checkpoint document (as :func:`read_checkpoint` returns it);
         anything ill-formed raises :class:`CheckpointError` naming ``where``, a fitness
@@ -382,23 +338,18 @@ class RunState:
                     carried = CarriedCMAES.from_json(item["carried"])
                 fitness = none_to_nan(item["fitness"])
                 st.population.append(Species(item["id"], g, sigmas, fitness, item["born"], carried))
+            if "before" in data:
+                if not isinstance(data["before"], dict):
+                    raise TypeError("before is not an object")
+                st.before = data["before"]
             if data.get("best") is not None:
                 st.best = genome(data["best"]["genome"])
                 st.best_fitness = none_to_nan(data["best"]["fitness"])
-            for row in data["history"]:
-                if not isinstance(row, list) or len(row) != len(HISTORY_FIELDS):
-                    raise ValueError("a history row has the wrong length")
-                st.history.append(
-                    GenerationRecord(
-                        int(row[0]),
-                        int(row[1]),
-                        none_to_nan(row[2]),
-                        int(row[3]),
-                        float(row[4]),
-                        int(row[5]),
-                    )
-                )
-            st._check()
+            for row in data["history"]:  # an older run's rows have six columns
+                if not isinstance(row, list):
+                    raise ValueError("a history row is not a list")
+                st.history.append(GenerationRecord.from_row(row))
+            st._check(keep_going)
             st._check_fitness(fitness_bound)
         except ConfigurationError:
             raise  # a broken installation, not a corrupt checkpoint
@@ -413,7 +364,8 @@ class RunState:
         """No recorded fitness above ``bound`` (ValueError naming the field)."""
         fields = [(f"population[{k}].fitness", sp.fitness) for k, sp in enumerate(self.population)]
         fields.append(("best.fitness", self.best_fitness))
-        fields += [(f"history[{k}][2]", r.best_fitness) for k, r in enumerate(self.history)]
+        for j, name in ((2, "best_fitness"), (6, "mean_fitness"), (7, "median_fitness")):
+            fields += [(f"history[{k}][{j}]", getattr(r, name)) for k, r in enumerate(self.history)]
         for field, value in fields:
             if value > bound:  # NaN compares False: the worst fitness, always possible
                 raise ValueError(
@@ -421,7 +373,7 @@ class RunState:
                     f"trial of task {self.task!r} gives"
                 )
 
-    def _check(self) -> None:
+    def _check(self, keep_going: bool = False) -> None:
         """Every value in its range and consistent with the others (ValueError naming the
         field): what an uninterrupted run can have written."""
 
@@ -437,7 +389,14 @@ class RunState:
                 raise ValueError(f"history row {k} is out of order or out of range")
             if not math.isfinite(rec.mean_size) or rec.mean_size <= 0 or rec.best_size < 1:
                 raise ValueError(f"history row {k} has a bad size")
-            finite_or_nan(rec.best_fitness, f"history row {k}'s best_fitness")
+            for name in ("best_fitness", "mean_fitness", "median_fitness", "std_fitness"):
+                finite_or_nan(getattr(rec, name), f"history row {k}'s {name}")
+            spent, genes = rec.evaluations, rec.genes
+            # A trial of several episodes (gym) spends as many interactions.
+            if (spent is not None and not 0 <= spent <= rec.interactions - last) or (
+                genes is not None and genes < rec.structures
+            ):
+                raise ValueError(f"history row {k} has a bad count of evaluations or genes")
             last = rec.interactions
         if self.history and self.interactions != last:
             raise ValueError("interactions do not match the history")
@@ -454,7 +413,7 @@ class RunState:
                 )
             finite_or_nan(sp.fitness, f"species {sp.id}'s fitness")
         finite_or_nan(self.best_fitness, "best fitness")
-        if self.solved and not self.finished:
+        if self.solved and not self.finished and not keep_going:  # keep_going: it goes on
             raise ValueError("solved but not finished")
         if self.generation and self.best is None:
             raise ValueError("no best controller after a generation")

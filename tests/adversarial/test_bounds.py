@@ -67,6 +67,13 @@ def test_a_huge_delta_max_gives_the_same_optimum_in_small_memory(tmp_path, delta
     assert r.stdout == ref.stdout and float(r.stdout) > 14
 
 
+@pytest.mark.parametrize("command", ["crawl", "evolve"])
+def test_the_help_states_what_a_huge_delta_max_costs(tmp_path, command):
+    out = " ".join(eant(command, "--help", cwd=tmp_path).stdout.decode().split())
+    assert "a change beyond 169 (the wider joint range) lands on the joint's limit" in out
+    assert "v* takes the memory and gives the value of 169" in out
+
+
 def test_evolve_crawler_with_a_huge_delta_max_runs(tmp_path):
     r = eant(
         "evolve",
@@ -109,6 +116,24 @@ def test_a_run_file_generation_beyond_the_budget_is_refused(tmp_path, key, value
     err = one_line(eant("evolve", "--config", "run.toml", "--quiet", cwd=tmp_path))
     assert f"run.toml:5: evolution.{key}: expected {key} <= 100" in err
     assert "budget" in err
+    assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        ("1" * 5000, "run.toml:5: an integer of 5,000 digits; a run file's numbers have at most"),
+        ("9" * 31, "run.toml:5: evolution.budget: expected at most 30 digits but got 31"),
+        ("1_" * 3000 + "1", "run.toml:5: evolution.budget: expected at most 30 digits but"),
+    ],
+    ids=["5000-digits", "31-digits", "underscores"],
+)
+def test_a_run_file_budget_that_no_run_could_resume_is_refused(tmp_path, value, words):
+    # A budget of more digits than settings.json reads back would start a run that no
+    # resume takes: refused before the run, as a number Python cannot convert is.
+    (tmp_path / "run.toml").write_text(f'task = "xor"\n\n[evolution]\n\nbudget = {value}\n')
+    err = one_line(eant("evolve", "--config", "run.toml", "--quiet", cwd=tmp_path))
+    assert err.startswith(f"eant evolve: error: {words}"), err
     assert not (tmp_path / "runs").exists()
 
 
@@ -263,6 +288,24 @@ def test_forged_settings_of_too_many_steps_are_refused(tmp_path):
     assert "1,000,000" in err
 
 
+@pytest.mark.parametrize("key", ["sigma0", "cmaes_sigma0"])
+def test_forged_settings_of_a_huge_step_size_are_refused_and_leave_the_run(tmp_path, key):
+    # settings.json claiming sigma0 = 1e308, its digest recomputed: refused by resume and by
+    # --force, naming the field, and nothing in the directory changes: with its settings
+    # put back the run resumes to the uninterrupted files.
+    d = _cut(tmp_path)
+    honest = (d / "settings.json").read_bytes()
+    _forge(d / "settings.json", lambda s: s["config"].update({key: 1e308}))
+    before = {p.name: p.read_bytes() for p in d.iterdir()}
+    err = one_line(eant("evolve", "--resume", d, "--quiet", cwd=tmp_path))
+    assert "settings.json" in err and f"{key} <= 1e+100" in err
+    err = one_line(eant("evolve", "crawler", "--out", d, "--force", "--quiet", cwd=tmp_path))
+    assert "--force replaces only a finished run" in err and f"{key} <= 1e+100" in err
+    assert {p.name: p.read_bytes() for p in d.iterdir()} == before
+    (d / "settings.json").write_bytes(honest)
+    assert eant("evolve", "--resume", d, "--quiet", cwd=tmp_path).returncode == 0
+
+
 @pytest.mark.parametrize(
     ("value", "words"),
     [
@@ -312,9 +355,51 @@ def test_a_number_of_5000_digits_is_a_genome_problem_at_its_position(tmp_path, t
     for command in (["check"], ["fmt"], ["crawl"], ["eval", "--inputs", "[[1]]"]):
         argv = [command[0], "big.eant", *command[1:]]
         err = one_line(eant(*argv, cwd=tmp_path), status=1)
-        assert err.startswith(f"big.eant:{where}: error[syntax]:") and "5,000 digits" in err
-    with pytest.raises(GenomeSyntaxError, match="5,000 digits"):
+        assert err.startswith(f"big.eant:{where}: error[too-long]:") and "5,000 digits" in err
+    r = eant("check", "--format", "json", "big.eant", cwd=tmp_path)
+    (d,) = json.loads(r.stdout)
+    assert r.returncode == 1 and d["code"] == "too-long"
+    assert f"{d['line']}:{d['col']}" == where and d["help"]
+    with pytest.raises(GenomeSyntaxError, match="5,000 digits") as info:
         loads(text)
+    assert info.value.problem.code == "too-long"
+    assert f"{info.value.line}:{info.value.column}" == where
+
+
+def test_a_number_of_4300_digits_is_read(tmp_path):
+    # Up to the limit an id is an id: the genome is valid, evaluates and prints back.
+    ident = "7" * 4300
+    (tmp_path / "ok.eant").write_text(f"N{ident}/2 Ix JR{ident}\n")
+    assert eant("check", "ok.eant", cwd=tmp_path).returncode == 0
+    r = eant("eval", "ok.eant", "--inputs", "[[1], [1]]", cwd=tmp_path)
+    assert r.returncode == 0 and json.loads(r.stdout) == [[1.0], [2.0]]
+    r = eant("fmt", "ok.eant", cwd=tmp_path)
+    assert r.returncode == 0 and r.stdout.decode().split() == [f"N{ident}/2", "Ix", f"JR{ident}"]
+    # The largest id of 4,300 digits: a mutation that needs a new id has none to give.
+    (tmp_path / "top.eant").write_text(f"N{'9' * 4300}/2 Ix Iy\n")
+    r = eant("mutate", "top.eant", "--seed", "1", "--op", "add-subnetwork", cwd=tmp_path)
+    err = one_line(r, status=1)
+    assert err.startswith("top.eant: no new neuron id: every id of at most 4,300 digits")
+
+
+@pytest.mark.parametrize(
+    ("text", "status", "shown"),
+    [
+        (f"N0/1 Ix={BIG}\n", 1, "error[non-finite]"),  # 1e5000: infinite
+        (f"N0/1 Ix=1e{BIG}\n", 1, "error[non-finite]"),
+        (f"N0/1 Ix=1e-{BIG}\n", 0, "Ix=0"),  # rounds to 0
+        (f"N0/1 Ix=0.{'0' * 5000}1\n", 0, "Ix=0"),
+        (f"N0/1 Ix={BIG}.{BIG}e-{BIG}\n", 0, "Ix=0"),
+        (f"N0/1 Ia{BIG}\n", 0, f"Ia{BIG}"),  # a name of any length, digits and all
+        (f"N0/1:a{BIG} Ix\n", 0, f"N0/1:a{BIG}"),  # fmt keeps a name it does not know
+    ],
+    ids=["mantissa", "exponent", "tiny", "long-fraction", "all", "input-name", "activation"],
+)
+def test_long_weights_and_names_are_read_as_the_language_says(tmp_path, text, status, shown):
+    (tmp_path / "w.eant").write_text(text)
+    r = eant("fmt", "w.eant", cwd=tmp_path)
+    out = (r.stdout + r.stderr).decode()
+    assert r.returncode == status and shown in out and "Traceback" not in out, out[:300]
 
 
 def test_a_failed_write_names_its_file(tmp_path, monkeypatch):
@@ -333,3 +418,46 @@ def test_a_failed_write_names_its_file(tmp_path, monkeypatch):
         fileio.atomic_write(target, "x\n")
     assert caught.value.filename == str(target) and caught.value.errno == errno.ENOSPC
     assert not target.exists() and not fileio.stray_temporaries(tmp_path)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A file system of 64 KiB (a tmpfs; skipped where none can be mounted), grown by
+    calling the fixture's value with a size."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mount = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)], capture_output=True
+    )
+    if mount.returncode != 0:
+        pytest.skip("cannot mount a tmpfs here")
+
+    def grow(size: str) -> None:
+        subprocess.run(["mount", "-o", f"remount,size={size}", str(disk)], check=True)
+
+    grow.path = disk
+    try:
+        yield grow
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def test_a_full_disk_during_a_run_is_one_line_and_the_run_resumes(tmp_path, small_disk):
+    from eantlang.fileio import stray_temporaries
+
+    argv = ["evolve", "crawler", "--budget", "3000", "--steps", "50", "--quiet", "--seed", "3"]
+    ref = eant(*argv, "--out", "ref", cwd=tmp_path)
+    assert ref.returncode == 0, ref.stderr
+    err = one_line(eant(*argv, "--out", "disk/run", cwd=tmp_path))
+    assert err.startswith("eant evolve: error: disk/run/") and "No space left on device" in err
+    assert err.rstrip().endswith("continue with: eant evolve --resume disk/run once there is space")
+    run = small_disk.path / "run"
+    assert ".eant-" not in err and not stray_temporaries(run)
+    small_disk("8m")
+    r = eant("evolve", "--resume", "disk/run", "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    names = sorted(p.name for p in (tmp_path / "ref").iterdir())
+    assert sorted(p.name for p in run.iterdir()) == names
+    for name in names:
+        if not name.startswith("timings."):  # measurements: the only bytes that differ
+            assert (run / name).read_bytes() == (tmp_path / "ref" / name).read_bytes(), name

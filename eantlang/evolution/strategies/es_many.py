@@ -1,5 +1,5 @@
 """The self-adaptive ES of many structures at once: the exploitation phases of a whole
-generation stepped together (:func:`eantlang.evolution.exploitation.exploit_side_by_side`).
+generation stepped together (:func:`eantlang.evolution.parallel.generation_steps`).
 
 Each structure keeps its own generator and draws exactly what its own
 :class:`~eantlang.evolution.strategies.es.SelfAdaptiveES` draws, in one call instead of
@@ -21,7 +21,7 @@ from __future__ import annotations
 import itertools
 import math
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Generator, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -29,7 +29,7 @@ import numpy as np
 from ...evaluation import fpmath_arrays
 from ...operators import OperatorError, learning_rates
 
-__all__ = ["ManyES", "Outcome", "run_together"]
+__all__ = ["ManyES", "Outcome", "run_together_steps"]
 
 _INT = np.int64
 
@@ -209,7 +209,7 @@ class ManyES:
 
 
 class Outcome(NamedTuple):
-    """What :func:`run_together` found for one structure: its best candidate (None if no
+    """What :func:`run_together_steps` found for one structure: its best candidate (None if no
     candidate had a fitness), that candidate's step sizes and fitness (NaN: none), every
     generation's (fitness, solved flags) and the first solving candidate (or None)."""
 
@@ -220,18 +220,16 @@ class Outcome(NamedTuple):
     solved: np.ndarray | None
 
 
-Evaluate = Callable[
-    [tuple[int, ...], list[np.ndarray], list[int], int], tuple[np.ndarray, np.ndarray]
-]
+Request = tuple[tuple[int, ...], list[np.ndarray], list[int], int]
 
 
-def run_together(
-    es: ManyES, schedules: Sequence[Sequence[int]], evaluate: Evaluate
-) -> list[Outcome]:
+def run_together_steps(
+    es: ManyES, schedules: Sequence[Sequence[int]]
+) -> Generator[Request, tuple[np.ndarray, np.ndarray], list[Outcome]]:
     """Drive every structure of ``es`` through its ``schedule`` (trials per generation), as
     :func:`eantlang.evolution.exploitation.drive_steps` drives one with its own
-    :class:`~eantlang.evolution.trials.Trials`: each generation, ``evaluate(active,
-    candidates, rows, g)`` gives the (fitness, solved flags) of the first ``rows[j]``
+    :class:`~eantlang.evolution.trials.Trials`: each generation ``g`` yields ``(active,
+    candidates, rows, g)`` and is sent the (fitness, solved flags) of the first ``rows[j]``
     candidates of each structure ``active[j]``, concatenated (flat); a structure stops
     after its schedule, a short generation (not selected from) or a generation with a
     solving trial.  The best
@@ -250,7 +248,7 @@ def run_together(
         lay = es.layout(active)
         xs = [es.block(a, lay, w) for a in range(len(active))]
         rows = [int(schedules[j][g]) for j in active]
-        f_flat, ok_flat = evaluate(active, xs, rows, g)
+        f_flat, ok_flat = yield active, xs, rows, g
         if all(r == lam for r in rows):
             f_all = f_flat.reshape(-1, lam)
             ok_all = ok_flat.reshape(-1, lam)
