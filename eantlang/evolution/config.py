@@ -101,7 +101,8 @@ class Exploitation:
     """The weights' time-scale.
 
     - ``strategy``: a name of :data:`~eantlang.evolution.strategies.REGISTRY`: ``"es"``
-      (self-adaptive (µ,λ)-ES, EANT) or ``"cmaes"`` (CMA-ES, EANT2).
+      (self-adaptive (µ,λ)-ES, EANT) or ``"cmaes"`` (CMA-ES, EANT2); None: the task's
+      choice (the double pole's CMA-ES), else ``"es"``.
     - ``exploitation_generations``: strategy generations per structure and exploration step
       (N; None: the task's choice, else 2 — :data:`TASK_FIELDS`).
     - ``optimise_outputs``: also optimise the output neurons' own weights (EANT2 leaves
@@ -109,7 +110,7 @@ class Exploitation:
       ``optimise_outputs``, default True; XOR: False, so that its output stays in (0, 1)).
     """
 
-    strategy: str = param("es", OneOf(lambda: tuple(REGISTRY)))
+    strategy: str | None = param(None, OneOf(lambda: tuple(REGISTRY)), task="es")
     exploitation_generations: int | None = param(None, Int(1), task=2)
     optimise_outputs: bool | None = param(None, Flag())
 
@@ -122,7 +123,7 @@ class Exploration:
     """The structures' time-scale (thesis §5.3.3, §5.3.5).
 
     - ``initial_structures``: copies of the initial structure (figure 9(a): one neuron per
-      output reading every input) with independent random weights.
+      output reading every input) with independent random weights (None: the task's, or 3).
     - ``initial_bias``: give each output neuron of the initial structure a bias gene; None
       leaves it to the task (its field ``initial_bias``, default False; XOR: True, the
       bias gene of EANT2).
@@ -163,7 +164,7 @@ class Exploration:
       (the task's: linear for the crawler, sigmoid for XOR).
     """
 
-    initial_structures: int = param(3, Int(1), generation=True)
+    initial_structures: int | None = param(None, Int(1), generation=True, task=3)
     initial_bias: bool | None = param(None, Flag())
     initial_weight_scale: float | None = param(
         None, Number(high=MAX_STEP_SIZE, why=STEP_BOUND), scale=0.5
@@ -333,6 +334,7 @@ class EvolutionConfig:
             name: f.metadata["scale"]
             for name, (_, f) in FIELDS.items()
             if f.metadata["scale"] is not None and getattr(self, name) is None
+            and name not in changes  # (the task chose it)
         }
         if scaled:
             scale = weight_scale(task)
@@ -425,15 +427,14 @@ def task_defaults(task: Task) -> dict[str, Any]:
 
 
 #: Named configurations (:meth:`EvolutionConfig.preset`, ``eant evolve --preset``,
-#: ``bench/evolve.py --preset``): each a dict of fields over the defaults.
-#:
-#: ``"thesis"`` is Kassahun's algorithm as written (thesis §5.3.3–5.3.6; EANT2 for
-#: CMA-ES): the three structural operations at 1/3 each, ``p_m = 0.1`` (the thesis:
-#: "usually 0.05–0.1"; its upper end), no forced mutation, everything new starting at
-#: weight 0 (new jumpers already do; a new sub-network's input weights too), three CMA-ES
-#: runs per structure (EANT2's several runs; only used with ``strategy="cmaes"``), CMA-ES'
-#: own population ``4 + ⌊3 ln n⌋`` (the default).  The thesis gives no µ, λ, N or M: those,
-#: and every other field, keep the defaults.
+#: ``bench/evolve.py --preset``): each a dict of fields over the defaults.  ``"thesis"`` is
+#: Kassahun's algorithm as written (thesis §5.3.3–5.3.6; EANT2 for CMA-ES): the three
+#: structural operations at 1/3 each, ``p_m = 0.1`` (the thesis: "usually 0.05–0.1"; its
+#: upper end), no forced mutation, everything new starting at weight 0 (new jumpers already
+#: do; a new sub-network's input weights too), the ES (with ``strategy="cmaes"``: a fresh
+#: CMA-ES each phase, three runs per structure, EANT2's several).  The thesis gives no µ,
+#: λ, N or M: those, and every other field, keep the defaults (a task's choices where it
+#: makes them, the CMA-ES population too).
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "thesis": {
@@ -443,8 +444,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "subnetwork_weight_scale": 0.0,
         "restart_fraction": 0.0,
         "hidden_activation": None,
-        "cmaes_popsize": None,
-        "cmaes_runs": 3,
+        **{"strategy": "es", "cmaes_carry": False, "cmaes_popsize": None, "cmaes_runs": 3},
         "stagnation_trials": 0,
     },
 }

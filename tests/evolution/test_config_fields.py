@@ -87,7 +87,7 @@ def test_the_groups_are_the_concerns_and_the_strategies():
 
 def test_the_flat_keywords_and_attributes_work():
     config = EvolutionConfig(budget=2000, lam=10)
-    assert (config.budget, config.lam, config.mu, config.strategy) == (2000, 10, 2, "es")
+    assert (config.budget, config.lam, config.mu, config.strategy) == (2000, 10, 2, None)
     assert config.replace(lam=12).lam == 12 and config.lam == 10
     assert config.replace(budget=3000).stopping.budget == 3000
     with pytest.raises(dataclasses.FrozenInstanceError):
@@ -119,6 +119,7 @@ def test_the_files_keep_their_flat_shape_and_keep_going_only_when_true():
     assert EvolutionConfig.from_dict(thesis.to_dict()) == thesis
     assert set(PRESETS["thesis"]) <= set(FIELDS)
     assert set(TASK_FIELDS) == {
+        "strategy", "cmaes_carry", "cmaes_popsize", "cmaes_sigma0", "initial_structures",
         "exploitation_generations", "p_m", "force_mutation", "max_structures",
         "operation_weights", "stagnation_trials", "stagnation_growth",
     }  # fmt: skip

@@ -216,7 +216,7 @@ def test_every_solving_champion_generalises(tmp_path, seed):
     100,000 actions from s0 and at least 200 of the 625 starts."""
     out = tmp_path / "run"
     result = evolve(make_task("dpole-nv"), EvolutionConfig(budget=40_000), seed=seed, out=out)
-    if not result.solved:  # seed 1 does not within 40,000 evaluations (docs/dpole.md)
+    if not result.solved:  # (every seed of 0-49 solves within 9,363: docs/dpole.md)
         pytest.skip(f"seed {seed}: no solving champion within 40,000 evaluations")
     best = eantlang.load(out / "best.eant")[0]
     assert run_trial(best, velocities=False, steps=100_000).balanced == 100_000
@@ -323,7 +323,8 @@ def test_evolution_with_worker_processes_is_the_same_run(name):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    cfg = EvolutionConfig(budget=400)
+    # (short phases: dpole's own 20 generations of 28 solve seed 1 in its first phase)
+    cfg = EvolutionConfig(budget=400, exploitation_generations=2)
     here = evolve(make_task(name), cfg, seed=1)
     with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
         there = evolve(make_task(name), cfg, seed=1, executor=pool)
@@ -334,14 +335,15 @@ def test_evolution_with_worker_processes_is_the_same_run(name):
 @pytest.mark.parametrize(
     ("name", "file"), [("dpole", "dpole_eant2"), ("dpole-nv", "dpole_nv_eant2")]
 )
-def test_the_eant2_run_files_hold_the_benchmarks_settings(name, file):
+def test_the_eant2_run_files_write_out_the_tasks_choices(name, file):
     import tomllib
-
-    from eantlang.tasks.dpole import EANT2_CARRIED
 
     run = tomllib.loads((EXAMPLES / f"{file}.toml").read_text())
     assert run["task"] == name
     settings = dict(run["evolution"])
-    assert settings.pop("budget") == (40_000 if name == "dpole" else 100_000)
-    assert settings == EANT2_CARRIED[name]
-    EvolutionConfig(**settings)  # a valid configuration
+    budget = settings.pop("budget")
+    assert budget == (40_000 if name == "dpole" else 100_000)
+    assert settings == dict(make_task(name).evolution_defaults)
+    task = make_task(name)
+    given = EvolutionConfig(budget=budget, **settings).for_task(task)
+    assert given == EvolutionConfig(budget=budget).for_task(task)  # eant evolve's run

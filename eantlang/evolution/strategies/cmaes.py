@@ -91,9 +91,10 @@ __all__ = ["CMAES", "CMAESParameters", "default_popsize"]
 class CMAESParameters:
     """CMA-ES' parameters in EANT2 (Siebel & Sommer §5.2), fields of ``EvolutionConfig``.
 
-    - ``cmaes_popsize``: offspring per generation; None for CMA-ES' default ``4 + 3 ln n``.
+    - ``cmaes_popsize``: offspring per generation; None: the task's choice, else CMA-ES'
+      default ``4 + 3 ln n``.
     - ``cmaes_sigma0``: the initial step size of each exploitation phase (None: the task's
-      weight scale; the grid on seeds 1000-1199 is in ``docs/evolution.md``).
+      choice, else its weight scale; the grids are in ``docs/evolution.md``).
     - ``cmaes_runs``: CMA-ES instances per structure and exploitation phase, run as one:
       the first from the structure's weights, the others from them plus ``N(0,
       cmaes_sigma0²)`` noise; every generation asks each for its population (the trials in
@@ -101,14 +102,15 @@ class CMAESParameters:
     - ``cmaes_carry``: a structure's CMA-ES carries on from phase to phase (and a child that
       copies its parent's structure continues a copy of it) instead of starting afresh from
       its weights (:mod:`eantlang.evolution.strategies.carried`); needs ``cmaes_runs`` 1.
+      None: the task's choice, else False.
     """
 
-    cmaes_popsize: int | None = param(None, Int(2), generation=True)
+    cmaes_popsize: int | None = param(None, Int(2), generation=True, task=None)
     cmaes_sigma0: float | None = param(
-        None, Number(high=MAX_STEP_SIZE, why=STEP_BOUND), scale=1.0
+        None, Number(high=MAX_STEP_SIZE, why=STEP_BOUND), scale=1.0, task=None
     )
     cmaes_runs: int = param(1, Int(1))
-    cmaes_carry: bool = param(False, Flag())
+    cmaes_carry: bool | None = param(None, Flag(), task=False)
 
     def __post_init__(self) -> None:
         check_fields(self)
