@@ -63,7 +63,7 @@ from ..model import Genome
 if TYPE_CHECKING:
     from ..operators import IdSource
 
-__all__ = ["DEFAULT_WEIGHT_SCALE", "Evaluation", "Task", "as_task"]
+__all__ = ["DEFAULT_WEIGHT_SCALE", "Evaluation", "Task", "as_task", "network_key"]
 
 #: The weight scale of a task that does not give its own: the crawler's linear, clipped
 #: outputs need weights of several units (``examples/crawler_handmade.eant``: up to 30).
@@ -278,3 +278,16 @@ def as_task(task: object, *, where: str = "evolve") -> Task:
         if not hasattr(task, attr):
             raise TypeError(f"{where}: the task {task!r:.60} has no {attr!r} (see Task)")
     return _Adapted(task)
+
+
+def network_key(genome: Genome) -> tuple:
+    """A network's identity, for the test results a task keeps: its genes, inputs, default
+    activation, outputs and its weights' bytes (which also tell 0.0 from -0.0); its name
+    left out."""
+    return (
+        genome.genes,
+        genome.inputs,
+        genome.activation,
+        genome.outputs,
+        genome.weights.tobytes(),
+    )

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..evaluation import fpmath_arrays
 from ..model import Genome
-from .base import Evaluation, Task
+from .base import Evaluation, Task, network_key
 from .gymenv import MUJOCO_HINT, OWN_ENVS, GymTaskError, check_id, make_env, register_own
 from .options import MAX_STEPS, Choice, Int, Number, Option, TaskKind
 
@@ -114,17 +114,6 @@ def _make(name: str, options: dict, allow_imports: bool) -> GymTask:
 #: Gymnasium's environments in the registry of tasks: ``gym:<environment id>``.
 KIND = TaskKind("gym", SCHEMA, _make, prefix=True)
 
-
-def _key(genome: Genome) -> tuple:
-    """A network's identity for the kept tests: its genes, inputs, activation, outputs and
-    weights' bytes (its name left out)."""
-    return (
-        genome.genes,
-        genome.inputs,
-        genome.activation,
-        genome.outputs,
-        genome.weights.tobytes(),
-    )
 
 
 class GymTask(Task):
@@ -308,7 +297,7 @@ class GymTask(Task):
         :attr:`target` (``passed``; False without a target).  ``seed`` (the run's) is not
         used: the test is a function of the network alone, so a run's champion gets the
         result that decided its trial, in any process.  Kept per network: run once."""
-        key = (_key(genome), episodes)
+        key = (network_key(genome), episodes)
         known = self._tested.get(key)
         if known is not None:
             return dict(known)

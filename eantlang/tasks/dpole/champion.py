@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from ...model import Genome
+from ..base import network_key
 from . import physics
 from .spec import (
     GENERALIZATION_STEPS,
@@ -32,18 +33,6 @@ _PROBE = 16
 #: ... and the others run this many actions of the long test before the grid.
 _CAP = 5_000
 
-
-def _key(genome: Genome) -> tuple:
-    """A network's identity for the kept test results: what its text says but its name
-    (genes, inputs, default activation, outputs) and its weights' bytes (which also tell
-    0.0 from -0.0)."""
-    return (
-        genome.genes,
-        genome.inputs,
-        genome.activation,
-        genome.outputs,
-        genome.weights.tobytes(),
-    )
 
 
 class ChampionTests:
@@ -88,7 +77,7 @@ class ChampionTests:
     def perturbed(self, genome: Genome) -> list[int]:
         """T of the 100,000-action test from s0 with every force scaled by each of
         :data:`PERTURBED_SCALES` (its own weights, observed as the task observes)."""
-        key = _key(genome)
+        key = network_key(genome)
         known = self._perturbed.get(key)
         if known is None:
             known = tuple(self._run_perturbed(genome))
@@ -129,7 +118,7 @@ class ChampionTests:
         ``early``); ``generalization``, the score of 625 (None when the first tests failed
         and ``early``); ``solved``: every test the task asks for passed (with velocities
         the long and the perturbed tests; without, the generalisation too)."""
-        t = self._known.get(_key(genome))
+        t = self._known.get(network_key(genome))
         if t is None:
             (t,), _ = self.run([genome], [genome.weights[None, :]], steps=TEST_STEPS)
         passed = int(t) == TEST_STEPS
