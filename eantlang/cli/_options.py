@@ -18,11 +18,12 @@ command taking the same TASK OPTIONS) accept, bound and explain them alike:
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import re
 from collections.abc import Callable, Mapping
 
-from ..tasks.options import MAX_STEPS, Choice, Int, Kind, Number, Option, Pair, TaskKind
+from ..tasks.options import MAX_STEPS, Choice, Int, Kind, Kwargs, Number, Option, Pair, TaskKind
 from ._common import USAGE, CliError, integer
 
 __all__ = [
@@ -118,6 +119,8 @@ def argtype(kind: Kind) -> Callable:
         return number(kind.low, kind.high, low_open=kind.low_open, what=kind.what)
     if isinstance(kind, Pair):
         return pair(kind.what)
+    if isinstance(kind, Kwargs):
+        return kwargs(kind)
     if isinstance(kind, Choice):
 
         def parse(text: str) -> str:
@@ -130,6 +133,31 @@ def argtype(kind: Kind) -> Callable:
         parse.__name__ = "choice"
         return parse
     raise TypeError(f"no argparse type for {kind!r}")
+
+
+def _no_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a finite number")
+
+
+def kwargs(kind: Kwargs) -> Callable:
+    """An argparse type: a JSON object of names to scalars (``{"continuous": true}``),
+    checked by ``kind`` (no NaN or Infinity, no null, no nested values)."""
+
+    def parse(text: str) -> dict:
+        try:
+            value = json.loads(text, parse_constant=_no_constant)
+        except ValueError as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else "not JSON"
+            raise argparse.ArgumentTypeError(
+                f"expected {kind.what} but got {text!r} ({reason})"
+            ) from None
+        try:
+            return kind.check(value)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(f"{exc} in {text!r}") from None
+
+    parse.__name__ = "kwargs"
+    return parse
 
 
 def _bounds(kind: Kind) -> str:
@@ -350,6 +378,8 @@ def has_backend(task: str) -> bool:
 
 def shown(value: object) -> str:
     """A recorded or given value as a flag would spell it (``8``, ``0.8``, ``70,40``)."""
+    if isinstance(value, dict):
+        return json.dumps(value, sort_keys=True)
     if isinstance(value, float) and value.is_integer():
         return str(int(value))
     if isinstance(value, (list, tuple)):

@@ -45,8 +45,16 @@ import numpy as np
 from ..evaluation import fpmath_arrays
 from ..model import Genome
 from .base import Evaluation, Task
-from .gymenv import MUJOCO_HINT, OWN_ENVS, GymTaskError, check_id, make_env, register_own
-from .options import MAX_STEPS, Choice, Int, Number, Option, TaskKind
+from .gymenv import (
+    MUJOCO_HINT,
+    OWN_ENVS,
+    GymTaskError,
+    check_id,
+    check_kwargs,
+    make_env,
+    register_own,
+)
+from .options import MAX_STEPS, Choice, Int, Kwargs, Number, Option, TaskKind
 
 __all__ = [
     "DEFAULT_EPISODES",
@@ -104,6 +112,15 @@ SCHEMA: tuple[Option, ...] = (
         "processes (async), or one at a time (none); the same returns",
         "--vector",
     ),
+    Option(
+        "env_kwargs",
+        Kwargs(),
+        None,
+        "keyword arguments of the environment's constructor, a JSON object of scalars "
+        '(e.g. {"continuous": true})',
+        "--env-kwargs",
+        "JSON",
+    ),
 )
 
 
@@ -149,6 +166,7 @@ class GymTask(Task):
         max_steps: int | None = None,
         episodes: int | None = None,
         vector: str = "sync",
+        env_kwargs: dict[str, Any] | None = None,
         allow_imports: bool = False,
     ) -> None:
         if not isinstance(env_id, str) or not env_id:
@@ -172,7 +190,14 @@ class GymTask(Task):
             raise GymTaskError(
                 f"gym: expected vector in {', '.join(VECTOR_MODES)} but got vector={vector!r}"
             )
+        try:
+            kwargs = Kwargs().check({} if env_kwargs is None else env_kwargs)
+        except ValueError as exc:
+            raise GymTaskError(f"gym: env_kwargs: {exc}") from None
+        check_kwargs(env_id, kwargs)
         self.env_id = env_id
+        #: Keyword arguments of the environment's constructor (sorted; empty: none given).
+        self.env_kwargs = kwargs
         self.max_steps = max_steps
         self.episodes = DEFAULT_EPISODES if episodes is None else episodes
         self.vector = vector
@@ -212,16 +237,18 @@ class GymTask(Task):
             out["max_steps"] = self.max_steps
         out["episodes"] = self.episodes
         out["vector"] = self.vector
+        if self.env_kwargs:  # recorded only when given: other runs' settings unchanged
+            out["env_kwargs"] = dict(self.env_kwargs)
         return out
 
     def __repr__(self) -> str:
         return (
             f"GymTask({self.env_id!r}, target={self.target!r}, max_steps={self.max_steps!r}, "
-            f"episodes={self.episodes!r}, vector={self.vector!r})"
+            f"episodes={self.episodes!r}, vector={self.vector!r}, env_kwargs={self.env_kwargs!r})"
         )
 
-    def _make(self):
-        return make_env(self.env_id, self.max_steps)
+    def _make(self, render_mode: str | None = None):
+        return make_env(self.env_id, self.max_steps, self.env_kwargs, render_mode)
 
     def _spaces(self, obs, act) -> None:
         from gymnasium import spaces
@@ -389,6 +416,6 @@ class GymTask(Task):
             return self.actions(out[0, :, :n_out])
 
         pairs = np.repeat(np.arange(len(pair_genome)), repeat)
-        key = (self.env_id, self.max_steps)
-        make = functools.partial(make_env, self.env_id, self.max_steps)
+        key = (self.env_id, self.max_steps, tuple(self.env_kwargs.items()))
+        make = functools.partial(make_env, self.env_id, self.max_steps, self.env_kwargs)
         return run_vector(key, make, self.vector, step, packed.max_recurrent, every, pairs)

@@ -13,7 +13,17 @@ from typing import Any
 
 from ..errors import EantError
 
-__all__ = ["MUJOCO_HINT", "OWN_ENVS", "GymTaskError", "check_id", "make_env", "register_own"]
+__all__ = [
+    "BOX2D_HINT",
+    "MUJOCO_HINT",
+    "OWN_ENVS",
+    "RESERVED_KWARGS",
+    "GymTaskError",
+    "check_id",
+    "check_kwargs",
+    "make_env",
+    "register_own",
+]
 
 #: eantlang's own environments, id -> entry point.  They are registered by name, as
 #: Gymnasium registers its own: the module is imported by ``gym.make``, not here.
@@ -58,22 +68,33 @@ def register_own() -> None:
             )
 
 
-def make_env(env_id: str, max_steps: int | None = None) -> Any:
-    """``gymnasium.make(env_id)`` (with ``max_episode_steps=max_steps`` when given), its
-    failures as one :class:`GymTaskError` line; a missing MuJoCo names eantlang's extra."""
+def make_env(
+    env_id: str,
+    max_steps: int | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    render_mode: str | None = None,
+) -> Any:
+    """``gymnasium.make(env_id, **env_kwargs)`` (with ``max_episode_steps=max_steps`` and
+    ``render_mode`` when given), its failures as one :class:`GymTaskError` line; a missing
+    MuJoCo or Box2D names eantlang's extra."""
     import gymnasium as gym
 
-    kwargs = {} if max_steps is None else {"max_episode_steps": max_steps}
+    kwargs: dict[str, Any] = dict(env_kwargs or {})
+    if max_steps is not None:
+        kwargs["max_episode_steps"] = max_steps
+    if render_mode is not None:
+        kwargs["render_mode"] = render_mode
     if env_id in OWN_ENVS:
         register_own()
     try:
         return gym.make(env_id, **kwargs)
     except gym.error.DependencyNotInstalled as exc:
-        if "mujoco" in str(exc).lower():
-            raise GymTaskError(
-                f"gym: {env_id} needs MuJoCo, which is not installed; install it with: "
-                f"{MUJOCO_HINT}"
-            ) from None
+        text = str(exc).lower()
+        for word, name, hint in (("mujoco", "MuJoCo", MUJOCO_HINT), ("box2d", "Box2D", BOX2D_HINT)):
+            if word in text:
+                raise GymTaskError(
+                    f"gym: {env_id} needs {name}, which is not installed; install it with: {hint}"
+                ) from None
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise GymTaskError(f"gym: cannot make environment {env_id!r}: {first}") from None
     except Exception as exc:  # gymnasium raises several kinds for unknown ids
@@ -83,6 +104,65 @@ def make_env(env_id: str, max_steps: int | None = None) -> Any:
 
 #: How to install the MuJoCo environments' dependency.
 MUJOCO_HINT = "pip install 'eantlang[mujoco]'"
+#: How to install the Box2D environments' dependencies (LunarLander, BipedalWalker).
+BOX2D_HINT = "pip install 'eantlang[box2d]'"
+#: Keywords of ``gymnasium.make`` that are not the environment's to take from
+#: ``env_kwargs``: the task sets them itself (``--steps``; a trial's ``--animate``).
+RESERVED_KWARGS = {
+    "max_episode_steps": "give --steps (max_steps) instead",
+    "render_mode": "the task renders only for an animation",
+    "disable_env_checker": "the task keeps Gymnasium's checks",
+    "autoreset": "the task resets its episodes itself",
+    "apply_api_compatibility": "not an environment argument",
+}
+
+
+def check_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
+    """Refuse a keyword the environment's constructor does not take (where its signature
+    tells: a constructor taking ``**kwargs`` is asked by making the environment) and the
+    keywords of :data:`RESERVED_KWARGS`, each in one :class:`GymTaskError` line."""
+    import inspect
+
+    import gymnasium as gym
+
+    for key in env_kwargs:
+        if key in RESERVED_KWARGS:
+            raise GymTaskError(
+                f"gym: env_kwargs: {key!r} is not an argument of {env_id}'s constructor "
+                f"here: {RESERVED_KWARGS[key]}"
+            )
+    if not env_kwargs or ":" in env_id:
+        return
+    spec = gym.spec(env_id)
+    try:
+        creator = spec.entry_point
+        if isinstance(creator, str):
+            from gymnasium.envs.registration import load_env_creator
+
+            creator = load_env_creator(creator)
+        params = inspect.signature(creator).parameters
+    except gym.error.DependencyNotInstalled:
+        return  # make_env says what to install
+    except (TypeError, ValueError, ImportError, AttributeError):
+        return  # no signature to read: making the environment decides
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        return
+    takes = [
+        name
+        for name, p in params.items()
+        if p.kind in (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+        and name not in ("self", *RESERVED_KWARGS)
+    ]
+    for key in env_kwargs:
+        if key not in takes:
+            import difflib
+
+            close = difflib.get_close_matches(key, takes, n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            listed = ", ".join(takes) if takes else "no arguments"
+            raise GymTaskError(
+                f"gym: env_kwargs: {env_id} takes no argument {key!r} ({hint}it takes {listed})"
+            )
 
 
 def check_id(env_id: str, allow_imports: bool) -> None:

@@ -32,6 +32,7 @@ __all__ = [
     "Choice",
     "Int",
     "Kind",
+    "Kwargs",
     "Number",
     "Option",
     "Pair",
@@ -123,6 +124,36 @@ class Choice(Kind):
         if value not in self.choices:
             raise ValueError(f"expected {' or '.join(self.choices)} but got {value!r}")
         return value
+
+
+#: The JSON scalars a :class:`Kwargs` value may hold (TOML has no null, so none here).
+SCALARS = (bool, int, float, str)
+
+
+@dataclass(frozen=True, slots=True)
+class Kwargs(Kind):
+    """Keyword arguments: a table of names (Python identifiers) to scalars (booleans,
+    integers, finite numbers, strings), recorded as a JSON object with its keys sorted;
+    ``what`` words the flag's form."""
+
+    what: str = 'a JSON object of names to scalars (e.g. {"continuous": true})'
+
+    def check(self, value: Any) -> dict[str, Any]:
+        if not isinstance(value, Mapping):
+            raise ValueError(f"expected {self.what} but got {value!r}")
+        out: dict[str, Any] = {}
+        for key in sorted(value, key=str):
+            item = value[key]
+            if not isinstance(key, str) or not key.isidentifier():
+                raise ValueError(f"expected names that are identifiers but got {key!r}")
+            if not isinstance(item, SCALARS):
+                raise ValueError(
+                    f"expected a boolean, a number or a string for {key!r} but got {item!r}"
+                )
+            if isinstance(item, float) and not math.isfinite(item):
+                raise ValueError(f"expected a finite number for {key!r} but got {item!r}")
+            out[key] = item
+        return out
 
 
 @dataclass(frozen=True, slots=True)
