@@ -13,7 +13,10 @@ prints its record:
   ``--plot PNG`` draw the trial;
 - crawler: the keys of ``eant crawl --json``; ``--start T1,T2`` (degrees, as ``--theta0``);
 - xor: ``{"fitness", "outputs", "solved"}`` (the four patterns);
-- gym: ``{"fitness", "solved"}``, the task's episodes seeded by ``--seed`` (default 0).
+- gym: ``{"fitness", "solved"}``, the task's episodes seeded by ``--seed`` (default 0);
+  ``--plot PNG`` draws the trial's first episode (its reward per step and its return so
+  far) and ``--animate GIF`` animates it (an environment with an ``rgb_array`` render
+  mode, at most :data:`eantlang.limits.MAX_FRAMES` frames; :mod:`eantlang.tasks.gymtrial`).
 
 The task's options are flags made from its schema (:mod:`eantlang.tasks.options`), as
 ``eant evolve``'s are, and checked alike: the crawler's ``--delta-max``, ``--steps``,
@@ -32,6 +35,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 
 from ..errors import EantError
 from ._common import (
@@ -93,10 +97,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--plot",
         metavar="PNG",
-        help="double pole, crawler: draw the trial; the format follows the extension "
+        help="double pole, crawler: draw the trial; gym: the first episode's rewards and "
+        "return over its steps; the format follows the extension "
         f"({', '.join('.' + f for f in PICTURE_FORMATS)})",
     )
-    p.add_argument("--animate", metavar="GIF", help="double pole, crawler: animate the trial")
+    p.add_argument(
+        "--animate",
+        metavar="GIF",
+        help="double pole, crawler: animate the trial; gym: animate its first episode (an "
+        "environment with an rgb_array render mode)",
+    )
     add_backend_option(p)
     p.set_defaults(backend=None)  # not given: compiled
     from ..tasks.registry import KINDS
@@ -137,7 +147,8 @@ def run(args: argparse.Namespace) -> int:
     except TaskError as exc:
         raise CliError(f"eant trial: error: {exc}", USAGE) from None
     # Any other task (gym:<id>, a task registered later): one evaluation of the genome.
-    _refuse(args, task, ("--start", "--generalization", "--plot", "--animate"))
+    drawn = ("--plot", "--animate") if not task.startswith("gym:") else ()
+    _refuse(args, task, ("--start", "--generalization", *drawn))
     return _evaluate(args, _options(args))
 
 
@@ -254,17 +265,44 @@ def _evaluate(args: argparse.Namespace, options: dict) -> int:
     from ..tasks.registry import make_task
 
     genome = read_genome(args.file, args.genome)
+    seed = 0 if args.seed is None else args.seed
     try:
         task = make_task(args.task, **options)
+        if args.animate:
+            from ..tasks.gymtrial import check_animation
+
+            check_animation(task)
     except EantError as exc:
         raise CliError(f"eant trial: error: {exc}", USAGE) from None
     try:
-        ev = task.evaluate(genome, genome.weights[None, :], 0 if args.seed is None else args.seed)
+        ev = task.evaluate(genome, genome.weights[None, :], seed)
     except EantError as exc:
         raise CliError(f"{args.file}: error: {exc}", PROBLEMS) from None
+    if args.plot or args.animate:
+        _draw_episode(args, task, genome, seed)
     fitness = float(ev.fitness[0])
     if args.json:
         print(json.dumps({"fitness": fitness, "solved": bool(ev.solved[0])}))
     else:
         print(repr(fitness))
     return OK
+
+
+def _draw_episode(args: argparse.Namespace, task, genome, seed: int) -> None:
+    """``--plot`` and ``--animate`` of a gym trial: its first episode, recorded once."""
+    from ..tasks.gymtrial import animate_episode, plot_episode, record_episode
+
+    if args.animate:
+        # pygame's environments (CartPole, LunarLander, ...) draw off screen: no display,
+        # no sound device, and no line from SDL about them on stderr.
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    try:
+        episode = record_episode(task, genome, seed, render=bool(args.animate))
+    except EantError as exc:
+        raise CliError(f"eant trial: error: {exc}", USAGE) from None
+    if args.plot:
+        title = genome.name or args.file
+        draw_file(lambda: plot_episode(episode, args.plot, title=title), args.plot)
+    if args.animate:
+        draw_file(lambda: animate_episode(episode, args.animate), args.animate)
