@@ -35,7 +35,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 
 from ..errors import EantError
 from ._common import (
@@ -292,11 +291,6 @@ def _draw_episode(args: argparse.Namespace, task, genome, seed: int) -> None:
     """``--plot`` and ``--animate`` of a gym trial: its first episode, recorded once."""
     from ..tasks.gymtrial import animate_episode, plot_episode, record_episode
 
-    if args.animate:
-        # pygame's environments (CartPole, LunarLander, ...) draw off screen: no display,
-        # no sound device, and no line from SDL about them on stderr.
-        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
     try:
         episode = record_episode(task, genome, seed, render=bool(args.animate))
     except EantError as exc:

@@ -129,6 +129,11 @@ def record_episode(task: GymTask, genome: Genome, seed: int, *, render: bool = F
     rewards, and its frames when ``render`` (check :func:`check_animation` first)."""
     task._check(genome, np.asarray(genome.weights, dtype=np.float64)[None, :])
     start = first_seed(task, seed)
+    if render:
+        # pygame's environments (CartPole, LunarLander, ...) draw off screen: no display, no
+        # sound device, and no line from SDL about them on stderr (a value given is kept).
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
     columns = np.array([task.inputs.index(n) for n in genome.inputs], dtype=np.intp)
     env = task._make("rgb_array" if render else None)
     try:
