@@ -196,3 +196,24 @@ def test_an_animation_is_bounded_and_needs_rgb_array():
         GymTaskError, match=r"Blind-v0 has no rgb_array render mode \(its modes: human\)"
     ):
         check_animation(GymTask("eantlangtest/Blind-v0"))
+
+
+@pytest.mark.parametrize("missing", ["Box2D", "pygame"])
+def test_without_box2d_the_command_names_the_extra(tmp_path, missing):
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    code = (
+        "import sys\n"
+        f"sys.modules[{missing!r}] = None  # as if not installed\n"
+        "from eantlang.cli import main\n"
+        "sys.exit(main(['evolve', 'gym:BipedalWalker-v3', '--budget', '10', '--quiet', "
+        f"'--out', {str(out)!r}]))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stdout == "" and not out.exists()
+    assert r.stderr.strip().splitlines() == [
+        "eant evolve: error: gym: BipedalWalker-v3 needs Box2D, which is not installed; "
+        "install it with: pip install 'eantlang[box2d]'"
+    ]
