@@ -107,12 +107,15 @@ def _test(task: GymTask, net) -> list[float]:
     return [_episode_return(task, net, s | 1) for s in seeds]
 
 
-def neat_run(env_id: str, seed: int, budget: int, episodes: int) -> dict:
+def neat_run(
+    env_id: str, seed: int, budget: int, episodes: int, env_kwargs: dict | None = None
+) -> dict:
     """One neat-python run under the protocol (trials of ``episodes`` even-seeded episodes;
-    the champion tested on 100 odd-seeded ones)."""
+    the champion tested on 100 odd-seeded ones); ``env_kwargs`` the environment's
+    constructor arguments."""
     import neat
 
-    task = GymTask(env_id, episodes=episodes)
+    task = GymTask(env_id, episodes=episodes, env_kwargs=env_kwargs)
     began = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         config = _neat_config(task, Path(tmp) / "neat.cfg")

@@ -266,7 +266,10 @@ EVERY_OPTION = {
     "xor": ["xor"],
     "dpole": ["dpole", "--backend", "numpy"],
     "dpole-nv": ["dpole-nv", "--backend", "numpy"],
-    "gym": ["gym:CartPole-v1", "--steps", "50", "--target", "100", "--episodes", "2"],
+    "gym": [
+        "gym:CartPole-v1", "--steps", "50", "--target", "100", "--episodes", "2",
+        "--vector", "none", "--env-kwargs", '{"sutton_barto_reward": true}',
+    ],
 }
 
 
