@@ -26,6 +26,10 @@ The mapping (documented in ``docs/gym.md``):
   (``"async"``), the networks evaluated by the compiled kernel in one call per environment
   step (:mod:`.episodes`); ``"none"`` steps one environment at a time with the numpy
   network.  All three give the same returns, bit for bit.
+- ``env_kwargs`` (default none): keyword arguments of the environment's constructor
+  (``{"continuous": True}`` for LunarLander-v3), checked against its signature where it
+  tells (:func:`.gymenv.check_kwargs`), recorded in :attr:`GymTask.options` only when
+  given.  No observation is scaled: the network sees what the environment returns.
 
 This realises the reinforcement-learning setting of the seed paper (section 1, figure 1) on
 standard benchmarks.  Environments are made where the episodes run, so the task itself is a

@@ -15,7 +15,8 @@ its options, its maker) in its own module, and :data:`KINDS` lists them, one lin
 - ``dpole``, ``dpole-nv`` (:mod:`.dpole.options`): ``backend`` — double pole balancing with
   and without velocities, ``docs/dpole.md``;
 - ``gym:<id>`` (:mod:`.gym`): ``target`` (the return that solves), ``max_steps`` (episode
-  length cap, flag ``--steps``), ``episodes`` (episodes per trial, default 5).
+  length cap, flag ``--steps``), ``episodes`` (episodes per trial, default 5), ``vector``
+  (how a batch's episodes run), ``env_kwargs`` (the environment's constructor arguments).
 
 :func:`explicit_options` spells out every option of a task with its effective value (the
 defaults filled in): what ``eant evolve --dump-config`` writes, and what a resumed run's
