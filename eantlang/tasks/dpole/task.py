@@ -32,9 +32,9 @@ from typing import Any
 import numpy as np
 
 from ...model import Genome
-from ..base import Evaluation, Task
+from ..base import Evaluation, Task, network_key
 from . import physics
-from .champion import _KNOWN, ChampionTests, _key
+from .champion import _KNOWN, ChampionTests
 from .spec import (
     DAMPING_STEPS,
     INPUTS,
@@ -109,7 +109,7 @@ class DoublePoleTask(ChampionTests, Task):
         )
         self.steps = MARKOV_STEPS if velocities else DAMPING_STEPS
         self._tested: tuple[Genome, dict[str, Any]] | None = None
-        # The T of solving Markov trials by network (see _key and _remember).
+        # The T of solving Markov trials by network (see network_key and _remember).
         self._known: OrderedDict[tuple, int] = OrderedDict()
         # The perturbed tests of networks tested before (a solving evaluation's, then the
         # champion's own test): computed once.
@@ -231,7 +231,7 @@ class DoublePoleTask(ChampionTests, Task):
 
     def _remember(self, genome: Genome, balanced: int) -> None:
         """Keep the T of ``genome``'s trial of the Markov task from s0 (its fitness)."""
-        self._known[_key(genome)] = balanced
+        self._known[network_key(genome)] = balanced
         if len(self._known) > _KNOWN:
             self._known.popitem(last=False)
 
