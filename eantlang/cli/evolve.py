@@ -422,6 +422,7 @@ def run(args: argparse.Namespace) -> int:
             executor.shutdown(wait=True, cancel_futures=True)
     outcome = (
         f"solved after {result.interactions:,} interactions"
+        + ("" if result.spent is None else f" ({result.spent:,} spent)")
         if result.solved
         else f"not solved in {result.interactions:,} interactions"
     )

@@ -233,6 +233,9 @@ class RunState:
         #: start of the generation the budget cut short, or where a stop was asked), from
         #: which ``resume(budget=...)`` continues it; None: none (a solved run).
         self.before: dict[str, Any] | None = None
+        #: The interactions up to the first solving trial of a run that goes on past it
+        #: (``keep_going``); None otherwise (a run that stops there: ``interactions``).
+        self.solved_interactions: int | None = None
 
     def frozen(self) -> RunState:
         """This state as it is now, kept for a checkpoint written later at little cost: the
@@ -292,7 +295,11 @@ class RunState:
             if self.best is None
             else {"fitness": nan_to_none(self.best_fitness), "genome": dumps([self.best])},
             "history": [r.row() for r in history],
-        } | ({} if self.before is None else {"before": self.before})
+        } | ({} if self.before is None else {"before": self.before}) | (
+            {}
+            if self.solved_interactions is None
+            else {"solved_interactions": self.solved_interactions}
+        )
 
     @classmethod
     def from_json(
@@ -342,6 +349,11 @@ class RunState:
                 if not isinstance(data["before"], dict):
                     raise TypeError("before is not an object")
                 st.before = data["before"]
+            if "solved_interactions" in data:
+                at = data["solved_interactions"]
+                if type(at) is not int or not 0 < at <= st.interactions or not st.solved:
+                    raise ValueError("solved_interactions is out of range")
+                st.solved_interactions = at
             if data.get("best") is not None:
                 st.best = genome(data["best"]["genome"])
                 st.best_fitness = none_to_nan(data["best"]["fitness"])

@@ -268,6 +268,10 @@ class EANT:
         gen, pop = st.generation, st.population
         trials, solver = count(self._told, self._batches, stop_at_solved=not config.keep_going,
                                solved_before=st.solved)
+        if solver is not None and config.keep_going and trials.solved_at is not None:
+            # The contract's count: the trials up to the first solving one, though the run
+            # goes on (summary.json's interactions; interactions_spent: every trial).
+            st.solved_interactions = st.interactions + task.episodes * trials.solved_at
         st.interactions += task.episodes * trials.used
         if solver is not None:
             s1, t1 = solver
@@ -344,13 +348,16 @@ class EANT:
             task=self.task.name,
             seed=st.seed,
             solved=st.solved,
-            interactions=st.interactions,
+            interactions=st.interactions
+            if st.solved_interactions is None
+            else st.solved_interactions,
             best=st.best.replace(name="best"),
             best_fitness=st.best_fitness,
             generations=st.generation,
             history=tuple(st.history),
             config=self.config,
             wall_time=time.perf_counter() - self._start,
+            spent=None if st.solved_interactions is None else st.interactions,
         )
         test = self.task.test(result.best, st.seed)
         if test is not None:

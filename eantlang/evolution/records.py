@@ -170,7 +170,8 @@ def _int(x: Any) -> int:
 @dataclass(frozen=True, slots=True)
 class Result:
     """The outcome of a run.  ``interactions`` counts trials until the target was first
-    reached, or all trials used when it was not; ``best`` is the first controller that
+    reached, or all trials used when it was not (a ``keep_going`` run's every trial is
+    ``spent``); ``best`` is the first controller that
     reached the target, else the best one found; ``history`` has one record per
     exploration generation.  ``wall_time`` (seconds spent by this call, so about 0 for a
     run that had finished before :func:`~eantlang.evolution.resume`) is the one
@@ -189,6 +190,9 @@ class Result:
     #: The task's held-out test of ``best`` (:meth:`GymTask.test`: ``test_mean``,
     #: ``test_episodes``...), None for tasks without one; ``solved`` then requires it.
     test: dict[str, Any] | None = None
+    #: Every interaction spent by a run that went on past its first solving trial
+    #: (``keep_going``), when that is more than ``interactions``; None otherwise.
+    spent: int | None = None
 
     def summary(self) -> dict[str, Any]:
         """The content of ``summary.json`` (results only: no wall time)."""
@@ -197,6 +201,7 @@ class Result:
             "seed": self.seed,
             "solved": self.solved,
             "interactions": self.interactions,
+            **({} if self.spent is None else {"interactions_spent": self.spent}),
             "best_fitness": nan_to_none(self.best_fitness),
             "strategy": self.config.strategy,
             "budget": self.config.budget,

@@ -239,10 +239,15 @@ XOR = ["evolve", "xor", "--seed", "0", "--quiet"]
 
 def test_keep_going_spends_the_budget_and_is_recorded(tmp_path, capsys):
     status, out, _ = run(capsys, *XOR, "--budget", "900", "--keep-going", "--out", tmp_path / "k")
-    assert status == 0 and "solved after 900 interactions" in out
+    # summary.json's interactions count the trials up to the first solving one, as a run
+    # that stops there counts them; interactions_spent every trial of the budget.
+    assert status == 0 and "solved after 771 interactions (900 spent)" in out
     assert json.loads((tmp_path / "k" / "settings.json").read_text())["config"]["keep_going"]
+    kept = json.loads((tmp_path / "k" / "summary.json").read_text())
+    assert (kept["interactions"], kept["interactions_spent"]) == (771, 900)
     status, out, _ = run(capsys, *XOR, "--budget", "900", "--out", tmp_path / "s")
-    assert status == 0 and "solved after 771 interactions" in out
+    assert status == 0 and "solved after 771 interactions," in out
+    assert "interactions_spent" not in (tmp_path / "s" / "summary.json").read_text()
     assert "keep_going" not in (tmp_path / "s" / "settings.json").read_text()
     # The run file says it too, and beside --resume the flag must agree with the record.
     status, dumped, _ = run(capsys, "evolve", "--dump-config", "--resume", tmp_path / "k")

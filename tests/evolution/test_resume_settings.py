@@ -144,7 +144,8 @@ def test_a_run_that_keeps_going_is_extended_past_its_target(tmp_path):
     config = EvolutionConfig(budget=900, keep_going=True)
     d = tmp_path / "r"
     first = evolve(task, config, seed=0, out=d)
-    assert first.solved and first.interactions == 900  # solved at 771, went on to 900
+    # Solved at 771 (the count a run that stops there gives), went on to 900.
+    assert first.solved and (first.interactions, first.spent) == (771, 900)
     assert json.loads((d / "settings.json").read_text())["config"]["keep_going"] is True
     resume(d, budget=1200)
     whole = tmp_path / "whole"
