@@ -40,17 +40,21 @@ __all__ = ["TOLERANCE", "check_fitness", "check_run"]
 TOLERANCE = 1e-9
 
 
-def check_run(out: Path, task: Task, seed: int) -> None:
+def check_run(out: Path, task: Task, seed: int, *, keep_going: bool = False) -> None:
     """Refuse the checkpoint of the run directory ``out`` if its fitness values fail
     :func:`check_fitness` — whichever settings it was written under (a budget extension
     interrupted between its writes leaves one of the extended settings).  A checkpoint
-    that is missing, corrupt or foreign is left to the reader that reports it."""
+    that is missing, corrupt or foreign is left to the reader that reports it.
+    ``keep_going``: the run goes on past its target (a solved checkpoint that is not
+    finished is then one it writes)."""
     where = str(out / CHECKPOINT)
     try:
         data = read_checkpoint(out, task=task.name, seed=seed)
         if data is None:
             return
-        state = RunState.from_json(data, where, fitness_bound=task.fitness_bound)
+        state = RunState.from_json(
+            data, where, fitness_bound=task.fitness_bound, keep_going=keep_going
+        )
     except CheckpointError:
         return
     check_fitness(state, task, where)

@@ -133,7 +133,8 @@ def read_run(
         checkpoint = read_checkpoint(out, task=task.name, seed=seed, settings=settings)
     except CheckpointError as exc:
         error = exc
-    check_run(out, task, seed)  # its fitness values, under whichever settings it was written
+    # Its fitness values, under whichever settings it was written.
+    check_run(out, task, seed, keep_going=config.keep_going)
     return RecordedRun(out, settings, task, config, seed, initial, checkpoint, stamp, error)
 
 

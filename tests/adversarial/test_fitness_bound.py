@@ -253,3 +253,29 @@ def test_a_forged_champion_is_refused_before_a_budget_extension_writes(tmp_path)
     with pytest.raises(CheckpointError, match=r"field 'best\.fitness'.*gives"):
         resume(d, budget=800)
     assert {p.name: p.read_bytes() for p in d.iterdir()} == before
+
+
+def test_a_run_that_keeps_going_is_evaluated_again_too(tmp_path):
+    # Solved but not finished is what a keep-going run writes: its checkpoint is checked
+    # like any other (the recorded champion's trial refuses the forged fitness).
+    from eantlang.evolution.observers import Observer
+
+    class StopOnceSolved(Observer):
+        def generation(self, state, record):
+            if state.solved:
+                raise _Stop
+
+    d = tmp_path / "kept"
+    with pytest.raises(_Stop):
+        evolve(
+            make_task("xor"),
+            EvolutionConfig(budget=5_000, keep_going=True),
+            seed=0,
+            out=d,
+            observers=[StopOnceSolved()],
+        )
+    data = json.loads((d / "checkpoint.json").read_text())
+    assert data["solved"] and not data["finished"] and data["solved_interactions"] == 771
+    _forge(d / "checkpoint.json", _set_champion(3.99))
+    with pytest.raises(CheckpointError, match=re.escape("field 'best.fitness'") + ".*gives"):
+        resume(d)
