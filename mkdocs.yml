@@ -40,6 +40,7 @@ nav:
   - Evolution: evolution.md
   - Scaling on a cluster: scaling.md
   - Gymnasium results: gym.md
+  - Control tasks: control.md
   - Reliability: reliability.md
   - Testing: testing.md
   - Architecture: architecture.md
