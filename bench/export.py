@@ -24,7 +24,6 @@ ONNX model.  Ratios are ``interpreter / X``: how many times faster than the inte
 from __future__ import annotations
 
 import argparse
-import gc
 import importlib.util
 import os
 import platform
@@ -41,6 +40,8 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
+
+import interpret  # noqa: E402  (bench/interpret.py, beside this file)
 
 import eantlang  # noqa: E402
 from eantlang.evaluation import kernel  # noqa: E402
@@ -87,21 +88,9 @@ int main(int argc, char **argv)
 
 
 def best_of(repeat: int, number: int, fn: Callable[[], object]) -> float:
-    """Minimum over ``repeat`` runs of the mean time of ``number`` calls, in seconds."""
-    for _ in range(10):
-        fn()  # CPython specialises the generated code after a few calls
-    best = float("inf")
-    for _ in range(repeat):
-        gc.collect()
-        gc.disable()
-        try:
-            t0 = time.perf_counter()
-            for _ in range(number):
-                fn()
-            best = min(best, (time.perf_counter() - t0) / number)
-        finally:
-            gc.enable()
-    return best
+    """:func:`interpret.best_of` after ten untimed calls (CPython specialises the generated
+    code after a few)."""
+    return interpret.best_of(repeat, number, fn, warmup=10)
 
 
 def genomes(quick: bool) -> list[tuple[str, eantlang.Genome]]:

@@ -53,8 +53,11 @@ LAYERS: dict[int, tuple[int, int, int]] = {
 }
 
 
-def best_of(repeat: int, number: int, fn: Callable[[], object]) -> float:
-    """Minimum over ``repeat`` runs of the mean time of ``number`` calls, in seconds."""
+def best_of(repeat: int, number: int, fn: Callable[[], object], *, warmup: int = 0) -> float:
+    """Minimum over ``repeat`` runs of the mean time of ``number`` calls, in seconds, after
+    ``warmup`` untimed calls."""
+    for _ in range(warmup):
+        fn()
     best = float("inf")
     for _ in range(repeat):
         gc.collect()
