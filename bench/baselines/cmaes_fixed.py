@@ -52,7 +52,9 @@ def run(
     while not log.done:
         strategy = CMAES(fpmath_arrays.normal(rng, 0.0, scale, n), sigma0, rng, stopping=True)
         found = drive(strategy, problem, log)
-        if found.best is not None:
+        if found.solved is not None:  # the solver: the network the run ends with
+            best_w = problem.full(found.solved[None, :])[0]
+        elif found.best is not None:
             best_w = problem.full(found.best[None, :])[0]
         if not log.done:
             restarts += 1

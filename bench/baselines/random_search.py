@@ -37,7 +37,10 @@ def run(
     log = TrialLog(budget, task.target)
     strategy = RandomSearch(np.zeros(problem.x0.size), scale, rng, popsize=batch)
     found = drive(strategy, problem, log)
-    best_w = problem.w0 if found.best is None else problem.full(found.best[None, :])[0]
+    # The solver when there is one (a task whose solving needs more than the fitness, such
+    # as a held-out test, may have seen a fitter trial that failed it), else the best.
+    x = found.solved if found.solved is not None else found.best
+    best_w = problem.w0 if x is None else problem.full(x[None, :])[0]
     return log.record(METHOD, seed, genome=_text(genome, best_w))
 
 

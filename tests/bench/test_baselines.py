@@ -268,3 +268,27 @@ def test_variants_are_valid_tasks():
     for options in compare.VARIANTS.values():
         task = CrawlerTask(CrawlerParams(**options))
         assert task.v_star > 0
+
+
+class _Picky(CrawlerTask):
+    """Solved only below ``cap`` as well as at the target: a fitter trial can fail to solve
+    (as a Gymnasium trial above the threshold fails its held-out test)."""
+
+    cap = 0.3
+
+    def evaluate(self, genome, weights, seed):
+        ev = super().evaluate(genome, weights, seed)
+        f = np.asarray(ev.fitness)
+        return type(ev)(f, (f >= self.target) & (f < self.cap))
+
+
+@pytest.mark.parametrize("method", [random_search, cmaes_fixed], ids=["random", "cmaes"])
+def test_a_solved_run_records_its_solver_not_a_fitter_trial(method):
+    from eantlang.language.parser import loads
+
+    task = _Picky(target_fraction=0.05)
+    rec = method.run(task, 5, 1000)
+    assert rec.solved and rec.best_fitness >= task.cap  # a fitter trial did not solve
+    (genome,) = loads(rec.info["genome"])
+    f = float(np.asarray(task.evaluate(genome, genome.weights[None, :], 0).fitness)[0])
+    assert task.target <= f < task.cap  # the network recorded is the one that solved
