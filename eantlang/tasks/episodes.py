@@ -39,7 +39,7 @@ from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv
 
 from ..evaluation import Network
 from ..model import Genome
-from .gymenv import GymTaskError
+from .gymenv import REMADE_ON_RESET, GymTaskError
 
 __all__ = ["ASYNC_SLOTS", "SYNC_SLOTS", "run_one_by_one", "run_vector"]
 
@@ -57,15 +57,22 @@ _MADE: dict[tuple, list[Any]] = {}
 
 class _Held(gym.Wrapper):
     """A sub-environment whose episode's end is reported in ``info["ended"]``, after which
-    it is not stepped again (its reward 0, its observation the last) until it is reset."""
+    it is not stepped again (its reward 0, its observation the last) until it is reset.
 
-    def __init__(self, env: Any) -> None:
+    With ``remake`` (for the environments of :data:`~.gymenv.REMADE_ON_RESET`), a reset
+    closes the environment and starts the episode in a new one made by ``remake()``."""
+
+    def __init__(self, env: Any, remake: Callable[[], Any] | None = None) -> None:
         super().__init__(env)
         self._over = False
         self._last: Any = None
+        self._remake = remake
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         self._over = False
+        if self._remake is not None:
+            self.env.close()
+            self.env = self._remake()
         obs, _ = self.env.reset(seed=seed, options=options)
         return obs, {}
 
@@ -81,7 +88,9 @@ class _Held(gym.Wrapper):
 
 
 def _held_env(make: Callable[[], Any]) -> _Held:
-    return _Held(make())
+    env = make()
+    spec = getattr(env, "spec", None)
+    return _Held(env, make if spec is not None and spec.id in REMADE_ON_RESET else None)
 
 
 def _held_env_in_child(make: Callable[[], Any]) -> _Held:

@@ -17,6 +17,7 @@ __all__ = [
     "BOX2D_HINT",
     "MUJOCO_HINT",
     "OWN_ENVS",
+    "REMADE_ON_RESET",
     "RESERVED_KWARGS",
     "GymTaskError",
     "check_id",
@@ -31,6 +32,14 @@ OWN_ENVS = {
     "eantlang/Crawler-v0": "eantlang.envs:CrawlerEnv",
     "eantlang/DoublePole-v0": "eantlang.envs.dpole:DoublePoleEnv",
 }
+
+
+#: Environments whose ``reset(seed=...)`` does not start afresh: they keep one Box2D world
+#: for their lifetime and only destroy and re-create its bodies, so the order of the world's
+#: contacts, and with it an episode's last bits, depends on the episodes run before.  The
+#: tasks make a new one for every episode of these (about 1 ms for BipedalWalker), so an
+#: episode is a function of its seed, however the episodes are spread over workers.
+REMADE_ON_RESET = frozenset({"BipedalWalker-v3", "BipedalWalkerHardcore-v3", "CarRacing-v3"})
 
 
 class GymTaskError(EantError, ValueError):

@@ -217,3 +217,27 @@ def test_without_box2d_the_command_names_the_extra(tmp_path, missing):
         "eant evolve: error: gym: BipedalWalker-v3 needs Box2D, which is not installed; "
         "install it with: pip install 'eantlang[box2d]'"
     ]
+
+
+# -- environments whose reset does not start afresh -------------------------------------------
+
+
+def test_a_walker_episode_is_a_function_of_its_seed_alone():
+    # BipedalWalker keeps one Box2D world across resets: without a new environment per
+    # episode, an episode's last bits depend on the episodes the environment ran before.
+    pytest.importorskip("Box2D", reason="needs the box2d extra: pip install 'eantlang[box2d]'")
+    from eantlang.tasks.gymenv import REMADE_ON_RESET
+
+    assert "BipedalWalker-v3" in REMADE_ON_RESET
+    reads = " ".join(f"Io{i}" for i in range(24))
+    text = "genome w {\n  inputs " + " ".join(f"o{i}" for i in range(24)) + "\n  outputs 4\n"
+    text += "".join(f"  N{k}/24 {reads}\n" for k in range(4)) + "}"
+    genome = eantlang.loads(text)[0]
+    w = np.random.default_rng(3).normal(0.0, 0.5, (1, len(genome)))
+    task = GymTask("BipedalWalker-v3", max_steps=120, episodes=1)
+    seeds = np.array([10, 12, 14])
+    together = task.returns(genome, np.repeat(w, 3, axis=0), seeds)
+    alone = [task.returns(genome, w, seeds[i : i + 1])[0] for i in (2, 0, 1)]
+    assert together.tolist() == [alone[1], alone[2], alone[0]]
+    fresh = GymTask("BipedalWalker-v3", max_steps=120, episodes=1, vector="none")
+    assert fresh.returns(genome, np.repeat(w, 3, axis=0), seeds).tolist() == together.tolist()
