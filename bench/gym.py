@@ -44,6 +44,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from bench.baselines.neat_crawler import load_config
 from eantlang.evolution import EvolutionConfig, evolve
 from eantlang.tasks.gym import TEST_ENTROPY, TEST_EPISODES, GymTask
+from eantlang.tasks.gymenv import REMADE_ON_RESET
 
 ENVS = ("CartPole-v1", "Acrobot-v1", "MountainCarContinuous-v0", "Pendulum-v1")
 NEAT_TEMPLATE = Path(__file__).with_name("baselines") / "neat_crawler.cfg"
@@ -74,18 +75,25 @@ class _Spent(Exception):
     pass
 
 
-def _neat_config(task: GymTask, path: Path):
+def _neat_config(task: GymTask, path: Path, settings: dict | None = None):
     import re
 
     text = NEAT_TEMPLATE.read_text()
+    for key, value in (settings or {}).items():
+        text, n = re.subn(rf"(?m)^{re.escape(key)}\s*=.*$", f"{key} = {value}", text)
+        if n != 1:
+            raise SystemExit(f"bench/gym.py: error: no neat-python setting {key!r}")
     text = re.sub(r"(?m)^num_inputs\s*=.*$", f"num_inputs = {len(task.inputs)}", text)
     text = re.sub(r"(?m)^num_outputs\s*=.*$", f"num_outputs = {task.outputs}", text)
     path.write_text(text)
     return load_config(path)
 
 
-def _episode_return(task: GymTask, net, seed: int) -> float:
-    env = task._make()
+def _episode_return(task: GymTask, net, seed: int, env=None) -> float:
+    """One episode's return; ``env`` an environment of ``task`` to reuse (a reset with a
+    seed starts it afresh), else one is made for the episode."""
+    own = env is None
+    env = task._make() if own else env
     try:
         obs, _ = env.reset(seed=int(seed))
         net.reset()
@@ -97,32 +105,43 @@ def _episode_return(task: GymTask, net, seed: int) -> float:
             done = terminated or truncated
         return total
     finally:
-        env.close()
+        if own:
+            env.close()
 
 
-def _test(task: GymTask, net) -> list[float]:
+def _test(task: GymTask, net, env=None) -> list[float]:
     """The held-out test's returns of a neat-python network: the episodes of
     :meth:`GymTask.test` (the same odd seeds for every network)."""
     seeds = np.random.SeedSequence(TEST_ENTROPY).generate_state(TEST_EPISODES, dtype=np.uint32)
-    return [_episode_return(task, net, s | 1) for s in seeds]
+    return [_episode_return(task, net, s | 1, env) for s in seeds]
 
 
 def neat_run(
-    env_id: str, seed: int, budget: int, episodes: int, env_kwargs: dict | None = None
+    env_id: str,
+    seed: int,
+    budget: int,
+    episodes: int,
+    env_kwargs: dict | None = None,
+    settings: dict | None = None,
 ) -> dict:
     """One neat-python run under the protocol (trials of ``episodes`` even-seeded episodes;
     the champion tested on 100 odd-seeded ones); ``env_kwargs`` the environment's
-    constructor arguments."""
+    constructor arguments, ``settings`` keys of the configuration file to change.  The
+    result's ``curve`` holds (episodes so far, best trial so far) where the best changed, and
+    at the end."""
     import neat
 
     task = GymTask(env_id, episodes=episodes, env_kwargs=env_kwargs)
     began = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        config = _neat_config(task, Path(tmp) / "neat.cfg")
+        config = _neat_config(task, Path(tmp) / "neat.cfg", settings)
     random.seed(seed)
     population = neat.Population(config, seed=seed)
     state = {"used": 0, "best": -np.inf, "champion": None, "solved": False, "tests": 0}
+    curve: list[tuple[int, float]] = []
     streams = np.random.SeedSequence([seed, 3])
+    # One environment for the run, except where a reset does not start afresh.
+    env = None if env_id in REMADE_ON_RESET else task._make()
 
     def fitness(items, cfg) -> None:
         for _, g in items:
@@ -130,24 +149,30 @@ def neat_run(
                 raise _Spent
             net = neat.nn.RecurrentNetwork.create(g, cfg)
             seeds = streams.spawn(1)[0].generate_state(episodes, dtype=np.uint32) & ~np.uint32(1)
-            mean = float(np.mean([_episode_return(task, net, s) for s in seeds]))
+            mean = float(np.mean([_episode_return(task, net, s, env) for s in seeds]))
             g.fitness = mean
             state["used"] += episodes
             if mean > state["best"]:
                 state["best"], state["champion"] = mean, (g, cfg)
+                curve.append((state["used"], mean))
             if task.target is not None and mean >= task.target:
                 # As EANT's trials: solving needs the test too, else the run goes on.
-                returns = _test(task, neat.nn.RecurrentNetwork.create(g, cfg))
+                returns = _test(task, neat.nn.RecurrentNetwork.create(g, cfg), env)
                 state["tests"] += 1
                 if float(np.mean(returns)) >= task.target:
                     state["champion"], state["solved"] = (g, cfg), True
                     state["returns"] = returns
                     raise _Spent
 
-    with contextlib.suppress(_Spent):
-        population.run(fitness, None)
-    g, cfg = state["champion"]
-    returns = state.get("returns") or _test(task, neat.nn.RecurrentNetwork.create(g, cfg))
+    try:
+        with contextlib.suppress(_Spent):
+            population.run(fitness, None)
+        g, cfg = state["champion"]
+        returns = state.get("returns") or _test(task, neat.nn.RecurrentNetwork.create(g, cfg), env)
+    finally:
+        if env is not None:
+            env.close()
+    curve.append((state["used"], state["best"]))
     mean = float(np.mean(returns))
     passed = task.target is not None and mean >= task.target
     return {
@@ -161,6 +186,7 @@ def neat_run(
         "test_min": float(np.min(returns)),
         "tests": state["tests"],
         "size": len(g.connections),
+        "curve": curve,
         "seconds": round(time.perf_counter() - began, 1),
     }
 

@@ -44,3 +44,80 @@ def test_every_method_runs_on_the_same_budget_and_writes_its_rows(tmp_path):
     # A second call finds every row done and runs nothing.
     before = out.read_text()
     assert control.main(argv) == 0 and out.read_text() == before
+
+
+def _rows(path: Path) -> list[dict]:
+    return [
+        {k: v for k, v in r.items() if k != "seconds"} for r in json.loads(path.read_text())["rows"]
+    ]
+
+
+def test_rows_do_not_depend_on_the_jobs_and_keep_their_order(tmp_path):
+    argv = ["--envs", "CartPole-v1", "--methods", "eant", "cmaes", "random", "--budget", "30"]
+    argv += ["--seeds", "2", "--first", "1000", "--episodes", "3"]
+    assert control.main([*argv, "--out", str(tmp_path / "one" / "c.json")]) == 0
+    assert control.main([*argv, "--jobs", "2", "--out", str(tmp_path / "two" / "c.json")]) == 0
+    one, two = _rows(tmp_path / "one" / "c.json"), _rows(tmp_path / "two" / "c.json")
+    assert one == two
+    assert [(r["method"], r["seed"]) for r in one] == [
+        (m, s) for m in ("eant", "cmaes", "random") for s in (1000, 1001)
+    ]
+    for r in one:  # the learning curve: episodes so far rising, the best so far rising
+        xs, fs = [p[0] for p in r["curve"]], [p[1] for p in r["curve"]]
+        assert xs == sorted(xs) and fs == sorted(fs) and xs[-1] <= 30
+        assert fs[-1] == pytest.approx(r["train_best"])
+    assert json.loads((tmp_path / "one" / "c.json").read_text())["protocol"]["seeds"] == [
+        1000,
+        1001,
+    ]
+
+
+def test_settings_reach_their_method_and_are_recorded(tmp_path):
+    out = tmp_path / "c.json"
+    argv = ["--envs", "CartPole-v1", "--methods", "cmaes", "--budget", "40", "--seeds", "1"]
+    argv += ["--episodes", "2", "--out", str(out)]
+    assert control.main([*argv, "--set", "cmaes.sigma0=0.001"]) == 0
+    small = json.loads(out.read_text())
+    assert small["protocol"]["settings"] == {"cmaes": {"sigma0": 0.001}}
+    out.unlink()
+    assert control.main(argv) == 0
+    assert json.loads(out.read_text())["rows"][0]["train_best"] != small["rows"][0]["train_best"]
+    with pytest.raises(SystemExit, match=r"METHOD\.KEY=VALUE"):
+        control.parse_sets(["bogus.scale=1"])
+    with pytest.raises(SystemExit, match=r"METHOD\.KEY=VALUE"):
+        control.parse_sets(["random=1"])
+
+
+def test_a_fraction_of_each_budget_in_whole_trials():
+    class Args:
+        envs = ("LunarLander-v3:continuous=true", "Swimmer-v5")
+        budget = episodes = None
+        fraction = 0.5
+
+    plan = control._plan(Args())
+    assert plan["LunarLander-v3:continuous=true"] == (control.PLAN[Args.envs[0]][0] // 2, 5)
+    assert plan["Swimmer-v5"] == (control.PLAN["Swimmer-v5"][0] // 2, 1)
+
+
+def test_the_table_and_the_curves_of_a_rows_file(tmp_path, capsys):
+    rows = []
+    for seed, (mean, episodes) in enumerate([(500.0, 40), (300.0, 90)]):
+        rows.append(
+            {
+                "env": "CartPole-v1",
+                "method": "eant",
+                "seed": seed,
+                "episodes": episodes,
+                "test_mean": mean,
+                "curve": [[10, 100.0], [episodes, mean]],
+            }
+        )
+    path = tmp_path / "rows.json"
+    path.write_text(json.dumps({"protocol": {}, "rows": rows}))
+    assert control.main(["--table", str(path)]) == 0
+    line = capsys.readouterr().out.splitlines()[2]
+    # CartPole-v1's threshold is 475: one of the two runs reached it, after 40 episodes.
+    assert line == "| CartPole-v1 | eant | 400.0 | 141.4 | 300.0 – 500.0 | 1/2 | 40 |"
+    png = tmp_path / "curves.png"
+    assert control.main(["--plot", str(png), str(path)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
