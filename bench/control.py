@@ -29,7 +29,10 @@ Methods:
 ``--set METHOD.KEY=VALUE`` changes one setting of one method (repeatable): for ``eant`` and
 ``eant2`` any :class:`~eantlang.evolution.EvolutionConfig` field, for ``cmaes``
 ``sigma0`` and ``scale``, for ``random`` ``scale``, for ``neat`` any key of its
-configuration file; the settings are recorded in the file's ``protocol``.
+configuration file; ``--tuned FILE`` gives settings per environment and method, a JSON
+object ``{env: {method: {key: value}}}`` (``bench/results/control-tuned.json``, chosen on
+tuning seeds: docs/control.md).  Every run's settings are recorded in the file's
+``protocol``.
 
 The fixed-network methods count trials; each trial is K episodes, so they get
 ``budget // K`` trials: the same episodes.  Rows ``{env, method, seed, episodes,
@@ -70,7 +73,7 @@ PLAN = {
     "Swimmer-v5": (1_200, 1),
     "Hopper-v5": (2_500, 1),
     "HalfCheetah-v5": (2_000, 1),
-    "InvertedDoublePendulum-v5": (15_000, 1),
+    "InvertedDoublePendulum-v5": (15_000, 5),
     "LunarLander-v3:continuous=true": (10_000, 5),
     "BipedalWalker-v3": (1_200, 1),
 }
@@ -233,6 +236,14 @@ def run_table(args) -> int:
             rows = json.loads(out.read_text())["rows"]
     plan = _plan(args)
     sets = parse_sets(args.set)
+    tuned: dict[str, dict] = json.loads(Path(args.tuned).read_text()) if args.tuned else {}
+    unknown = sorted(set(tuned) - set(args.envs))
+    if unknown:
+        raise SystemExit(f"bench/control.py: error: --tuned names {unknown[0]!r}, not in --envs")
+
+    def settings(env: str, method: str) -> dict:
+        return {**sets.get(method, {}), **tuned.get(env, {}).get(method, {})}
+
     order = [
         (e, m, s)
         for e in args.envs
@@ -248,7 +259,7 @@ def run_table(args) -> int:
         "seeds": list(range(args.first, args.first + args.seeds)),
         "budget": {e: b for e, (b, _) in plan.items()},
         "episodes": {e: k for e, (_, k) in plan.items()},
-        "settings": sets,
+        "settings": {e: {m: settings(e, m) for m in args.methods} for e in args.envs},
     }
 
     def save(row: dict) -> None:
@@ -262,7 +273,7 @@ def run_table(args) -> int:
     def call(key):
         env, method, seed = key
         budget, k = plan[env]
-        return (one_run, env, method, seed, budget, k, out, sets.get(method, {}))
+        return (one_run, env, method, seed, budget, k, out, settings(env, method))
 
     if args.jobs <= 1:
         for key in todo:
@@ -372,6 +383,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, help="episodes per trial (default: PLAN's)")
     p.add_argument("--fraction", type=float, default=1.0, help="run this part of each budget")
     p.add_argument("--set", action="append", default=[], metavar="METHOD.KEY=VALUE")
+    p.add_argument(
+        "--tuned", metavar="JSON", help="a file {env: {method: {key: value}}} of settings"
+    )
     p.add_argument("--jobs", type=int, default=1, help="rows run at once (default 1)")
     p.add_argument("--out", help="the JSON file of the rows")
     p.add_argument("--table", metavar="ROWS", help="print the Markdown table of a rows file")

@@ -39,18 +39,27 @@ METHOD = "CMA-ES (fixed net)"
 
 
 def run(
-    task: CrawlerTask, seed: int, budget: int, *, sigma0: float = 1.0, scale: float = 2.0
+    task: CrawlerTask,
+    seed: int,
+    budget: int,
+    *,
+    sigma0: float = 1.0,
+    scale: float = 2.0,
+    popsize_factor: float = 1.0,
 ) -> RunRecord:
-    """One seeded run of CMA-ES with ``budget`` trials on ``task``."""
+    """One seeded run of CMA-ES with ``budget`` trials on ``task``, population
+    ``popsize_factor`` times the default ``4 + ⌊3 ln n⌋`` (rounded)."""
     genome = initial_structure(task.inputs, task.outputs)
     problem = Problem(task, genome, input_weight_mask(genome))
     n = problem.x0.size
+    popsize = max(2, round(popsize_factor * default_popsize(n)))
     rng = child_rng(seed, 72)
     log = TrialLog(budget, task.target)
     best_w = problem.w0
     restarts = 0
     while not log.done:
-        strategy = CMAES(fpmath_arrays.normal(rng, 0.0, scale, n), sigma0, rng, stopping=True)
+        x0 = fpmath_arrays.normal(rng, 0.0, scale, n)
+        strategy = CMAES(x0, sigma0, rng, popsize=popsize, stopping=True)
         found = drive(strategy, problem, log)
         if found.solved is not None:  # the solver: the network the run ends with
             best_w = problem.full(found.solved[None, :])[0]
@@ -62,7 +71,7 @@ def run(
         METHOD,
         seed,
         restarts=restarts,
-        popsize=default_popsize(n),
+        popsize=popsize,
         genome=_text(genome, best_w),
     )
 

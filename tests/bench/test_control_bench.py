@@ -78,10 +78,19 @@ def test_settings_reach_their_method_and_are_recorded(tmp_path):
     argv += ["--episodes", "2", "--out", str(out)]
     assert control.main([*argv, "--set", "cmaes.sigma0=0.001"]) == 0
     small = json.loads(out.read_text())
-    assert small["protocol"]["settings"] == {"cmaes": {"sigma0": 0.001}}
+    assert small["protocol"]["settings"] == {"CartPole-v1": {"cmaes": {"sigma0": 0.001}}}
     out.unlink()
     assert control.main(argv) == 0
     assert json.loads(out.read_text())["rows"][0]["train_best"] != small["rows"][0]["train_best"]
+    tuned = tmp_path / "tuned.json"
+    tuned.write_text(json.dumps({"CartPole-v1": {"cmaes": {"sigma0": 0.001}}}))
+    out.unlink()
+    assert control.main([*argv, "--tuned", str(tuned)]) == 0
+    # The same run as with --set: the file's settings reach the method.
+    assert _rows(out) == [{k: v for k, v in r.items() if k != "seconds"} for r in small["rows"]]
+    tuned.write_text(json.dumps({"Swimmer-v5": {}}))
+    with pytest.raises(SystemExit, match="not in --envs"):
+        control.main([*argv, "--tuned", str(tuned)])
     with pytest.raises(SystemExit, match=r"METHOD\.KEY=VALUE"):
         control.parse_sets(["bogus.scale=1"])
     with pytest.raises(SystemExit, match=r"METHOD\.KEY=VALUE"):
