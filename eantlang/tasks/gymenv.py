@@ -95,6 +95,7 @@ def make_env(
         kwargs["render_mode"] = render_mode
     if env_id in OWN_ENVS:
         register_own()
+    _route_mujoco_warnings(env_id)
     try:
         return gym.make(env_id, **kwargs)
     except gym.error.DependencyNotInstalled as exc:
@@ -109,6 +110,38 @@ def make_env(
     except Exception as exc:  # gymnasium raises several kinds for unknown ids
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise GymTaskError(f"gym: cannot make environment {env_id!r}: {first}") from None
+
+
+def _route_mujoco_warnings(env_id: str) -> None:
+    """Before a MuJoCo environment is made: MuJoCo's own warnings (such as the deprecated
+    ``settotalmass`` of HalfCheetah's model, at every environment made) become Python
+    warnings, shown once, instead of a line on stderr per environment and a
+    ``MUJOCO_LOG.TXT`` in the working directory.  A handler already installed is kept."""
+    import gymnasium as gym
+
+    try:
+        entry = str(gym.spec(env_id).entry_point)
+    except Exception:  # an unknown id: gym.make says so
+        return
+    if "mujoco" not in entry:
+        return
+    try:
+        import mujoco
+    except ImportError:  # gym.make names the extra
+        return
+    if mujoco.get_mju_user_warning() is None:
+        mujoco.set_mju_user_warning(_mujoco_warning)
+
+
+def _mujoco_warning(message: str) -> None:
+    import sys
+    import warnings
+
+    text = f"MuJoCo: {message.strip()}"
+    try:
+        warnings.warn(text, RuntimeWarning, stacklevel=2)
+    except BaseException:  # warnings as errors: an exception raised into MuJoCo aborts
+        sys.stderr.write(text + "\n")
 
 
 #: How to install the MuJoCo environments' dependency.

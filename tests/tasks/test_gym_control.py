@@ -241,3 +241,21 @@ def test_a_walker_episode_is_a_function_of_its_seed_alone():
     assert together.tolist() == [alone[1], alone[2], alone[0]]
     fresh = GymTask("BipedalWalker-v3", max_steps=120, episodes=1, vector="none")
     assert fresh.returns(genome, np.repeat(w, 3, axis=0), seeds).tolist() == together.tolist()
+
+
+def test_mujoco_warnings_become_python_warnings_without_a_log_file(tmp_path, monkeypatch, capfd):
+    pytest.importorskip("mujoco", reason="needs the mujoco extra: pip install 'eantlang[mujoco]'")
+    import warnings
+
+    monkeypatch.chdir(tmp_path)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        GymTask("HalfCheetah-v5", max_steps=5, episodes=1)
+    # Neither MuJoCo's own line on stderr nor its log file in the working directory.
+    assert "settotalmass" not in capfd.readouterr().err
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    mine = [w for w in seen if str(w.message).startswith("MuJoCo: ")]
+    if not mine:
+        pytest.skip("this MuJoCo does not warn about HalfCheetah-v5's model")
+    assert all(issubclass(w.category, RuntimeWarning) for w in mine)
+    assert "settotalmass" in str(mine[0].message)
