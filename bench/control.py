@@ -290,15 +290,14 @@ def run_table(args) -> int:
 def summarise(rows: list[dict]) -> dict:
     """Per (env, method): the test means' mean, sd, min, max, the runs at the threshold
     and their episodes."""
-    from eantlang.tasks.gym import GymTask as _G
+    import gymnasium
 
     groups: dict[tuple[str, str], list[dict]] = {}
     for r in rows:
         groups.setdefault((r["env"], r["method"]), []).append(r)
     out = {}
     for (env, method), rs in groups.items():
-        env_id, kwargs = parse_env(env)
-        target = _G(env_id, env_kwargs=kwargs or None).target
+        target = gymnasium.spec(parse_env(env)[0]).reward_threshold  # no environment made
         means = [r["test_mean"] for r in rs]
         reached = [r for r in rs if target is not None and r["test_mean"] >= target]
         out[(env, method)] = {

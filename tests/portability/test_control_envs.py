@@ -28,15 +28,21 @@ ROOT = Path(__file__).resolve().parents[2]
 MEASURED = {"timings.csv", "timings.json"}
 
 MUJOCO = {
-    "swimmer": ["gym:Swimmer-v5", "--seed", "2", "--budget", "24", "--episodes", "1"],
+    "swimmer": [
+        *("gym:Swimmer-v5", "--seed", "2", "--budget", "24", "--episodes", "1"),
+        *("--steps", "200"),
+    ],
     "pendulum": ["gym:InvertedDoublePendulum-v5", "--seed", "2", "--budget", "300"],
 }
 BOX2D = {
     "lander": [
         *("gym:LunarLander-v3", "--env-kwargs", json.dumps({"continuous": True})),
-        *("--seed", "2", "--budget", "60", "--episodes", "2"),
+        *("--seed", "2", "--budget", "60", "--episodes", "2", "--steps", "300"),
     ],
-    "walker": ["gym:BipedalWalker-v3", "--seed", "2", "--budget", "24", "--episodes", "1"],
+    "walker": [
+        *("gym:BipedalWalker-v3", "--seed", "2", "--budget", "24", "--episodes", "1"),
+        *("--steps", "300"),
+    ],
 }
 
 
