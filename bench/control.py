@@ -270,18 +270,17 @@ def run_table(args) -> int:
         tmp.write_text(json.dumps({"protocol": protocol, "rows": rows}, indent=1) + "\n")
         tmp.replace(out)
 
-    def call(key):
+    def arguments(key: tuple[str, str, int]) -> tuple:
         env, method, seed = key
         budget, k = plan[env]
-        return (one_run, env, method, seed, budget, k, out, settings(env, method))
+        return (env, method, seed, budget, k, out, settings(env, method))
 
     if args.jobs <= 1:
         for key in todo:
-            f, *a = call(key)
-            save(f(*a))
+            save(one_run(*arguments(key)))
         return 0
     with concurrent.futures.ProcessPoolExecutor(args.jobs) as pool:
-        futures = [pool.submit(*call(key)) for key in todo]
+        futures = [pool.submit(one_run, *arguments(key)) for key in todo]
         for future in concurrent.futures.as_completed(futures):
             save(future.result())
     return 0

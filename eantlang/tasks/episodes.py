@@ -59,20 +59,23 @@ class _Held(gym.Wrapper):
     """A sub-environment whose episode's end is reported in ``info["ended"]``, after which
     it is not stepped again (its reward 0, its observation the last) until it is reset.
 
-    With ``remake`` (for the environments of :data:`~.gymenv.REMADE_ON_RESET`), a reset
-    closes the environment and starts the episode in a new one made by ``remake()``."""
+    With ``remake`` (for the environments of :data:`~.gymenv.REMADE_ON_RESET`), every reset
+    but the first closes the environment and starts the episode in a new one made by
+    ``remake()``."""
 
     def __init__(self, env: Any, remake: Callable[[], Any] | None = None) -> None:
         super().__init__(env)
         self._over = False
         self._last: Any = None
         self._remake = remake
+        self._fresh = True  # never reset: as new as a remade one
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         self._over = False
-        if self._remake is not None:
+        if self._remake is not None and not self._fresh:
             self.env.close()
             self.env = self._remake()
+        self._fresh = False
         obs, _ = self.env.reset(seed=seed, options=options)
         return obs, {}
 

@@ -59,6 +59,16 @@ def _eant(*argv, cwd):
     )
 
 
+def _refused_on_resume(d: Path, cwd: Path) -> str:
+    """``eant evolve --resume d``'s one-line refusal naming checkpoint.json (exit 2)."""
+    r = _eant("evolve", "--resume", d, "--quiet", cwd=cwd)
+    err = r.stderr.decode()
+    assert r.returncode == 2, err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert err.startswith("eant evolve: error: ") and "checkpoint.json" in err
+    return err
+
+
 def _set_best(value):
     def change(data):
         data["best"]["fitness"] = value
@@ -96,11 +106,7 @@ def test_a_fitness_above_the_tasks_bound_is_refused(tmp_path, task, options, cha
     _forge(d / "checkpoint.json", change)
     with pytest.raises(CheckpointError, match=rf"field '{re.escape(field)}'"):
         resume(d)
-    r = _eant("evolve", "--resume", d, "--quiet", cwd=tmp_path)
-    err = r.stderr.decode()
-    assert r.returncode == 2, err
-    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
-    assert err.startswith("eant evolve: error: ") and "checkpoint.json" in err
+    err = _refused_on_resume(d, tmp_path)
     assert f"field '{field}'" in err and "largest fitness" in err
 
 
@@ -175,11 +181,7 @@ def test_a_deterministic_tasks_fitness_is_evaluated_again(tmp_path, task, option
     pattern = re.escape(f"field '{field}'").replace(r"\*", r"\d+")
     with pytest.raises(CheckpointError, match=pattern + ".*gives"):
         resume(d)
-    r = _eant("evolve", "--resume", d, "--quiet", cwd=tmp_path)
-    err = r.stderr.decode()
-    assert r.returncode == 2, err
-    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
-    assert err.startswith("eant evolve: error: ") and "checkpoint.json" in err
+    err = _refused_on_resume(d, tmp_path)
     assert re.search(pattern, err) and f"trial of task '{task}' gives" in err
     assert {p.name: p.read_bytes() for p in d.iterdir()} == before  # nothing rewritten
 
@@ -198,11 +200,7 @@ def test_a_gym_champion_is_checked_against_the_record(tmp_path, change, field):
     # has no bound: what the record says of it must agree with itself.
     d = _cut(tmp_path, "gym:MountainCar-v0")  # not solved in its first generation
     _forge(d / "checkpoint.json", change)
-    r = _eant("evolve", "--resume", d, "--quiet", cwd=tmp_path)
-    err = r.stderr.decode()
-    assert r.returncode == 2, err
-    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
-    assert err.startswith("eant evolve: error: ") and "checkpoint.json" in err
+    err = _refused_on_resume(d, tmp_path)
     assert f"field '{field}'" in err, err
 
 

@@ -46,6 +46,11 @@ def _eant(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=timeout)
 
 
+def _xor_on(address: str, tmp_path: Path) -> subprocess.CompletedProcess:
+    """``eant evolve xor --scheduler ADDRESS`` into ``tmp_path/x``, within a minute."""
+    return _eant("xor", "--scheduler", address, "--out", str(tmp_path / "x"), timeout=60)
+
+
 class Cluster:
     """A scheduler and workers, each ``python -m dask ...`` in a session of its own."""
 
@@ -243,7 +248,7 @@ def _one_line(done: subprocess.CompletedProcess, *words: str) -> str:
 def test_an_unreachable_scheduler_is_one_line_within_the_timeout(tmp_path):
     address = f"tcp://127.0.0.1:{_free_port()}"
     start = time.monotonic()
-    done = _eant("xor", "--scheduler", address, "--out", str(tmp_path / "x"), timeout=60)
+    done = _xor_on(address, tmp_path)
     _one_line(done, address, "no Dask scheduler answered within 3 s")
     assert time.monotonic() - start < 20
     assert not (tmp_path / "x").exists()  # nothing started
@@ -290,14 +295,7 @@ def empty_cluster():
 
 
 def test_a_scheduler_without_workers_is_one_line(empty_cluster, tmp_path):
-    done = _eant(
-        "xor",
-        "--scheduler",
-        empty_cluster.scheduler_address,
-        "--out",
-        str(tmp_path / "x"),
-        timeout=60,
-    )
+    done = _xor_on(empty_cluster.scheduler_address, tmp_path)
     _one_line(done, empty_cluster.scheduler_address, "has no workers", "dask worker")
     assert not (tmp_path / "x").exists()
 
@@ -352,14 +350,7 @@ def test_a_worker_with_another_eantlang_is_refused(empty_cluster, tmp_path):
     try:
         with distributed.Client(empty_cluster) as client:
             client.wait_for_workers(1, timeout=60)
-        done = _eant(
-            "xor",
-            "--scheduler",
-            empty_cluster.scheduler_address,
-            "--out",
-            str(tmp_path / "x"),
-            timeout=60,
-        )
+        done = _xor_on(empty_cluster.scheduler_address, tmp_path)
         _one_line(done, "has eantlang 9.9.9", "install eantlang", "on every worker")
         assert not (tmp_path / "x").exists()
     finally:
