@@ -227,6 +227,41 @@ def _plan(args) -> dict[str, tuple[int, int]]:
     return plan
 
 
+#: The settings of the fixed-network methods (their ``run`` functions' keywords).
+FIXED_SETTINGS = {"cmaes": {"sigma0", "scale", "popsize_factor"}, "random": {"scale"}}
+
+
+def _read_tuned(path: str) -> dict:
+    try:
+        tuned = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise SystemExit(f"bench/control.py: error: --tuned {path}: {exc}") from None
+    if not isinstance(tuned, dict) or not all(
+        isinstance(v, dict) and all(isinstance(m, dict) for m in v.values()) for v in tuned.values()
+    ):
+        raise SystemExit(
+            f"bench/control.py: error: --tuned {path}: expected {{env: {{method: {{key: value}}}}}}"
+        )
+    return tuned
+
+
+def _check_settings(method: str, settings: dict) -> None:
+    """A method's settings, refused in one line when it does not take them (neat-python's
+    are checked against its configuration file when its run starts)."""
+    problem = None
+    if method in ("eant", "eant2"):
+        try:
+            EvolutionConfig(budget=1_000, **settings)
+        except (TypeError, ValueError) as exc:
+            problem = str(exc)
+    elif method in FIXED_SETTINGS:
+        unknown = sorted(set(settings) - FIXED_SETTINGS[method])
+        if unknown:
+            problem = f"{method} takes {sorted(FIXED_SETTINGS[method])}, not {unknown[0]!r}"
+    if problem:
+        raise SystemExit(f"bench/control.py: error: {method} settings {settings}: {problem}")
+
+
 def run_table(args) -> int:
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -236,13 +271,17 @@ def run_table(args) -> int:
             rows = json.loads(out.read_text())["rows"]
     plan = _plan(args)
     sets = parse_sets(args.set)
-    tuned: dict[str, dict] = json.loads(Path(args.tuned).read_text()) if args.tuned else {}
+    tuned = _read_tuned(args.tuned) if args.tuned else {}
     unknown = sorted(set(tuned) - set(args.envs))
     if unknown:
         raise SystemExit(f"bench/control.py: error: --tuned names {unknown[0]!r}, not in --envs")
 
     def settings(env: str, method: str) -> dict:
         return {**sets.get(method, {}), **tuned.get(env, {}).get(method, {})}
+
+    for env in args.envs:  # a bad setting is one line before any run, not a traceback after
+        for method in args.methods:
+            _check_settings(method, settings(env, method))
 
     order = [
         (e, m, s)

@@ -91,6 +91,18 @@ def test_settings_reach_their_method_and_are_recorded(tmp_path):
     tuned.write_text(json.dumps({"Swimmer-v5": {}}))
     with pytest.raises(SystemExit, match="not in --envs"):
         control.main([*argv, "--tuned", str(tuned)])
+    out.unlink()
+    for bad, words in (
+        (["--set", "eant.bogus=1"], "unexpected keyword argument 'bogus'"),
+        (["--set", "random.sigma0=1"], "not 'sigma0'"),
+        (["--set", "eant.sigma0=-1"], "sigma0"),
+    ):
+        with pytest.raises(SystemExit, match=words):  # before any run: no file written
+            control.main([*argv, "--methods", "eant", "random", *bad])
+        assert not out.exists()
+    tuned.write_text("{bad")
+    with pytest.raises(SystemExit, match="--tuned"):
+        control.main([*argv, "--tuned", str(tuned)])
     with pytest.raises(SystemExit, match=r"METHOD\.KEY=VALUE"):
         control.parse_sets(["bogus.scale=1"])
     with pytest.raises(SystemExit, match=r"METHOD\.KEY=VALUE"):
